@@ -1,0 +1,51 @@
+"""Classical crane controllers as policies with Stable-Baselines3's ``predict()``.
+
+``baselines.make(name, env, **options)`` builds one from the env's parameters (or from
+``nominal=`` overrides, for model-mismatch studies).
+
+=================  ==================================================================
+name               controller
+=================  ==================================================================
+``uncontrolled``   paper 000, Fig. 7: a plain trapezoid to 2/3 of the top speed, then
+                   stop -- the payload swings freely
+``zv``             the same move at top speed, shaped by a zero-vibration shaper
+=================  ==================================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from baselines.open_loop import PlannedTransfer
+
+
+def _uncontrolled(env: Any, cruise_fraction: float = 2.0 / 3.0, **options: Any) -> PlannedTransfer:
+    speed = cruise_fraction * (env.unwrapped.params.max_speed)
+    return PlannedTransfer(env, shaper=None, cruise_speed=speed, **options)
+
+
+def _zv(env: Any, **options: Any) -> PlannedTransfer:
+    return PlannedTransfer(env, shaper="zv", **options)
+
+
+REGISTRY: dict[str, Callable[..., Any]] = {"uncontrolled": _uncontrolled, "zv": _zv}
+
+
+def make(name: str, env: Any, **options: Any) -> Any:
+    """Build the controller ``name`` for ``env``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name (the message lists the known ones) or a bad option.
+    """
+    if name not in REGISTRY:
+        raise ValueError(f"unknown controller {name!r}; allowed: {', '.join(REGISTRY)}")
+    try:
+        return REGISTRY[name](env, **options)
+    except TypeError as exc:
+        raise ValueError(f"bad options for controller {name!r}: {exc}") from None
+
+
+__all__ = ["REGISTRY", "PlannedTransfer", "make"]

@@ -1,0 +1,95 @@
+"""Planned transfers played on any actuator, as policies with SB3's ``predict``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from baselines.input_shaping import SHAPERS
+from baselines.profiles import AccelerationProfile, trapezoid
+
+
+class PlannedTransfer:
+    """Plays a trapezoidal move, optionally input-shaped, planned at each episode start.
+
+    The plan is a trolley acceleration profile from rest to rest over the distance read
+    from the first observation. Each control period the policy commands the planned mean
+    acceleration and end-of-period speed through the actuator's inverse
+    (:meth:`crane_gym.models.Actuator.action_for`), plus a light trolley tracking term
+    ``k_p (x_ref - x) + k_v (v_ref - v)`` (``k_p = w^2``, ``k_v = 2 w``) that absorbs what the
+    inverse cannot foresee; on the acceleration drive it is zero.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        The env (its unwrapped ``params``, ``dt`` and ``actuator`` are read).
+    shaper : str, optional
+        ``None`` (unshaped) or a name in :data:`baselines.input_shaping.SHAPERS`, designed
+        for the nominal rope length.
+    cruise_speed : float, optional
+        Cruise speed [m/s]; default ``max_speed``.
+    nominal : dict, optional
+        Parameter overrides for the design model (model-mismatch studies).
+    tracking_bandwidth : float
+        ``w`` of the tracking term [rad/s].
+    """
+
+    def __init__(
+        self,
+        env: Any,
+        shaper: str | None = None,
+        cruise_speed: float | None = None,
+        nominal: dict[str, Any] | None = None,
+        tracking_bandwidth: float = 4.0,
+    ) -> None:
+        base = env.unwrapped
+        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.actuator = base.actuator
+        self.dt = base.dt
+        self.cruise_speed = self.design.max_speed if cruise_speed is None else float(cruise_speed)
+        if not (0 < self.cruise_speed <= self.design.max_speed):
+            raise ValueError(
+                f"cruise_speed must be in (0, max_speed={self.design.max_speed}], got {cruise_speed!r}"
+            )
+        if shaper is not None and shaper not in SHAPERS:
+            raise ValueError(f"unknown shaper {shaper!r}; allowed: None, {', '.join(SHAPERS)}")
+        self.shaper = shaper
+        self.kp, self.kv = tracking_bandwidth**2, 2.0 * tracking_bandwidth
+        self._plan: AccelerationProfile | None = None
+        self._start_x = 0.0
+        self._k = 0
+
+    def plan(self, distance: float) -> AccelerationProfile:
+        """The acceleration profile for a transfer of ``distance`` [m]."""
+        profile = trapezoid(distance, self.cruise_speed, self.design.max_accel)
+        if self.shaper is not None:
+            profile = profile.shaped(*SHAPERS[self.shaper](self.design.omega))
+        return profile
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation, dtype=float).reshape(-1)
+        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+        if starting or self._plan is None:
+            distance = -obs[0]
+            self._plan = self.plan(distance)
+            self._start_x = -distance  # positions relative to the target
+            self._k = 0
+        t0, t1 = self._k * self.dt, (self._k + 1) * self.dt
+        self._k += 1
+        v_ref, x_ref = self._plan.integral(t0)
+        v_next = self._plan.velocity(t1)
+        accel = self._plan.mean_accel(t0, t1)
+        x, v = obs[0], obs[1]
+        correction = self.kp * (self._start_x + x_ref - x) + self.kv * (v_ref - v)
+        accel += correction
+        v_next += correction * self.dt
+        physical_state = np.array([x, v, obs[2], obs[3]])
+        u = self.actuator.action_for(physical_state, accel, v_next, self.design, self.dt)
+        return np.clip(np.asarray(u, dtype=np.float32).reshape(1), -1.0, 1.0), state

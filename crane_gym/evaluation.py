@@ -1,0 +1,150 @@
+"""One evaluation path for every policy: RL agents and classical controllers alike."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+
+from crane_gym.metrics import METRIC_NAMES, METRIC_UNITS, episode_metrics, summarize
+
+SIGNALS = ("position_error", "trolley_speed", "swing_angle", "swing_amplitude")
+
+
+class Policy(Protocol):
+    """Anything with Stable-Baselines3's ``predict`` (its ``PolicyPredictor`` protocol)."""
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]: ...
+
+
+@dataclass
+class Evaluation:
+    """Result of :func:`evaluate`.
+
+    Attributes
+    ----------
+    episodes : list of dict
+        Per-episode metrics (:func:`crane_gym.metrics.episode_metrics`) plus ``seed`` and the
+        task drawn at reset.
+    summary : dict
+        Means and standard deviations over the episodes.
+    trajectories : list of dict of ndarray
+        Per episode: ``time``, the info signals, every ``state_dict()`` entry, ``action`` and
+        ``reward``.
+    """
+
+    episodes: list[dict[str, Any]]
+    summary: dict[str, float]
+    trajectories: list[dict[str, np.ndarray]] = field(repr=False)
+
+
+def _as_list(options: dict | list | None, n: int) -> list[dict | None]:
+    if options is None or isinstance(options, dict):
+        return [options] * n
+    options = list(options)
+    if len(options) != n:
+        raise ValueError(f"options list must have n_episodes={n} entries, got {len(options)}")
+    return options
+
+
+def run_episode(policy: Policy, env: gym.Env, seed: int | None, options: dict | None) -> tuple[dict, dict]:
+    """Roll out one episode; returns the trajectory and the reset info."""
+    obs, reset_info = env.reset(seed=seed, options=options)
+    base = env.unwrapped
+    rec: dict[str, list] = {k: [v] for k, v in base.state_dict().items()}
+    for name in SIGNALS:
+        rec[name] = [float(reset_info[name])]
+    rec["action"], rec["reward"] = [], []
+    state, start = None, np.ones((1,), dtype=bool)
+    terminated = truncated = False
+    while not (terminated or truncated):
+        action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.zeros((1,), dtype=bool)
+        obs, reward, terminated, truncated, info = env.step(action)
+        for k, v in base.state_dict().items():
+            rec[k].append(v)
+        for name in SIGNALS:
+            rec[name].append(float(info[name]))
+        rec["action"].append(np.asarray(action, dtype=float).ravel())
+        rec["reward"].append(float(reward))
+    traj = {k: np.asarray(v) for k, v in rec.items()}
+    traj["success"] = np.asarray(bool(terminated))
+    return traj, reset_info
+
+
+def evaluate(
+    policy: Policy,
+    env: gym.Env | str,
+    n_episodes: int = 10,
+    seed: int = 0,
+    options: dict[str, Any] | list[dict[str, Any]] | None = None,
+    progress: bool = False,
+    **env_kwargs: Any,
+) -> Evaluation:
+    """Score ``policy`` on ``env`` with the crane metrics.
+
+    Parameters
+    ----------
+    policy : Policy
+        An SB3 model or a classical controller from :func:`baselines.make`.
+    env : gymnasium.Env or str
+        An env, or an id to ``gym.make`` with ``env_kwargs``.
+    n_episodes : int
+        Number of episodes; episode ``i`` resets with seed ``seed + i``.
+    seed : int
+        Base seed.
+    options : dict or list of dict, optional
+        Reset options for every episode, or one per episode (a fixed task set).
+    progress : bool
+        Show a progress bar over episodes.
+
+    Returns
+    -------
+    Evaluation
+    """
+    if not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
+        raise ValueError(f"n_episodes must be an integer >= 1, got {n_episodes!r}")
+    if not callable(getattr(policy, "predict", None)):
+        raise TypeError(f"policy must have a predict() method, got {type(policy).__name__}")
+    if isinstance(env, str):
+        env = gym.make(env, **env_kwargs)
+    elif env_kwargs:
+        raise ValueError("env_kwargs are only used when env is an id string")
+    per_episode = _as_list(options, int(n_episodes))
+    iterator = range(int(n_episodes))
+    if progress:
+        from tqdm.auto import tqdm
+
+        iterator = tqdm(iterator, desc=f"evaluate {type(policy).__name__}", unit="ep")
+    episodes, trajectories = [], []
+    task = env.unwrapped.task
+    for i in iterator:
+        traj, reset_info = run_episode(policy, env, seed + i, per_episode[i])
+        metrics = episode_metrics(traj, task, bool(traj["success"]))
+        metrics["seed"] = seed + i
+        metrics.update({f"task_{k}": v for k, v in reset_info.get("task", {}).items()})
+        episodes.append(metrics)
+        trajectories.append(traj)
+    return Evaluation(episodes, summarize(episodes), trajectories)
+
+
+def format_table(rows: dict[str, dict[str, float]], extra: tuple[str, ...] = ()) -> str:
+    """Markdown table of summaries, one row per policy name."""
+    cols = [*METRIC_NAMES, *extra]
+    head = ["policy", *[f"{c} [{METRIC_UNITS[c]}]" if METRIC_UNITS.get(c) else c for c in cols]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for name, summary in rows.items():
+        cells = [name]
+        for c in cols:
+            v = summary[c]
+            cells.append(f"{v:.0%}" if c == "success" else f"{v:.3f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)

@@ -1,0 +1,143 @@
+"""Physical parameters of the planar overhead crane, validated, in SI units.
+
+Papers quote cm, cm/s and degrees; this module is the one place where their numbers
+enter, already converted to SI.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+def _check_non_negative(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class PlanarCraneParams:
+    """Parameters of a trolley on a rail carrying a point payload on a rigid rope.
+
+    Attributes
+    ----------
+    rope_length : float
+        Rope length ``l`` from the trolley pivot to the payload [m].
+    payload_mass : float
+        Payload mass ``m`` [kg].
+    trolley_mass : float
+        Equivalent trolley mass ``M`` seen by the drive force [kg] (``"force"`` actuator).
+    gravity : float
+        Gravitational acceleration ``g`` [m/s^2].
+    max_speed : float
+        Trolley speed limit [m/s]; also the speed scale of the reward.
+    max_accel : float
+        Trolley acceleration limit of the ``"acceleration"`` actuator [m/s^2].
+    max_force : float
+        Drive force at action +-1 of the ``"force"`` actuator [N].
+    servo_time_constant : float
+        Time constant ``tau`` of the ``"velocity"`` actuator's first-order servo [s].
+    trolley_friction : float
+        Viscous trolley friction ``D`` [N s/m] (``"force"`` actuator).
+    pivot_damping : float
+        Viscous damping torque coefficient ``c`` at the rope pivot [N m s/rad].
+    """
+
+    rope_length: float = 1.628
+    payload_mass: float = 60.0
+    trolley_mass: float = 200.0
+    gravity: float = 9.81
+    max_speed: float = 0.30
+    max_accel: float = 0.5
+    max_force: float = 400.0
+    servo_time_constant: float = 0.1
+    trolley_friction: float = 0.0
+    pivot_damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "rope_length",
+            "payload_mass",
+            "trolley_mass",
+            "gravity",
+            "max_speed",
+            "max_accel",
+            "max_force",
+            "servo_time_constant",
+        ):
+            _check_positive(name, getattr(self, name))
+        for name in ("trolley_friction", "pivot_damping"):
+            _check_non_negative(name, getattr(self, name))
+
+    @property
+    def omega(self) -> float:
+        """Small-angle natural frequency ``sqrt(g / l)`` [rad/s]."""
+        return math.sqrt(self.gravity / self.rope_length)
+
+    @property
+    def period(self) -> float:
+        """Small-angle swing period ``2 pi sqrt(l / g)`` [s] (paper 000, eq. 4)."""
+        return 2.0 * math.pi / self.omega
+
+    @property
+    def damping_rate(self) -> float:
+        """Pivot damping as an angular deceleration per unit swing rate, ``c / (m l^2)`` [1/s]."""
+        return self.pivot_damping / (self.payload_mass * self.rope_length**2)
+
+    def replace(self, **changes: Any) -> PlanarCraneParams:
+        """Return a copy with ``changes`` applied (validated like a new instance)."""
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            allowed = ", ".join(f.name for f in fields(self))
+            raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: {allowed}")
+        return replace(self, **changes)
+
+
+#: Named parameter sets. Values the papers do not give are marked "assumed" below.
+PRESETS: dict[str, PlanarCraneParams] = {
+    # Paper 000: chain 1.628 m, payloads 16/32/60/100 kg (60 kg here), v_max = 30 cm/s.
+    # Assumed (not in the paper): max_accel 0.5 m/s^2, servo tau 0.1 s, trolley 200 kg,
+    # drive force 400 N (about 0.5 m/s^2 on trolley + payload).
+    "paper000": PlanarCraneParams(),
+    # Paper 001: bench-top cart pulled by a 12 V, 20 W DC servo through a pulley; rope
+    # 0.3 m. The paper names M, D and m but prints no values, so these are assumed, typical
+    # of such rigs: cart equivalent mass 1.0 kg, payload 0.2 kg, viscous friction
+    # 2.0 N s/m, 10 N peak force, 0.5 m/s top speed.
+    "paper001": PlanarCraneParams(
+        rope_length=0.3,
+        payload_mass=0.2,
+        trolley_mass=1.0,
+        max_speed=0.5,
+        max_accel=5.0,
+        max_force=10.0,
+        servo_time_constant=0.02,
+        trolley_friction=2.0,
+    ),
+}
+
+#: Default actuator of each preset.
+PRESET_ACTUATORS: dict[str, str] = {"paper000": "acceleration", "paper001": "force"}
+
+
+def make_params(preset: str = "paper000", overrides: dict[str, Any] | None = None) -> PlanarCraneParams:
+    """Build parameters from a preset name and optional field overrides.
+
+    Raises
+    ------
+    ValueError
+        For an unknown preset, an unknown field or a non-physical value.
+    """
+    if preset not in PRESETS:
+        raise ValueError(f"unknown preset {preset!r}; allowed: {sorted(PRESETS)}")
+    params = PRESETS[preset]
+    if overrides:
+        if not isinstance(overrides, dict):
+            raise TypeError(f"params must be a dict of field overrides, got {type(overrides).__name__}")
+        params = params.replace(**overrides)
+    return params

@@ -1,0 +1,112 @@
+"""The rest-to-rest transfer task: what is sampled at reset and when the payload counts as
+settled."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: Reset options of the 1D transfer, with their units.
+TRANSFER_OPTIONS = {
+    "distance": "signed transfer distance of the trolley [m]",
+    "initial_swing": "initial rope angle theta [rad]",
+    "initial_swing_rate": "initial rope angle rate [rad/s]",
+}
+
+
+def _finite_float(name: str, value: Any) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"reset option {name!r} must be a number, got {value!r}") from None
+    if not math.isfinite(out):
+        raise ValueError(f"reset option {name!r} must be finite, got {value!r}")
+    return out
+
+
+@dataclass(frozen=True)
+class TransferTask:
+    """A rest-to-rest transfer of the payload over a distance.
+
+    Attributes
+    ----------
+    distance_range : tuple of float
+        Range of the transfer distance's magnitude [m] drawn at reset; the direction is
+        drawn with equal probability.
+    max_distance : float
+        Largest distance a reset option may ask for [m] (the rail's usable length).
+    position_tolerance : float
+        Settled: ``|trolley x - target| <=`` this [m].
+    speed_tolerance : float
+        Settled: ``|trolley speed| <=`` this [m/s].
+    swing_tolerance : float
+        Settled: swing amplitude ``<=`` this [rad] (0.5 deg).
+    hold_time : float
+        The settled conditions must hold this long before the episode terminates [s].
+    time_limit : float
+        The episode truncates at this time [s].
+    """
+
+    distance_range: tuple[float, float] = (0.5, 2.5)
+    max_distance: float = 10.0
+    position_tolerance: float = 0.01
+    speed_tolerance: float = 0.01
+    swing_tolerance: float = math.radians(0.5)
+    hold_time: float = 1.0
+    time_limit: float = 40.0
+
+    def __post_init__(self) -> None:
+        lo, hi = self.distance_range
+        if not (0.0 <= lo <= hi <= self.max_distance):
+            raise ValueError(
+                f"distance_range must satisfy 0 <= low <= high <= max_distance={self.max_distance}, "
+                f"got {self.distance_range}"
+            )
+        for name in ("position_tolerance", "speed_tolerance", "swing_tolerance", "time_limit"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if not (math.isfinite(self.hold_time) and 0 <= self.hold_time < self.time_limit):
+            raise ValueError(f"hold_time must be in [0, time_limit), got {self.hold_time!r}")
+
+    def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, float]:
+        """Draw a task; entries given in ``options`` replace the drawn ones.
+
+        The draw always consumes the same random numbers, so an option never shifts the
+        random stream of later resets.
+        """
+        options = {} if options is None else options
+        if not isinstance(options, dict):
+            raise TypeError(f"reset options must be a dict, got {type(options).__name__}")
+        unknown = set(options) - set(TRANSFER_OPTIONS)
+        if unknown:
+            allowed = ", ".join(f"{k} ({v})" for k, v in TRANSFER_OPTIONS.items())
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: {allowed}")
+        magnitude = rng.uniform(*self.distance_range)
+        sign = 1.0 if rng.random() < 0.5 else -1.0
+        task = {"distance": sign * magnitude, "initial_swing": 0.0, "initial_swing_rate": 0.0}
+        for key, value in options.items():
+            task[key] = _finite_float(key, value)
+        if abs(task["distance"]) > self.max_distance:
+            raise ValueError(
+                f"reset option 'distance' must be within +-{self.max_distance} m, got {task['distance']}"
+            )
+        if abs(task["initial_swing"]) >= math.pi / 2:
+            raise ValueError(
+                f"reset option 'initial_swing' must be within (-pi/2, pi/2) rad, got {task['initial_swing']}"
+            )
+        return task
+
+    def in_settled_set(
+        self, position_error: ArrayLike, speed: ArrayLike, swing_amplitude: ArrayLike
+    ) -> NDArray[np.bool_]:
+        """Whether the payload is at rest at the target, elementwise."""
+        return (
+            (np.abs(position_error) <= self.position_tolerance)
+            & (np.abs(speed) <= self.speed_tolerance)
+            & (np.asarray(swing_amplitude) <= self.swing_tolerance)
+        )
