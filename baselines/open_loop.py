@@ -32,7 +32,8 @@ class PlannedTransfer:
     nominal : dict, optional
         Parameter overrides for the design model (model-mismatch studies).
     tracking_bandwidth : float
-        ``w`` of the tracking term [rad/s].
+        ``w`` of the tracking term [rad/s]; default ``min(4, 0.25 / dt)``, slow enough for the
+        sampled loop to stay well damped.
     """
 
     def __init__(
@@ -41,7 +42,7 @@ class PlannedTransfer:
         shaper: str | None = None,
         cruise_speed: float | None = None,
         nominal: dict[str, Any] | None = None,
-        tracking_bandwidth: float = 4.0,
+        tracking_bandwidth: float | None = None,
     ) -> None:
         base = env.unwrapped
         self.design = base.params.replace(**nominal) if nominal else base.params
@@ -55,7 +56,8 @@ class PlannedTransfer:
         if shaper is not None and shaper not in SHAPERS:
             raise ValueError(f"unknown shaper {shaper!r}; allowed: None, {', '.join(SHAPERS)}")
         self.shaper = shaper
-        self.kp, self.kv = tracking_bandwidth**2, 2.0 * tracking_bandwidth
+        w = min(4.0, 0.25 / self.dt) if tracking_bandwidth is None else float(tracking_bandwidth)
+        self.kp, self.kv = w**2, 2.0 * w
         self._plan: AccelerationProfile | None = None
         self._start_x = 0.0
         self._k = 0

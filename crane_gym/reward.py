@@ -37,8 +37,6 @@ def potential(
     return -(np.abs(position_error) + np.asarray(rope_length) * np.asarray(swing_amplitude)) / max_speed
 
 
-def expected_return(
-    initial_potential: float, final_potential: float, end_time: float
-) -> float:
+def expected_return(initial_potential: float, final_potential: float, end_time: float) -> float:
     """The closed-form return :math:`\\Phi(s_{end}) - \\Phi(s_0) - t_{end}`."""
     return final_potential - initial_potential - end_time

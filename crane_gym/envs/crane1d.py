@@ -7,9 +7,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
-from gymnasium.utils import seeding
 
 from crane_gym.envs.planar_core import PlanarTransferCore, check_actions
 
@@ -40,11 +40,11 @@ class Crane1DEnv(gym.Env[np.ndarray, np.ndarray]):
     ``Box(-1, 1, (1,), float32)``; values beyond [-1, 1] saturate. The physical command
     depends on ``actuator``:
 
-    | actuator           | command                         | trolley dynamics                                   |
-    |--------------------|---------------------------------|----------------------------------------------------|
-    | `"acceleration"`   | `a = u * max_accel` [m/s^2]     | `x'' = a`, clipped so that `|x'| <= max_speed`      |
-    | `"velocity"`       | `v_c = u * max_speed` [m/s]     | `x'' = (v_c - x') / servo_time_constant`            |
-    | `"force"`          | `F = u * max_force` [N]         | trolley mass, friction and payload reaction         |
+    | actuator         | command                     | trolley dynamics                              |
+    |------------------|-----------------------------|-----------------------------------------------|
+    | `"acceleration"` | `a = u * max_accel` [m/s^2] | `x'' = a`, clipped so `|x'| <= max_speed`     |
+    | `"velocity"`     | `v_c = u * max_speed` [m/s] | `x'' = (v_c - x') / servo_time_constant`      |
+    | `"force"`        | `F = u * max_force` [N]     | trolley mass, friction and payload reaction   |
 
     The command is held over the control period ``dt``.
 

@@ -150,13 +150,16 @@ class PlanarTransferCore:
         p, act = self.params, self.actuator
         command = act.command(u, self.state, p, self.dt)
         new = rk4(lambda y: act.derivative(y, command, p), self.state, self.dt, self.substeps)
-        if not np.all(np.isfinite(new)):
-            bad = int(np.flatnonzero(~np.all(np.isfinite(new), axis=1))[0])
+        # A rope angle beyond +-pi means the payload went over the pivot: outside what a
+        # rigid-rope crane model describes, and in practice the mark of a blown-up step.
+        bad = ~np.all(np.isfinite(new), axis=1) | (np.abs(new[:, planar.THETA]) > np.pi)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
             raise SimulationDivergedError(
-                f"simulation diverged at step {int(self.steps[bad]) + 1} of crane {bad}: state "
-                f"{dict(zip(planar.STATE_NAMES, self.state[bad].tolist()))} became "
-                f"{new[bad].tolist()} under command {float(np.asarray(command)[bad])!r}; "
-                f"try more substeps (now {self.substeps})"
+                f"simulation diverged at step {int(self.steps[i]) + 1} of crane {i}: state "
+                f"{dict(zip(planar.STATE_NAMES, self.state[i].tolist()))} became "
+                f"{new[i].tolist()} under command {float(np.asarray(command)[i])!r} (finite with "
+                f"|theta| <= pi allowed); try a shorter dt or more substeps (now {self.substeps})"
             )
         self.state = new
         self.steps += 1

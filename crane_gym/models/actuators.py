@@ -48,7 +48,7 @@ class Actuator:
     def trolley_accel(self, state: NDArray, command: NDArray, params: PlanarCraneParams) -> NDArray:
         """Trolley acceleration [m/s^2] in ``state`` under the held physical ``command``."""
         if self.name == "acceleration":
-            return np.broadcast_to(command, state.shape[:-1])
+            return command
         if self.name == "velocity":
             return (command - state[..., planar.X_DOT]) / params.servo_time_constant
         return planar.trolley_acceleration_under_force(state, command, params)

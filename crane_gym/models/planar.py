@@ -63,12 +63,9 @@ def swing_acceleration(
     ndarray
         :math:`\ddot\theta` [rad/s^2], broadcast shape of the inputs.
     """
-    theta = np.asarray(theta)
     return (
-        np.asarray(trolley_accel) * np.cos(theta)
-        - gravity * np.sin(theta)
-        - 2.0 * np.asarray(rope_length_dot) * theta_dot
-    ) / rope_length - damping_rate * np.asarray(theta_dot)
+        trolley_accel * np.cos(theta) - gravity * np.sin(theta) - 2.0 * rope_length_dot * theta_dot
+    ) / rope_length - damping_rate * theta_dot
 
 
 def trolley_acceleration_under_force(
@@ -141,8 +138,12 @@ def state_derivative(
         params.gravity,
         params.damping_rate,
     )
-    accel = np.broadcast_to(trolley_accel, theta_ddot.shape)
-    return np.stack((state[..., X_DOT], accel, state[..., THETA_DOT], theta_ddot), axis=-1)
+    out = np.empty(state.shape)
+    out[..., X] = state[..., X_DOT]
+    out[..., X_DOT] = trolley_accel
+    out[..., THETA] = state[..., THETA_DOT]
+    out[..., THETA_DOT] = theta_ddot
+    return out
 
 
 def payload_position(state: ArrayLike, rope_length: ArrayLike) -> tuple[NDArray, NDArray]:

@@ -1,0 +1,114 @@
+"""``crane-gym`` command line: thin shims over importable functions."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+#: The task set of the default evaluation: the paper-000 transfers and a spread around them.
+DEFAULT_DISTANCES = (1.8, 2.2, 0.5, 1.0, -1.5, 2.5)
+
+
+def _json_dict(text: str) -> dict[str, Any]:
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"not valid JSON ({exc}): {text!r}") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"expected a JSON object, got {text!r}")
+    return value
+
+
+def evaluate_policies(
+    env_id: str,
+    policies: Sequence[str],
+    distances: Sequence[float],
+    env_kwargs: dict[str, Any],
+    seed: int = 0,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Evaluate the named baseline policies on one task set; returns summaries by name."""
+    import gymnasium as gym
+
+    import baselines
+    import crane_gym
+
+    options = [{"distance": float(d)} for d in distances]
+    rows = {}
+    for name in policies:
+        env = gym.make(env_id, **env_kwargs)
+        policy = baselines.make(name, env)
+        result = crane_gym.evaluate(
+            policy, env, n_episodes=len(options), seed=seed, options=options, progress=progress
+        )
+        rows[name] = result
+        env.close()
+    return rows
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    import baselines
+    from crane_gym.evaluation import format_table
+
+    env_kwargs = dict(args.env_kwargs or {})
+    for key in ("preset", "actuator", "dt"):
+        if getattr(args, key) is not None:
+            env_kwargs[key] = getattr(args, key)
+    policies = args.policies or list(baselines.REGISTRY)
+    results = evaluate_policies(
+        args.env, policies, args.distances, env_kwargs, args.seed, not args.no_progress
+    )
+    print(f"\n{args.env} {json.dumps(env_kwargs)}; tasks: distances {list(args.distances)} m\n")
+    print(format_table({name: r.summary for name, r in results.items()}))
+    if args.per_episode:
+        for name, r in results.items():
+            print(f"\n{name}:")
+            for ep in r.episodes:
+                print(
+                    f"  d={ep['task_distance']:+.2f} m  transport {ep['transport_time']:.2f} s  "
+                    f"residual {ep['residual_swing']:.3f} deg  max {ep['max_swing']:.2f} deg  "
+                    f"error {ep['position_error'] * 100:.2f} cm  success {ep['success']}  "
+                    f"return {ep['return']:.3f}"
+                )
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="crane-gym", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    ev = sub.add_parser("evaluate", help="score classical policies on a fixed task set and print a table")
+    ev.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
+    ev.add_argument("--policies", nargs="+", help="baseline names (default: all)")
+    ev.add_argument(
+        "--distances", nargs="+", type=float, default=list(DEFAULT_DISTANCES), help="transfer distances [m]"
+    )
+    ev.add_argument("--preset", help="parameter preset, e.g. paper000")
+    ev.add_argument("--actuator", choices=["acceleration", "velocity", "force"])
+    ev.add_argument("--dt", type=float, help="control period [s]")
+    ev.add_argument(
+        "--env-kwargs",
+        type=_json_dict,
+        help='extra gym.make kwargs as JSON, e.g. \'{"params": {"rope_length": 2.0}}\'',
+    )
+    ev.add_argument("--seed", type=int, default=0)
+    ev.add_argument("--per-episode", action="store_true", help="also print every episode")
+    ev.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    ev.set_defaults(func=_cmd_evaluate)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``crane-gym`` command."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, TypeError) as exc:
+        print(f"crane-gym: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

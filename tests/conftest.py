@@ -1,0 +1,1 @@
+import crane_gym  # noqa: F401  (registers the env ids)
