@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS = ("CraneGym/Crane1D-v0",)
+ENV_IDS = ("CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0")
 
 
 def register_envs() -> None:
     """Register every crane env id; calling it again changes nothing."""
-    if "CraneGym/Crane1D-v0" not in gym.registry:
-        gym.register(
-            id="CraneGym/Crane1D-v0",
-            entry_point="crane_gym.envs.crane1d:Crane1DEnv",
-            vector_entry_point="crane_gym.envs.crane1d:Crane1DVectorEnv",
-        )
+    for env_id, module, name in (
+        ("CraneGym/Crane1D-v0", "crane1d", "Crane1D"),
+        ("CraneGym/Crane2D-v0", "crane2d", "Crane2D"),
+    ):
+        if env_id not in gym.registry:
+            gym.register(
+                id=env_id,
+                entry_point=f"crane_gym.envs.{module}:{name}Env",
+                vector_entry_point=f"crane_gym.envs.{module}:{name}VectorEnv",
+            )

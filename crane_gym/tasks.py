@@ -110,3 +110,60 @@ class TransferTask:
             & (np.abs(speed) <= self.speed_tolerance)
             & (np.asarray(swing_amplitude) <= self.swing_tolerance)
         )
+
+
+#: Reset options of the transfer in the plane, with their units.
+PLANE_TRANSFER_OPTIONS = {
+    "target": "(dx, dy) displacement of the trolley to the target [m]",
+    "initial_swing": "(alpha, beta) initial swing angles [rad]",
+    "initial_swing_rate": "(alpha_dot, beta_dot) initial swing rates [rad/s]",
+}
+
+
+def _finite_pair(name: str, value: Any) -> tuple[float, float]:
+    try:
+        pair = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"reset option {name!r} must be a pair of numbers, got {value!r}") from None
+    if pair.shape != (2,) or not np.all(np.isfinite(pair)):
+        raise ValueError(f"reset option {name!r} must be a pair of finite numbers, got {value!r}")
+    return float(pair[0]), float(pair[1])
+
+
+@dataclass(frozen=True)
+class PlaneTransferTask(TransferTask):
+    """A rest-to-rest transfer in the horizontal plane (trolley and girder together).
+
+    Same fields as :class:`TransferTask`; ``distance_range`` bounds the distance to the
+    target, drawn in a uniformly random direction, and the tolerances apply to the
+    distance, the speed and the swing amplitude over both axes.
+    """
+
+    def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
+        """Draw a task; entries given in ``options`` replace the drawn ones."""
+        options = {} if options is None else options
+        if not isinstance(options, dict):
+            raise TypeError(f"reset options must be a dict, got {type(options).__name__}")
+        unknown = set(options) - set(PLANE_TRANSFER_OPTIONS)
+        if unknown:
+            allowed = ", ".join(f"{k} ({v})" for k, v in PLANE_TRANSFER_OPTIONS.items())
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: {allowed}")
+        radius = rng.uniform(*self.distance_range)
+        heading = rng.uniform(-math.pi, math.pi)
+        task = {
+            "target": (radius * math.cos(heading), radius * math.sin(heading)),
+            "initial_swing": (0.0, 0.0),
+            "initial_swing_rate": (0.0, 0.0),
+        }
+        for key, value in options.items():
+            task[key] = _finite_pair(key, value)
+        if math.hypot(*task["target"]) > self.max_distance:
+            raise ValueError(
+                f"reset option 'target' must be within {self.max_distance} m, got {task['target']}"
+            )
+        if max(abs(a) for a in task["initial_swing"]) >= math.pi / 2:
+            raise ValueError(
+                f"reset option 'initial_swing' angles must be within (-pi/2, pi/2) rad, "
+                f"got {task['initial_swing']}"
+            )
+        return task

@@ -1,37 +1,23 @@
-"""Batched simulation of the 1D transfer shared by the single and the vector env.
-
-Everything an env step does -- actuator mapping, integration, task, settling, reward,
-observation -- lives here once, for ``n`` cranes at a time; the Gymnasium classes are thin
-shells around it (the single env is ``n = 1``).
-"""
+"""The planar (1D) crane's part of the shared transfer core."""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from crane_gym.errors import SimulationDivergedError
+from crane_gym.envs.transfer_core import TransferCore, make_task
 from crane_gym.models import planar
 from crane_gym.models.actuators import make_actuator
-from crane_gym.models.integrators import rk4
 from crane_gym.models.parameters import PRESET_ACTUATORS, make_params
-from crane_gym.reward import potential
 from crane_gym.tasks import TransferTask
 
+SQRT2 = float(np.sqrt(2.0))
 OBSERVATION_NAMES = ("position_error", "trolley_x_dot", "theta", "theta_dot", "rope_length")
 
 
-def _check_period(dt: float, substeps: int) -> None:
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 1.0):
-        raise ValueError(f"dt (control period) must be a number in (0, 1] s, got {dt!r}")
-    if not (isinstance(substeps, (int, np.integer)) and 1 <= substeps <= 1000):
-        raise ValueError(f"substeps must be an integer in [1, 1000], got {substeps!r}")
-
-
-class PlanarTransferCore:
+class PlanarTransferCore(TransferCore):
     """``n`` planar cranes doing rest-to-rest transfers.
 
     Parameters
@@ -52,6 +38,10 @@ class PlanarTransferCore:
         Overrides of :class:`crane_gym.tasks.TransferTask`'s fields.
     """
 
+    state_names = planar.STATE_NAMES
+    observation_names = OBSERVATION_NAMES
+    action_dim = 1
+
     def __init__(
         self,
         n: int,
@@ -62,122 +52,69 @@ class PlanarTransferCore:
         substeps: int = 5,
         task: dict[str, Any] | None = None,
     ) -> None:
-        self.params = make_params(preset, params)
+        crane = make_params(preset, params)
         self.actuator = make_actuator(PRESET_ACTUATORS[preset] if actuator is None else actuator)
-        _check_period(dt, substeps)
-        self.dt = float(dt)
-        self.substeps = int(substeps)
-        if task is not None and not isinstance(task, dict):
-            raise TypeError(f"task must be a dict of TransferTask fields, got {type(task).__name__}")
-        try:
-            self.task = TransferTask(**(task or {}))
-        except TypeError as exc:
-            raise ValueError(f"bad task settings {task!r}: {exc}") from None
-        self.max_steps = int(round(self.task.time_limit / self.dt))
-        self.hold_steps = int(math.ceil(self.task.hold_time / self.dt - 1e-9))
-        self.n = n
-        self.state = np.zeros((n, 4))
-        self.target = np.zeros(n)
-        self.steps = np.zeros(n, dtype=np.int64)
-        self.settled_steps = np.full(n, -1, dtype=np.int64)
-        self.phi = np.zeros(n)
+        super().__init__(n, crane, dt, substeps, make_task(TransferTask, task))
 
-    # -- derived quantities -------------------------------------------------------------
-    def position_error(self) -> NDArray[np.float64]:
-        """Trolley position minus target [m]."""
-        return self.state[:, planar.X] - self.target
+    def _start(self, i: int, task: dict[str, Any]) -> None:
+        self.state[i] = (0.0, 0.0, task["initial_swing"], task["initial_swing_rate"])
+        self.target[i] = task["distance"]
 
-    def swing_amplitude(self) -> NDArray[np.float64]:
-        """Swing amplitude [rad]."""
+    def _command(self, u: NDArray) -> NDArray:
+        return self.actuator.command(u[:, 0], self.state, self.params, self.dt)
+
+    def _derivative(self, y: NDArray, command: Any, t: float) -> NDArray:
+        return self.actuator.derivative(y, command, self.params)
+
+    def error_vector(self) -> NDArray:
+        return self.state[:, [planar.X]] - self.target
+
+    def trolley_velocity(self) -> NDArray:
+        return self.state[:, [planar.X_DOT]]
+
+    def swing_angle(self) -> NDArray:
+        return np.abs(self.state[:, planar.THETA])
+
+    def _amplitude_of(self, state: NDArray) -> NDArray:
         p = self.params
         return planar.swing_amplitude(
-            self.state[:, planar.THETA], self.state[:, planar.THETA_DOT], p.rope_length, p.gravity
+            state[:, planar.THETA], state[:, planar.THETA_DOT], p.rope_length, p.gravity
         )
 
-    def signals(self) -> dict[str, NDArray]:
-        """What the metrics read, per crane: ``time`` [s], ``position_error`` [m],
-        ``trolley_speed`` [m/s], ``swing_angle`` and ``swing_amplitude`` [rad]."""
-        return {
-            "time": self.steps * self.dt,
-            "position_error": self.position_error(),
-            "trolley_speed": np.abs(self.state[:, planar.X_DOT]),
-            "swing_angle": np.abs(self.state[:, planar.THETA]),
-            "swing_amplitude": self.swing_amplitude(),
-        }
-
-    def _potential(self) -> NDArray[np.float64]:
+    def speed_bound(self) -> float:
         p = self.params
-        return potential(self.position_error(), self.swing_amplitude(), p.rope_length, p.max_speed)
+        if self.actuator.name != "force":
+            return p.max_speed
+        # |x''| <= (F_max + m (l theta'^2 + g)) / M with |theta'| < sqrt(2) omega (amplitude
+        # below 90 deg),
+        # plus the pivot damping's share.
+        accel = (
+            p.max_force
+            + p.payload_mass * (3.0 * p.gravity + p.rope_length * p.damping_rate * SQRT2 * p.omega)
+        ) / p.trolley_mass
+        return accel * self.task.time_limit
+
+    def observation_bounds(self) -> NDArray:
+        p = self.params
+        v = self.speed_bound() * (1.0 + 1e-6)
+        return np.array([self.travel_bound(), v, np.pi / 2, SQRT2 * p.omega, p.rope_length])
+
+    def rope_length(self) -> NDArray:
+        return np.full(self.n, self.params.rope_length)
 
     def observe(self) -> NDArray[np.float32]:
         """Observations, shape (n, 5), layout :data:`OBSERVATION_NAMES`."""
         s = self.state
-        obs = np.stack(
+        obs = np.column_stack(
             (
-                self.position_error(),
+                self.error_vector()[:, 0],
                 s[:, planar.X_DOT],
                 s[:, planar.THETA],
                 s[:, planar.THETA_DOT],
-                np.full(self.n, self.params.rope_length),
-            ),
-            axis=1,
+                self.rope_length(),
+            )
         )
         return obs.astype(np.float32)
-
-    # -- transitions --------------------------------------------------------------------
-    def reset_one(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, float]:
-        """Start a new transfer for crane ``i``; returns the task drawn."""
-        task = self.task.sample(rng, options)
-        self.state[i] = (0.0, 0.0, task["initial_swing"], task["initial_swing_rate"])
-        self.target[i] = task["distance"]
-        self.steps[i] = 0
-        self.settled_steps[i] = -1
-        self._update_settling(np.array([i]))
-        self.phi[i] = self._potential()[i]
-        return task
-
-    def _update_settling(self, idx: NDArray[np.int64]) -> None:
-        settled = self.task.in_settled_set(
-            self.position_error()[idx], self.state[idx, planar.X_DOT], self.swing_amplitude()[idx]
-        )
-        self.settled_steps[idx] = np.where(settled, self.settled_steps[idx] + 1, -1)
-
-    def step(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
-        """Advance all cranes by one control period under normalized actions ``u`` (n,).
-
-        Returns reward, terminated, truncated and per-crane info arrays.
-        """
-        p, act = self.params, self.actuator
-        command = act.command(u, self.state, p, self.dt)
-        new = rk4(lambda y: act.derivative(y, command, p), self.state, self.dt, self.substeps)
-        # A rope angle beyond +-pi means the payload went over the pivot: outside what a
-        # rigid-rope crane model describes, and in practice the mark of a blown-up step.
-        bad = ~np.all(np.isfinite(new), axis=1) | (np.abs(new[:, planar.THETA]) > np.pi)
-        if np.any(bad):
-            i = int(np.flatnonzero(bad)[0])
-            raise SimulationDivergedError(
-                f"simulation diverged at step {int(self.steps[i]) + 1} of crane {i}: state "
-                f"{dict(zip(planar.STATE_NAMES, self.state[i].tolist()))} became "
-                f"{new[i].tolist()} under command {float(np.asarray(command)[i])!r} (finite with "
-                f"|theta| <= pi allowed); try a shorter dt or more substeps (now {self.substeps})"
-            )
-        self.state = new
-        self.steps += 1
-        self._update_settling(np.arange(self.n))
-        phi = self._potential()
-        progress = phi - self.phi
-        self.phi = phi
-        reward = progress - self.dt
-        terminated = self.settled_steps >= self.hold_steps
-        truncated = (self.steps >= self.max_steps) & ~terminated
-        info = {
-            **self.signals(),
-            "settled": self.settled_steps >= 0,
-            "reward_time": np.full(self.n, -self.dt),
-            "reward_progress": progress,
-            "is_success": terminated.copy(),
-        }
-        return reward, terminated, truncated, info
 
     def state_dict(self, i: int) -> dict[str, float]:
         """Physical state of crane ``i`` by name, SI units, ``z`` up from the pivot."""
@@ -187,7 +124,7 @@ class PlanarTransferCore:
         pvx, pvz = planar.payload_velocity(s, l)
         return {
             "time": float(self.steps[i] * self.dt),
-            "target_x": float(self.target[i]),
+            "target_x": float(self.target[i, 0]),
             "trolley_x": float(s[planar.X]),
             "trolley_x_dot": float(s[planar.X_DOT]),
             "rope_length": float(l),
@@ -199,13 +136,3 @@ class PlanarTransferCore:
             "theta": float(s[planar.THETA]),
             "theta_dot": float(s[planar.THETA_DOT]),
         }
-
-
-def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
-    """Validate actions: the given shape, finite; values beyond [-1, 1] saturate."""
-    a = np.asarray(actions, dtype=np.float64)
-    if a.shape != shape:
-        raise ValueError(f"action must have shape {shape}, got shape {a.shape}: {actions!r}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"action must be finite, got {actions!r}")
-    return np.clip(a, -1.0, 1.0)

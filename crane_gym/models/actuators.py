@@ -27,6 +27,23 @@ from crane_gym.models.parameters import PlanarCraneParams
 ACTUATORS = ("acceleration", "velocity", "force")
 
 
+def axis_command(name: str, u: NDArray, speed: NDArray, params: PlanarCraneParams, dt: float) -> NDArray:
+    """Held command of a stiff drive on one axis (``"acceleration"`` or ``"velocity"``) for
+    actions ``u`` and present axis speeds ``speed`` (see the module table)."""
+    if name == "acceleration":
+        lo = (-params.max_speed - speed) / dt
+        hi = (params.max_speed - speed) / dt
+        return np.clip(u * params.max_accel, np.minimum(lo, 0.0), np.maximum(hi, 0.0))
+    return u * params.max_speed
+
+
+def axis_accel(name: str, speed: NDArray, command: NDArray, params: PlanarCraneParams) -> NDArray:
+    """Axis acceleration [m/s^2] of a stiff drive under its held command."""
+    if name == "acceleration":
+        return command
+    return (command - speed) / params.servo_time_constant
+
+
 @dataclass(frozen=True)
 class Actuator:
     """One actuator model; use :func:`make_actuator` to build one by name."""
@@ -36,22 +53,15 @@ class Actuator:
     def command(self, u: NDArray, state: NDArray, params: PlanarCraneParams, dt: float) -> NDArray:
         """Physical command held over the next control period, for actions ``u`` of shape (n,)
         and states of shape (n, 4): acceleration [m/s^2], speed [m/s] or force [N]."""
-        if self.name == "acceleration":
-            v = state[..., planar.X_DOT]
-            lo = (-params.max_speed - v) / dt
-            hi = (params.max_speed - v) / dt
-            return np.clip(u * params.max_accel, np.minimum(lo, 0.0), np.maximum(hi, 0.0))
-        if self.name == "velocity":
-            return u * params.max_speed
-        return u * params.max_force
+        if self.name == "force":
+            return u * params.max_force
+        return axis_command(self.name, u, state[..., planar.X_DOT], params, dt)
 
     def trolley_accel(self, state: NDArray, command: NDArray, params: PlanarCraneParams) -> NDArray:
         """Trolley acceleration [m/s^2] in ``state`` under the held physical ``command``."""
-        if self.name == "acceleration":
-            return command
-        if self.name == "velocity":
-            return (command - state[..., planar.X_DOT]) / params.servo_time_constant
-        return planar.trolley_acceleration_under_force(state, command, params)
+        if self.name == "force":
+            return planar.trolley_acceleration_under_force(state, command, params)
+        return axis_accel(self.name, state[..., planar.X_DOT], command, params)
 
     def derivative(self, state: NDArray, command: NDArray, params: PlanarCraneParams) -> NDArray:
         """State derivative under the held command."""

@@ -1,0 +1,86 @@
+"""``CraneGym/Crane2D-v0``: trolley and girder moving together, the payload a spherical
+pendulum."""
+
+from __future__ import annotations
+
+from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
+from crane_gym.envs.spatial_core import SpatialTransferCore
+
+
+class Crane2DEnv(TransferEnv):
+    """
+    ## Description
+
+    An overhead crane whose trolley (``x``, along the girder) and girder (``y``, along the
+    runway) move at the same time. The payload is a point mass on a rigid rope of constant
+    length, a spherical pendulum on a pivot moving in the plane, fully nonlinear
+    (:mod:`crane_gym.models.spatial`). The task is a rest-to-rest transfer to a target in
+    the plane.
+
+    Swing angles, singularity-free at the hanging position: ``alpha`` swings in the x-z
+    plane, positive when the payload hangs behind the trolley towards ``-x`` (the 1D
+    crane's ``theta``); ``beta`` swings out of it, positive towards ``-y``. The payload is at
+    ``(x - l sin(alpha) cos(beta), y - l sin(beta), -l cos(alpha) cos(beta))``, ``z`` up.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``: the x and y drive commands, each mapped as the 1D
+    crane's (``"acceleration"``: ``a = u * max_accel`` with the speed clip;
+    ``"velocity"``: servo to ``u * max_speed``). Values beyond [-1, 1] saturate.
+
+    ## Observation Space
+
+    ``Box(-inf, inf, (9,), float32)``:
+
+    | index | observation                             | unit  |
+    |-------|-----------------------------------------|-------|
+    | 0, 1  | trolley position minus target (x, y)     | m     |
+    | 2, 3  | trolley velocity (x, y)                  | m/s   |
+    | 4, 5  | swing angle ``alpha`` and its rate       | rad, rad/s |
+    | 6, 7  | swing angle ``beta`` and its rate        | rad, rad/s |
+    | 8     | rope length                              | m     |
+
+    ## Rewards
+
+    The one reward of :mod:`crane_gym.reward` with ``|e|`` the distance to the target and
+    ``A`` the swing amplitude over both axes (the angle from the vertical at which the
+    swing energy would be all potential).
+
+    ## Starting State
+
+    At rest at the origin; the target drawn at a distance uniform in
+    ``task["distance_range"]`` (default 0.5-2.5 m) in a uniformly random direction.
+    ``reset(options=...)`` accepts ``target`` ``(dx, dy)`` [m], ``initial_swing``
+    ``(alpha, beta)`` [rad] and ``initial_swing_rate`` [rad/s].
+
+    ## Episode End
+
+    Termination when settled (distance <= 1 cm, speed <= 1 cm/s, swing amplitude
+    <= 0.5 deg, held 1 s); truncation at ``task["time_limit"]`` (40 s). A non-finite state
+    raises :class:`crane_gym.errors.SimulationDivergedError`.
+
+    ## Arguments
+
+    ```python
+    gym.make("CraneGym/Crane2D-v0", preset="paper000", params=None,
+             actuator="acceleration", dt=0.05, substeps=5, task=None)
+    ```
+
+    As for ``CraneGym/Crane1D-v0``; the limits apply per axis.
+
+    ## Vectorized environment
+
+    ``gym.make_vec("CraneGym/Crane2D-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+
+    ## Version History
+
+    * v0: initial version (point-mass payload; acceleration and velocity drives).
+    """
+
+    core_cls = SpatialTransferCore
+
+
+class Crane2DVectorEnv(TransferVectorEnv):
+    """``num_envs`` copies of :class:`Crane2DEnv` simulated as one batch."""
+
+    core_cls = SpatialTransferCore

@@ -1,0 +1,130 @@
+"""The 2D crane's (trolley and girder together) part of the shared transfer core."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from crane_gym.envs.transfer_core import TransferCore, make_task
+from crane_gym.models import spatial
+from crane_gym.models.actuators import axis_accel, axis_command
+from crane_gym.models.parameters import make_params
+from crane_gym.tasks import PlaneTransferTask
+
+OBSERVATION_NAMES = (
+    "error_x",
+    "error_y",
+    "trolley_x_dot",
+    "trolley_y_dot",
+    "alpha",
+    "alpha_dot",
+    "beta",
+    "beta_dot",
+    "rope_length",
+)
+SPATIAL_ACTUATORS = ("acceleration", "velocity")
+BETA_LIMIT = float(np.radians(80.0))
+
+
+class SpatialTransferCore(TransferCore):
+    """``n`` cranes moving trolley (x) and girder (y) at once, point payload on a rigid rope.
+
+    Parameters are those of :class:`~crane_gym.envs.planar_core.PlanarTransferCore`; the
+    speed and acceleration limits and the servo apply to each axis, and ``actuator`` is
+    ``"acceleration"`` (default) or ``"velocity"``.
+    """
+
+    state_names = spatial.STATE_NAMES
+    observation_names = OBSERVATION_NAMES
+    action_dim = 2
+    target_dim = 2
+
+    def __init__(
+        self,
+        n: int,
+        preset: str = "paper000",
+        params: dict[str, Any] | None = None,
+        actuator: str = "acceleration",
+        dt: float = 0.05,
+        substeps: int = 5,
+        task: dict[str, Any] | None = None,
+    ) -> None:
+        if actuator not in SPATIAL_ACTUATORS:
+            raise ValueError(f"unknown actuator {actuator!r}; allowed: {', '.join(SPATIAL_ACTUATORS)}")
+        self.actuator = actuator
+        super().__init__(n, make_params(preset, params), dt, substeps, make_task(PlaneTransferTask, task))
+        self._speed_cols = [spatial.X_DOT, spatial.Y_DOT]
+
+    def _start(self, i: int, task: dict[str, Any]) -> None:
+        (a, b), (ad, bd) = task["initial_swing"], task["initial_swing_rate"]
+        self.state[i] = (0.0, 0.0, 0.0, 0.0, a, ad, b, bd)
+        self.target[i] = task["target"]
+
+    def _command(self, u: NDArray) -> NDArray:
+        return axis_command(self.actuator, u, self.state[:, self._speed_cols], self.params, self.dt)
+
+    def _derivative(self, y: NDArray, command: Any, t: float) -> NDArray:
+        p = self.params
+        accel = axis_accel(self.actuator, y[:, self._speed_cols], command, p)
+        return spatial.state_derivative(y, accel[:, 0], accel[:, 1], p.rope_length, p.gravity, p.damping_rate)
+
+    def error_vector(self) -> NDArray:
+        return self.state[:, [spatial.X, spatial.Y]] - self.target
+
+    def trolley_velocity(self) -> NDArray:
+        return self.state[:, self._speed_cols]
+
+    def swing_angle(self) -> NDArray:
+        return spatial.swing_angle(self.state[:, spatial.ALPHA], self.state[:, spatial.BETA])
+
+    def observation_bounds(self) -> NDArray:
+        p = self.params
+        e, v, rate = self.travel_bound(), self.speed_bound() * (1.0 + 1e-6), np.sqrt(2.0) * p.omega
+        # cos(beta)^2 alpha'^2 + beta'^2 < 2 omega^2 while the amplitude is below 90 deg.
+        return np.array([e, e, v, v, np.pi / 2, rate / np.cos(BETA_LIMIT), BETA_LIMIT, rate, p.rope_length])
+
+    def _amplitude_of(self, s: NDArray) -> NDArray:
+        p = self.params
+        return spatial.swing_amplitude(
+            s[:, spatial.ALPHA], s[:, spatial.ALPHA_DOT], s[:, spatial.BETA], s[:, spatial.BETA_DOT],
+            p.rope_length, p.gravity,
+        )  # fmt: skip
+
+    def rope_length(self) -> NDArray:
+        return np.full(self.n, self.params.rope_length)
+
+    model_range = "swing amplitude below 90 deg and |beta| below 80 deg"
+
+    def _out_of_model(self, state: NDArray) -> NDArray:
+        # Beyond 80 deg of beta the rope is nearly horizontal sideways, where the two-angle
+        # representation approaches its singularity (beta = 90 deg).
+        return super()._out_of_model(state) | (np.abs(state[:, spatial.BETA]) >= BETA_LIMIT)
+
+    def observe(self) -> NDArray[np.float32]:
+        """Observations, shape (n, 9), layout :data:`OBSERVATION_NAMES`."""
+        s = self.state
+        cols = [
+            spatial.X_DOT,
+            spatial.Y_DOT,
+            spatial.ALPHA,
+            spatial.ALPHA_DOT,
+            spatial.BETA,
+            spatial.BETA_DOT,
+        ]
+        return np.column_stack((self.error_vector(), s[:, cols], self.rope_length())).astype(np.float32)
+
+    def state_dict(self, i: int) -> dict[str, float]:
+        """Physical state of crane ``i`` by name, SI units, ``z`` up from the pivot."""
+        s = self.state[i]
+        l = self.params.rope_length
+        pos, vel = spatial.payload_kinematics(s, l)
+        out = {"time": float(self.steps[i] * self.dt), "target_x": float(self.target[i, 0])}
+        out["target_y"] = float(self.target[i, 1])
+        out.update({name: float(v) for name, v in zip(self.state_names, s)})
+        out.update({"rope_length": float(l), "rope_length_dot": 0.0})
+        for k, axis in enumerate("xyz"):
+            out[f"payload_{axis}"] = float(pos[k])
+            out[f"payload_{axis}_dot"] = float(vel[k])
+        return out
