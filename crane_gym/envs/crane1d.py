@@ -75,7 +75,7 @@ class Crane1DEnv(TransferEnv):
 
     ```python
     gym.make("CraneGym/Crane1D-v0", preset="paper000", params=None, actuator=None,
-             dt=0.05, substeps=5, task=None)
+             dt=0.05, substeps=None, task=None)
     ```
 
     * ``preset``: ``"paper000"`` (default: 1.628 m chain, 60 kg, 0.30 m/s, acceleration
@@ -83,7 +83,8 @@ class Crane1DEnv(TransferEnv):
       force drive); see :data:`crane_gym.models.parameters.PRESETS`.
     * ``params``: dict of overrides of :class:`crane_gym.models.PlanarCraneParams` fields.
     * ``actuator``: ``"acceleration"``, ``"velocity"`` or ``"force"``; default the preset's.
-    * ``dt``: control period [s]; ``substeps``: RK4 steps per period.
+    * ``dt``: control period [s]; ``substeps``: RK4 steps per period (default: enough
+      that one step spans at most 0.025 rad of swing phase, ``h sqrt(g/l) <= 0.025``).
     * ``task``: dict of overrides of :class:`crane_gym.tasks.TransferTask` fields.
 
     The unwrapped env exposes ``params``, ``dt``, ``actuator``, ``task`` and

@@ -63,7 +63,7 @@ class Crane2DEnv(TransferEnv):
 
     ```python
     gym.make("CraneGym/Crane2D-v0", preset="paper000", params=None,
-             actuator="acceleration", dt=0.05, substeps=5, task=None)
+             actuator="acceleration", dt=0.05, substeps=None, task=None)
     ```
 
     As for ``CraneGym/Crane1D-v0``; the limits apply per axis.

@@ -32,8 +32,9 @@ class PlanarTransferCore(TransferCore):
         ``"acceleration"``, ``"velocity"`` or ``"force"``; default: the preset's.
     dt : float
         Control period [s].
-    substeps : int
-        RK4 steps per control period.
+    substeps : int, optional
+        RK4 steps per control period; default: enough for ``h omega <= 0.025`` (5 on the
+        paper-000 rig at 50 ms, 12 on paper 001's 0.3 m rope).
     task : dict, optional
         Overrides of :class:`crane_gym.tasks.TransferTask`'s fields.
     """
@@ -49,7 +50,7 @@ class PlanarTransferCore(TransferCore):
         params: dict[str, Any] | None = None,
         actuator: str | None = None,
         dt: float = 0.05,
-        substeps: int = 5,
+        substeps: int | None = None,
         task: dict[str, Any] | None = None,
     ) -> None:
         crane = make_params(preset, params)

@@ -51,6 +51,11 @@ class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._core.dt
 
     @property
+    def substeps(self) -> int:
+        """RK4 steps per control period."""
+        return self._core.substeps
+
+    @property
     def actuator(self):
         """The actuator model in use."""
         return self._core.actuator
@@ -111,6 +116,7 @@ class TransferVectorEnv(VectorEnv):
     params = TransferEnv.params
     dt = TransferEnv.dt
     actuator = TransferEnv.actuator
+    substeps = TransferEnv.substeps
     task = TransferEnv.task
 
     def state_dict(self, index: int = 0) -> dict[str, float]:

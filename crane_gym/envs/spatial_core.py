@@ -48,7 +48,7 @@ class SpatialTransferCore(TransferCore):
         params: dict[str, Any] | None = None,
         actuator: str = "acceleration",
         dt: float = 0.05,
-        substeps: int = 5,
+        substeps: int | None = None,
         task: dict[str, Any] | None = None,
     ) -> None:
         if actuator not in SPATIAL_ACTUATORS:

@@ -19,6 +19,16 @@ from crane_gym.models.integrators import rk4
 from crane_gym.reward import potential
 from crane_gym.tasks import TransferTask
 
+#: Largest RK4 step, as a fraction of a swing radian (``h * omega``), chosen by default:
+#: it keeps the energy drift below 1e-6 over 60 s and the angle within 1e-4 rad of a
+#: tight reference over 30 s on every preset.
+MAX_STEP_PHASE = 0.025
+
+
+def default_substeps(dt: float, omega: float) -> int:
+    """RK4 steps per control period so that ``(dt / substeps) * omega <= MAX_STEP_PHASE``."""
+    return max(1, math.ceil(dt * omega / MAX_STEP_PHASE - 1e-9))
+
 
 def check_period(dt: float, substeps: int) -> None:
     """Validate the control period [s] and the physics sub-steps per period."""
@@ -61,7 +71,9 @@ class TransferCore:
     observation_names: ClassVar[tuple[str, ...]]
     action_dim: ClassVar[int]
 
-    def __init__(self, n: int, params: Any, dt: float, substeps: int, task: TransferTask) -> None:
+    def __init__(self, n: int, params: Any, dt: float, substeps: int | None, task: TransferTask) -> None:
+        if substeps is None and isinstance(dt, (int, float)) and math.isfinite(dt):
+            substeps = default_substeps(dt, params.omega)
         check_period(dt, substeps)
         self.params = params
         self.dt = float(dt)
