@@ -63,6 +63,12 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     )
     print(f"\n{args.env} {json.dumps(env_kwargs)}; tasks: distances {list(args.distances)} m\n")
     print(format_table({name: r.summary for name, r in results.items()}))
+    if args.plot:
+        from crane_gym.render.plots import plot_trajectories
+
+        first = {name: r.trajectories[0] for name, r in results.items()}
+        path = plot_trajectories(first, args.plot, f"{args.env}, distance {args.distances[0]} m")
+        print(f"\nplot of the first task written to {path}")
     if args.per_episode:
         for name, r in results.items():
             print(f"\n{name}:")
@@ -95,6 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--per-episode", action="store_true", help="also print every episode")
+    ev.add_argument("--plot", metavar="FILE", help="save a trajectory plot of the first task (e.g. plot.png)")
     ev.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     ev.set_defaults(func=_cmd_evaluate)
     return parser

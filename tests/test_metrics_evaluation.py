@@ -107,6 +107,14 @@ def test_cli_prints_the_table_with_both_reference_policies(capsys):
     assert zv_cells[6] == "100%"
 
 
+def test_cli_writes_a_trajectory_plot(tmp_path, capsys):
+    path = tmp_path / "plot.png"
+    assert main(["evaluate", "--distances", "1.8", "--no-progress", "--plot", str(path)]) == 0
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert path.stat().st_size > 10_000
+    assert str(path) in capsys.readouterr().out
+
+
 def test_cli_reports_bad_input_cleanly(capsys):
     assert main(["evaluate", "--policies", "pid", "--no-progress"]) == 2
     assert "unknown controller 'pid'" in capsys.readouterr().err

@@ -1,0 +1,1 @@
+"""Drawing: trajectory plots (matplotlib)."""
