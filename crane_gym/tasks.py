@@ -28,6 +28,18 @@ def _finite_float(name: str, value: Any) -> float:
     return out
 
 
+def check_options(options: Any, allowed: dict[str, str]) -> dict[str, Any]:
+    """Reset options as a dict, refusing unknown keys with the allowed ones and their units."""
+    options = {} if options is None else options
+    if not isinstance(options, dict):
+        raise TypeError(f"reset options must be a dict, got {type(options).__name__}")
+    unknown = set(options) - set(allowed)
+    if unknown:
+        listed = ", ".join(f"{k} ({v})" for k, v in allowed.items())
+        raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: {listed}")
+    return options
+
+
 @dataclass(frozen=True)
 class TransferTask:
     """A rest-to-rest transfer of the payload over a distance.
@@ -79,13 +91,7 @@ class TransferTask:
         The draw always consumes the same random numbers, so an option never shifts the
         random stream of later resets.
         """
-        options = {} if options is None else options
-        if not isinstance(options, dict):
-            raise TypeError(f"reset options must be a dict, got {type(options).__name__}")
-        unknown = set(options) - set(TRANSFER_OPTIONS)
-        if unknown:
-            allowed = ", ".join(f"{k} ({v})" for k, v in TRANSFER_OPTIONS.items())
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: {allowed}")
+        options = check_options(options, TRANSFER_OPTIONS)
         magnitude = rng.uniform(*self.distance_range)
         sign = 1.0 if rng.random() < 0.5 else -1.0
         task = {"distance": sign * magnitude, "initial_swing": 0.0, "initial_swing_rate": 0.0}
@@ -141,13 +147,7 @@ class PlaneTransferTask(TransferTask):
 
     def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
         """Draw a task; entries given in ``options`` replace the drawn ones."""
-        options = {} if options is None else options
-        if not isinstance(options, dict):
-            raise TypeError(f"reset options must be a dict, got {type(options).__name__}")
-        unknown = set(options) - set(PLANE_TRANSFER_OPTIONS)
-        if unknown:
-            allowed = ", ".join(f"{k} ({v})" for k, v in PLANE_TRANSFER_OPTIONS.items())
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: {allowed}")
+        options = check_options(options, PLANE_TRANSFER_OPTIONS)
         radius = rng.uniform(*self.distance_range)
         heading = rng.uniform(-math.pi, math.pi)
         task = {
