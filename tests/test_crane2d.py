@@ -182,3 +182,25 @@ def test_determinism_and_bad_options():
     with pytest.raises(ValueError, match=r"shape \(2,\)"):
         env.reset(seed=0)
         env.step(np.zeros(1, np.float32))
+
+
+@pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
+@pytest.mark.parametrize("overrides", [{}, {"pivot_damping": 5.0, "rope_length": 2.5}])
+def test_linearization_equals_finite_differences(actuator, overrides):
+    from crane_gym.envs.spatial_core import SpatialTransferCore, linearize
+
+    core = SpatialTransferCore(1, params=overrides, actuator=actuator)
+    A, B = linearize(core.params, actuator)
+
+    def f(state, command):
+        return core._derivative(state[None, :], command[None, :], 0.0)[0]
+
+    x0, u0, h = np.zeros(8), np.zeros(2), 1e-6
+    A_fd = np.column_stack([(f(x0 + h * e, u0) - f(x0 - h * e, u0)) / (2 * h) for e in np.eye(8)])
+    B_fd = np.column_stack([(f(x0, u0 + h * e) - f(x0, u0 - h * e)) / (2 * h) for e in np.eye(2)])
+    np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(B, B_fd, rtol=1e-6, atol=1e-8)
+    # Both axes swing at the pendulum frequency.
+    omega = np.sqrt(core.params.gravity / core.params.rope_length)
+    swing = np.linalg.eigvals(A[np.ix_([4, 5], [4, 5])])
+    assert np.max(np.abs(np.abs(swing) - omega)) < 1e-9

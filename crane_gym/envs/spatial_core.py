@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from crane_gym.envs.transfer_core import TransferCore, make_task
 from crane_gym.models import spatial
-from crane_gym.models.actuators import axis_accel, axis_command
+from crane_gym.models.actuators import axis_accel, axis_command, make_actuator
 from crane_gym.models.parameters import make_params
 from crane_gym.tasks import PlaneTransferTask
 
@@ -128,3 +128,27 @@ class SpatialTransferCore(TransferCore):
             out[f"payload_{axis}"] = float(pos[k])
             out[f"payload_{axis}_dot"] = float(vel[k])
         return out
+
+
+def linearize(params: Any, actuator: str = "acceleration") -> tuple[NDArray, NDArray]:
+    """Analytic ``A`` (8x8) and ``B`` (8x2) of the 2D crane about the hanging rest state, the
+    inputs in the drives' physical units.
+
+    At rest the two axes decouple (the coupling terms of :mod:`crane_gym.models.spatial`
+    are all second order), so each axis is the planar crane's linearization
+    (:meth:`crane_gym.models.Actuator.linearize`) on ``[x, x', alpha, alpha']`` and
+    ``[y, y', beta, beta']``.
+    """
+    if actuator not in SPATIAL_ACTUATORS:
+        raise ValueError(f"unknown actuator {actuator!r}; allowed: {', '.join(SPATIAL_ACTUATORS)}")
+    a1, b1 = make_actuator(actuator).linearize(params)
+    A, B = np.zeros((8, 8)), np.zeros((8, 2))
+    for k, idx in enumerate(
+        (
+            [spatial.X, spatial.X_DOT, spatial.ALPHA, spatial.ALPHA_DOT],
+            [spatial.Y, spatial.Y_DOT, spatial.BETA, spatial.BETA_DOT],
+        )
+    ):
+        A[np.ix_(idx, idx)] = a1
+        B[idx, k] = b1[:, 0]
+    return A, B
