@@ -193,7 +193,7 @@ def test_linearization_equals_finite_differences(actuator, overrides):
     A, B = linearize(core.params, actuator)
 
     def f(state, command):
-        return core._derivative(state[None, :], command[None, :], 0.0)[0]
+        return core._derivative(state[None, :], command[None, :])[0]
 
     x0, u0, h = np.zeros(8), np.zeros(2), 1e-6
     A_fd = np.column_stack([(f(x0 + h * e, u0) - f(x0 - h * e, u0)) / (2 * h) for e in np.eye(8)])

@@ -64,7 +64,7 @@ class PlanarTransferCore(TransferCore):
     def _command(self, u: NDArray) -> NDArray:
         return self.actuator.command(u[:, 0], self.state, self.params, self.dt)
 
-    def _derivative(self, y: NDArray, command: Any, t: float) -> NDArray:
+    def _derivative(self, y: NDArray, command: Any) -> NDArray:
         return self.actuator.derivative(y, command, self.params)
 
     def error_vector(self) -> NDArray:
@@ -86,9 +86,8 @@ class PlanarTransferCore(TransferCore):
         p = self.params
         if self.actuator.name != "force":
             return p.max_speed
-        # |x''| <= (F_max + m (l theta'^2 + g)) / M with |theta'| < sqrt(2) omega (amplitude
-        # below 90 deg),
-        # plus the pivot damping's share.
+        # |x''| <= (F_max + m (l theta'^2 + g)) / M plus the pivot damping's share, with
+        # |theta'| < sqrt(2) omega while the amplitude stays below 90 deg.
         accel = (
             p.max_force
             + p.payload_mass * (3.0 * p.gravity + p.rope_length * p.damping_rate * SQRT2 * p.omega)

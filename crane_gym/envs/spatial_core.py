@@ -65,7 +65,7 @@ class SpatialTransferCore(TransferCore):
     def _command(self, u: NDArray) -> NDArray:
         return axis_command(self.actuator, u, self.state[:, self._speed_cols], self.params, self.dt)
 
-    def _derivative(self, y: NDArray, command: Any, t: float) -> NDArray:
+    def _derivative(self, y: NDArray, command: Any) -> NDArray:
         p = self.params
         accel = axis_accel(self.actuator, y[:, self._speed_cols], command, p)
         return spatial.state_derivative(y, accel[:, 0], accel[:, 1], p.rope_length, p.gravity, p.damping_rate)

@@ -99,8 +99,8 @@ class TransferCore:
         """Physical command held over the period, for actions ``u`` of shape (n, action_dim)."""
         raise NotImplementedError
 
-    def _derivative(self, y: NDArray, command: Any, t: float) -> NDArray:
-        """State derivative under the held command, ``t`` the time into the period [s]."""
+    def _derivative(self, y: NDArray, command: Any) -> NDArray:
+        """State derivative under the held command."""
         raise NotImplementedError
 
     def error_vector(self) -> NDArray:
@@ -165,9 +165,9 @@ class TransferCore:
             "swing_amplitude": self.swing_amplitude(),
         }
 
-    def _potential(self) -> NDArray[np.float64]:
+    def _potential(self, sig: dict[str, NDArray]) -> NDArray[np.float64]:
         return potential(
-            self.position_error(), self.swing_amplitude(), self.rope_length(), self.params.max_speed
+            sig["position_error"], sig["swing_amplitude"], self.rope_length(), self.params.max_speed
         )
 
     def reset_one(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
@@ -176,25 +176,22 @@ class TransferCore:
         self._start(i, task)
         self.steps[i] = 0
         self.settled_steps[i] = -1
-        self._update_settling(np.array([i]))
-        self.phi[i] = self._potential()[i]
+        sig = self.signals()
+        self._update_settling(np.array([i]), sig)
+        self.phi[i] = self._potential(sig)[i]
         return task
 
-    def _update_settling(self, idx: NDArray[np.int64]) -> None:
-        sig = self.signals()
+    def _update_settling(self, idx: NDArray[np.int64], sig: dict[str, NDArray]) -> None:
         settled = self.task.in_settled_set(
             sig["position_error"][idx], sig["trolley_speed"][idx], sig["swing_amplitude"][idx]
         )
         self.settled_steps[idx] = np.where(settled, self.settled_steps[idx] + 1, -1)
 
-    def _integrate(self, command: Any) -> NDArray:
-        return rk4(lambda y: self._derivative(y, command, 0.0), self.state, self.dt, self.substeps)
-
     def step(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
         """Advance all cranes by one control period under normalized actions ``u``
         (n, action_dim). Returns reward, terminated, truncated and per-crane info arrays."""
         command = self._command(u)
-        new = self._integrate(command)
+        new = rk4(lambda y: self._derivative(y, command), self.state, self.dt, self.substeps)
         bad = ~np.all(np.isfinite(new), axis=1)
         bad[~bad] = self._out_of_model(new[~bad])
         if np.any(bad):
@@ -207,22 +204,20 @@ class TransferCore:
             )
         self.state = new
         self.steps += 1
-        self._after_step()
-        self._update_settling(np.arange(self.n))
-        phi = self._potential()
+        # One evaluation of the signals serves settling, reward and info.
+        sig = self.signals()
+        self._update_settling(np.arange(self.n), sig)
+        phi = self._potential(sig)
         progress = phi - self.phi
         self.phi = phi
         reward = progress - self.dt
         terminated = self.settled_steps >= self.hold_steps
         truncated = (self.steps >= self.max_steps) & ~terminated
         info = {
-            **self.signals(),
+            **sig,
             "settled": self.settled_steps >= 0,
             "reward_time": np.full(self.n, -self.dt),
             "reward_progress": progress,
             "is_success": terminated.copy(),
         }
         return reward, terminated, truncated, info
-
-    def _after_step(self) -> None:
-        """Hook for cranes with extra bookkeeping after the state advanced."""
