@@ -30,7 +30,8 @@ def evaluate_policies(
     seed: int = 0,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Evaluate the named baseline policies on one task set; returns summaries by name."""
+    """Evaluate the named baseline policies on one task set; returns each one's
+    :class:`~crane_gym.evaluation.Evaluation` by name."""
     import gymnasium as gym
 
     import baselines

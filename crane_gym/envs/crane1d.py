@@ -36,7 +36,8 @@ class Crane1DEnv(TransferEnv):
 
     ## Observation Space
 
-    ``Box(-inf, inf, (5,), float32)``:
+    ``Box(-high, high, (5,), float32)``, ``high`` the model's own limits (travel within the
+    time limit, the speed limit, 90 deg of swing and the rate that swing allows):
 
     | index | observation                                 | unit  |
     |-------|---------------------------------------------|-------|
@@ -69,7 +70,8 @@ class Crane1DEnv(TransferEnv):
     * Termination: the payload is settled -- ``|x - x_t| <= 0.01 m``, ``|x'| <= 0.01 m/s``
       and swing amplitude ``<= 0.5 deg`` -- at every step over a hold of 1 s.
     * Truncation: at ``task["time_limit"]`` (default 40 s).
-    * A non-finite state raises :class:`crane_gym.errors.SimulationDivergedError`.
+    * A non-finite state, or a swing amplitude of 90 deg or more (the rope would go slack),
+      raises :class:`crane_gym.errors.SimulationDivergedError`.
 
     ## Arguments
 
@@ -87,7 +89,7 @@ class Crane1DEnv(TransferEnv):
       that one step spans at most 0.025 rad of swing phase, ``h sqrt(g/l) <= 0.025``).
     * ``task``: dict of overrides of :class:`crane_gym.tasks.TransferTask` fields.
 
-    The unwrapped env exposes ``params``, ``dt``, ``actuator``, ``task`` and
+    The unwrapped env exposes ``params``, ``dt``, ``substeps``, ``actuator``, ``task`` and
     ``state_dict()``, the physical state by name in SI units.
 
     ## Vectorized environment

@@ -30,7 +30,7 @@ class Crane2DEnv(TransferEnv):
 
     ## Observation Space
 
-    ``Box(-inf, inf, (9,), float32)``:
+    ``Box(-high, high, (9,), float32)``, ``high`` the model's own limits as for the 1D crane:
 
     | index | observation                             | unit  |
     |-------|-----------------------------------------|-------|
@@ -56,8 +56,9 @@ class Crane2DEnv(TransferEnv):
     ## Episode End
 
     Termination when settled (distance <= 1 cm, speed <= 1 cm/s, swing amplitude
-    <= 0.5 deg, held 1 s); truncation at ``task["time_limit"]`` (40 s). A non-finite state
-    raises :class:`crane_gym.errors.SimulationDivergedError`.
+    <= 0.5 deg, held 1 s); truncation at ``task["time_limit"]`` (40 s). A non-finite state,
+    a swing amplitude of 90 deg or more, or ``|beta| >= 80 deg`` raises
+    :class:`crane_gym.errors.SimulationDivergedError`.
 
     ## Arguments
 
