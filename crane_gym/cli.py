@@ -83,6 +83,21 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from crane_gym.reproduce import reproduce
+
+    reports = reproduce(args.papers or None, args.out, progress=not args.no_progress)
+    text = "\n".join(r.to_markdown() for r in reports)
+    print(text)
+    if args.out:
+        from pathlib import Path
+
+        path = Path(args.out) / "REPORT.md"
+        path.write_text(text)
+        print(f"report and figures written to {path.parent}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="crane-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -105,6 +120,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--plot", metavar="FILE", help="save a trajectory plot of the first task (e.g. plot.png)")
     ev.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     ev.set_defaults(func=_cmd_evaluate)
+    rp = sub.add_parser("reproduce", help="the papers' reported numbers beside ours, with their figures")
+    rp.add_argument("papers", nargs="*", help="paper ids, e.g. paper000 (default: all)")
+    rp.add_argument("--out", default="reproduction", help="folder for the figures and REPORT.md")
+    rp.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    rp.set_defaults(func=_cmd_reproduce)
     return parser
 
 
