@@ -47,6 +47,12 @@ class PlanarCraneParams:
         Viscous trolley friction ``D`` [N s/m] (``"force"`` actuator).
     pivot_damping : float
         Viscous damping torque coefficient ``c`` at the rope pivot [N m s/rad].
+    hoist_max_speed : float
+        Hoist (rope length) speed limit [m/s] (hoisting crane).
+    hoist_max_accel : float
+        Hoist acceleration limit [m/s^2] (hoisting crane).
+    min_rope_length, max_rope_length : float
+        Range of rope lengths the hoist can reach [m] (hoisting crane).
     """
 
     rope_length: float = 1.628
@@ -59,6 +65,10 @@ class PlanarCraneParams:
     servo_time_constant: float = 0.1
     trolley_friction: float = 0.0
     pivot_damping: float = 0.0
+    hoist_max_speed: float = 0.2
+    hoist_max_accel: float = 0.5
+    min_rope_length: float = 0.2
+    max_rope_length: float = 3.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -70,10 +80,19 @@ class PlanarCraneParams:
             "max_accel",
             "max_force",
             "servo_time_constant",
+            "hoist_max_speed",
+            "hoist_max_accel",
+            "min_rope_length",
+            "max_rope_length",
         ):
             _check_positive(name, getattr(self, name))
         for name in ("trolley_friction", "pivot_damping"):
             _check_non_negative(name, getattr(self, name))
+        if not self.min_rope_length < self.max_rope_length:
+            raise ValueError(
+                f"min_rope_length must be below max_rope_length, got {self.min_rope_length!r} "
+                f">= {self.max_rope_length!r}"
+            )
 
     @property
     def omega(self) -> float:
@@ -103,7 +122,8 @@ class PlanarCraneParams:
 PRESETS: dict[str, PlanarCraneParams] = {
     # Paper 000: chain 1.628 m, payloads 16/32/60/100 kg (60 kg here), v_max = 30 cm/s.
     # Assumed (not in the paper): max_accel 0.5 m/s^2, servo tau 0.1 s, trolley 200 kg,
-    # drive force 400 N (about 0.5 m/s^2 on trolley + payload).
+    # drive force 400 N (about 0.5 m/s^2 on trolley + payload); hoist 0.2 m/s, 0.5 m/s^2,
+    # rope lengths 0.2-3.0 m (the paper does not hoist).
     "paper000": PlanarCraneParams(),
     # Paper 001: bench-top cart pulled by a 12 V, 20 W DC servo through a pulley; rope
     # 0.3 m. The paper names M, D and m but prints no values, so these are assumed, typical
