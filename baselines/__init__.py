@@ -9,6 +9,9 @@ name               controller
 ``uncontrolled``   paper 000, Fig. 7: a plain trapezoid to 2/3 of the top speed, then
                    stop -- the payload swings freely
 ``zv``             the same move at top speed, shaped by a zero-vibration shaper
+``lqr_digital_redesign``
+                   paper 001: continuous LQR, bilinear digital redesign (or the optimal
+                   discrete LQR) and a minimal-order observer from position and angle
 =================  ==================================================================
 """
 
@@ -17,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.open_loop import PlannedTransfer
 
 
@@ -30,6 +34,7 @@ def _zv(env: Any, **options: Any) -> PlannedTransfer:
 
 
 REGISTRY: dict[str, Callable[..., Any]] = {"uncontrolled": _uncontrolled, "zv": _zv}
+REGISTRY["lqr_digital_redesign"] = LQRDigitalRedesign
 
 
 def make(name: str, env: Any, **options: Any) -> Any:
