@@ -167,3 +167,54 @@ class PlaneTransferTask(TransferTask):
                 f"got {task['initial_swing']}"
             )
         return task
+
+
+#: Reset options of the transfer with hoisting, with their units.
+HOIST_TRANSFER_OPTIONS = {
+    **TRANSFER_OPTIONS,
+    "initial_length": "rope length at the start [m]",
+    "target_length": "rope length at the target, i.e. the payload's target depth below the pivot [m]",
+}
+
+
+@dataclass(frozen=True)
+class HoistTransferTask(TransferTask):
+    """Carry the payload to a target position and height: lift, traverse, lower.
+
+    The fields of :class:`TransferTask`, plus the ranges the rope lengths at the start and
+    at the target are drawn from. The target is the trolley position ``x_t = d`` and the
+    rope length ``l_t`` (the payload ``l_t`` below the pivot); ``position_tolerance``
+    applies to the distance ``hypot(x - x_t, l - l_t)`` and ``speed_tolerance`` to
+    ``hypot(x', l')``.
+
+    Attributes
+    ----------
+    initial_length_range, target_length_range : tuple of float
+        Ranges of the starting and the target rope length [m]; both must lie within the
+        crane's ``[min_rope_length, max_rope_length]`` (checked by the env).
+    """
+
+    initial_length_range: tuple[float, float] = (1.5, 2.5)
+    target_length_range: tuple[float, float] = (1.0, 2.5)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("initial_length_range", "target_length_range"):
+            lo, hi = getattr(self, name)
+            if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
+                raise ValueError(f"{name} must satisfy 0 < low <= high, got {getattr(self, name)}")
+
+    def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, float]:
+        """Draw a task; entries given in ``options`` replace the drawn ones (the same random
+        numbers are consumed either way)."""
+        options = check_options(options, HOIST_TRANSFER_OPTIONS)
+        base = {k: v for k, v in options.items() if k in TRANSFER_OPTIONS}
+        task = super().sample(rng, base)
+        task["initial_length"] = rng.uniform(*self.initial_length_range)
+        task["target_length"] = rng.uniform(*self.target_length_range)
+        for key in ("initial_length", "target_length"):
+            if key in options:
+                task[key] = _finite_float(key, options[key])
+            if task[key] <= 0:
+                raise ValueError(f"reset option {key!r} must be > 0 m, got {task[key]}")
+        return task

@@ -2,5 +2,13 @@
 
 from crane_gym.envs.crane1d import Crane1DEnv, Crane1DVectorEnv
 from crane_gym.envs.crane2d import Crane2DEnv, Crane2DVectorEnv
+from crane_gym.envs.hoist_crane import HoistCraneEnv, HoistCraneVectorEnv
 
-__all__ = ["Crane1DEnv", "Crane1DVectorEnv", "Crane2DEnv", "Crane2DVectorEnv"]
+__all__ = [
+    "Crane1DEnv",
+    "Crane1DVectorEnv",
+    "Crane2DEnv",
+    "Crane2DVectorEnv",
+    "HoistCraneEnv",
+    "HoistCraneVectorEnv",
+]

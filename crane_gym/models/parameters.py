@@ -67,7 +67,7 @@ class PlanarCraneParams:
     pivot_damping: float = 0.0
     hoist_max_speed: float = 0.2
     hoist_max_accel: float = 0.5
-    min_rope_length: float = 0.2
+    min_rope_length: float = 0.5
     max_rope_length: float = 3.0
 
     def __post_init__(self) -> None:
@@ -123,7 +123,7 @@ PRESETS: dict[str, PlanarCraneParams] = {
     # Paper 000: chain 1.628 m, payloads 16/32/60/100 kg (60 kg here), v_max = 30 cm/s.
     # Assumed (not in the paper): max_accel 0.5 m/s^2, servo tau 0.1 s, trolley 200 kg,
     # drive force 400 N (about 0.5 m/s^2 on trolley + payload); hoist 0.2 m/s, 0.5 m/s^2,
-    # rope lengths 0.2-3.0 m (the paper does not hoist).
+    # rope lengths 0.5-3.0 m (the paper does not hoist).
     "paper000": PlanarCraneParams(),
     # Paper 001: bench-top cart pulled by a 12 V, 20 W DC servo through a pulley; rope
     # 0.3 m. The paper names M, D and m but prints no values, so these are assumed, typical
