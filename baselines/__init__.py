@@ -12,6 +12,11 @@ name               controller
 ``lqr_digital_redesign``
                    paper 001: continuous LQR, bilinear digital redesign (or the optimal
                    discrete LQR) and a minimal-order observer from position and angle
+``zvd``, ``ei``    the top-speed trapezoid shaped by a ZVD or an EI (5 %) shaper
+``anti_swing``     paper 000: speed step, velocity-form anti-swing law, pre-programmed
+                   deceleration, stop-position control (``"velocity"`` actuator)
+``time_optimal``   the minimum-time swing-free move of the sampled linear model (an LP)
+``lqr``            saturated discrete LQR state feedback to the target, any 1D actuator
 =================  ==================================================================
 """
 
@@ -20,8 +25,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from baselines.anti_swing import AntiSwingController
+from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.open_loop import PlannedTransfer
+from baselines.time_optimal import TimeOptimalTransfer
 
 
 def _uncontrolled(env: Any, cruise_fraction: float = 2.0 / 3.0, **options: Any) -> PlannedTransfer:
@@ -35,6 +43,21 @@ def _zv(env: Any, **options: Any) -> PlannedTransfer:
 
 REGISTRY: dict[str, Callable[..., Any]] = {"uncontrolled": _uncontrolled, "zv": _zv}
 REGISTRY["lqr_digital_redesign"] = LQRDigitalRedesign
+
+
+def _zvd(env: Any, **options: Any) -> PlannedTransfer:
+    return PlannedTransfer(env, shaper="zvd", **options)
+
+
+def _ei(env: Any, **options: Any) -> PlannedTransfer:
+    return PlannedTransfer(env, shaper="ei", **options)
+
+
+REGISTRY["zvd"] = _zvd
+REGISTRY["ei"] = _ei
+REGISTRY["anti_swing"] = AntiSwingController
+REGISTRY["time_optimal"] = TimeOptimalTransfer
+REGISTRY["lqr"] = LQRController
 
 
 def make(name: str, env: Any, **options: Any) -> Any:

@@ -1,0 +1,136 @@
+"""Discrete LQR state feedback to the target: the feedback baseline for every 1D actuator.
+
+The design model is the actuator's own linearization about the hanging rest state
+(:meth:`crane_gym.models.Actuator.linearize`, state ``[x, x', theta, theta']``, input in the
+physical command's units: acceleration, servo speed reference or force; the velocity
+servo's state is the trolley speed itself, so all three are 4-state models), discretized
+exactly at the env's control period with a zero-order hold
+(:func:`scipy.signal.cont2discrete`). The gain minimizes
+``sum_k e_k^T Q e_k + u_k^T R u_k`` for the error ``e = [x - x_t, x', theta, theta']``
+(:func:`scipy.linalg.solve_discrete_are`), and the command ``u = -K e`` is saturated to
+the action box.
+
+Weights (Bryson's rule, chosen here; no paper gives them): ``Q = diag(1/x_s^2, 1/v_s^2,
+1/th_s^2, 1/(omega th_s)^2)`` with ``x_s = 0.05 m``, ``v_s = max_speed``, ``th_s = 1 deg``,
+and ``R = 1/u_max^2`` for the command's full scale ``u_max``.
+
+A linear feedback on a 2 m error would ask for far more than the drive gives, and once
+saturated it would overspeed the trolley on the force drive. So the position error fed
+to the gain is clipped to the value at which the closed loop's steady cruise is
+``max_speed`` (a simple reference governor): the trolley then cruises at the speed limit
+and the LQR takes over near the target.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import solve_discrete_are
+from scipy.signal import cont2discrete
+
+from crane_gym.models import PlanarCraneParams
+from crane_gym.models.actuators import Actuator
+
+
+def command_scale(actuator: Actuator, params: PlanarCraneParams) -> float:
+    """Physical command at action 1: ``max_accel`` [m/s^2], ``max_speed`` [m/s] or ``max_force`` [N]."""
+    return {"acceleration": params.max_accel, "velocity": params.max_speed, "force": params.max_force}[
+        actuator.name
+    ]
+
+
+def lqr_gain(
+    actuator: Actuator, params: PlanarCraneParams, dt: float, Q: NDArray | None = None, R: float | None = None
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Discrete LQR gain of ``actuator`` on ``params`` at period ``dt``.
+
+    Returns
+    -------
+    K : ndarray, shape (1, 4)
+        ``u_k = -K e_k`` in physical command units.
+    Phi, Gamma : ndarray
+        The exact discretization the gain was designed on.
+    """
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
+    A, B = actuator.linearize(params)
+    Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
+    if Q is None:
+        th = np.radians(1.0)
+        Q = np.diag([1 / 0.05**2, 1 / params.max_speed**2, 1 / th**2, 1 / (params.omega * th) ** 2])
+    Q = np.asarray(Q, dtype=float)
+    if Q.shape != (4, 4) or not np.all(np.isfinite(Q)) or np.any(np.linalg.eigvalsh((Q + Q.T) / 2) < -1e-12):
+        raise ValueError(f"Q must be a finite positive semi-definite 4x4 matrix, got {Q!r}")
+    R_arr = np.array([[1.0 / command_scale(actuator, params) ** 2 if R is None else float(R)]])
+    if not (np.isfinite(R_arr[0, 0]) and R_arr[0, 0] > 0):
+        raise ValueError(f"R must be a finite number > 0, got {R!r}")
+    P = solve_discrete_are(Phi, Gamma, Q, R_arr)
+    K = np.linalg.solve(R_arr + Gamma.T @ P @ Gamma, Gamma.T @ P @ Phi)
+    return K, Phi, Gamma
+
+
+def cruise_error_limit(K: NDArray, actuator: Actuator, params: PlanarCraneParams) -> float:
+    """Position error [m] at which ``u = -K e`` holds the trolley at ``max_speed`` with the rope
+    hanging straight (steady cruise of the linear model)."""
+    A, B = actuator.linearize(params)
+    v = params.max_speed
+    # The speed row at theta = theta' = 0: A[1, 1] v + B[1] u = 0.
+    u_cruise = -A[1, 1] * v / B[1, 0]
+    return abs((-u_cruise - K[0, 1] * v) / K[0, 0])
+
+
+class LQRController:
+    """Saturated discrete LQR to the target, as a policy with SB3's ``predict``.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        A ``CraneGym/Crane1D-v0`` env (its unwrapped ``params``, ``dt`` and ``actuator``).
+    nominal : dict, optional
+        Parameter overrides for the design model (model-mismatch studies).
+    Q : array_like, shape (4, 4), optional
+        State weight; default Bryson's rule (module docstring).
+    R : float, optional
+        Input weight in physical units; default ``1 / u_max^2``.
+    govern : bool
+        Clip the position error so the cruise stays at ``max_speed`` (module docstring).
+
+    Attributes
+    ----------
+    gain : ndarray, shape (1, 4)
+        ``K`` in physical units.
+    closed_loop_poles : ndarray
+        Eigenvalues of ``Phi - Gamma K`` (inside the unit circle).
+    """
+
+    def __init__(
+        self,
+        env: Any,
+        nominal: dict[str, Any] | None = None,
+        Q: Any = None,
+        R: float | None = None,
+        govern: bool = True,
+    ) -> None:
+        base = env.unwrapped
+        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.actuator = base.actuator
+        self.dt = base.dt
+        self.gain, self._Phi, self._Gamma = lqr_gain(self.actuator, self.design, self.dt, Q, R)
+        self.closed_loop_poles = np.linalg.eigvals(self._Phi - self._Gamma @ self.gain)
+        self.scale = command_scale(self.actuator, self.design)
+        self.error_limit = cruise_error_limit(self.gain, self.actuator, self.design) if govern else np.inf
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation, dtype=float).reshape(-1)
+        e = obs[:4].copy()
+        e[0] = np.clip(e[0], -self.error_limit, self.error_limit)
+        u = -(self.gain @ e)[0] / self.scale
+        return np.clip(np.array([u], dtype=np.float32), -1.0, 1.0), state
