@@ -209,12 +209,38 @@ class HoistTransferTask(TransferTask):
         numbers are consumed either way)."""
         options = check_options(options, HOIST_TRANSFER_OPTIONS)
         base = {k: v for k, v in options.items() if k in TRANSFER_OPTIONS}
-        task = super().sample(rng, base)
-        task["initial_length"] = rng.uniform(*self.initial_length_range)
-        task["target_length"] = rng.uniform(*self.target_length_range)
-        for key in ("initial_length", "target_length"):
-            if key in options:
-                task[key] = _finite_float(key, options[key])
-            if task[key] <= 0:
-                raise ValueError(f"reset option {key!r} must be > 0 m, got {task[key]}")
-        return task
+        return _sample_lengths(super().sample(rng, base), self, rng, options)
+
+
+#: Reset options of the transfer in the plane with hoisting, with their units.
+HOIST_PLANE_TRANSFER_OPTIONS = {
+    **PLANE_TRANSFER_OPTIONS,
+    "initial_length": HOIST_TRANSFER_OPTIONS["initial_length"],
+    "target_length": HOIST_TRANSFER_OPTIONS["target_length"],
+}
+
+
+def _sample_lengths(
+    task: dict[str, Any], spec: HoistTransferTask, rng: np.random.Generator, options: dict[str, Any]
+) -> dict[str, Any]:
+    """Add the drawn (or given) starting and target rope lengths to ``task``."""
+    task["initial_length"] = rng.uniform(*spec.initial_length_range)
+    task["target_length"] = rng.uniform(*spec.target_length_range)
+    for key in ("initial_length", "target_length"):
+        if key in options:
+            task[key] = _finite_float(key, options[key])
+        if task[key] <= 0:
+            raise ValueError(f"reset option {key!r} must be > 0 m, got {task[key]}")
+    return task
+
+
+@dataclass(frozen=True)
+class HoistPlaneTransferTask(HoistTransferTask):
+    """:class:`HoistTransferTask` in the horizontal plane: the target is ``(dx, dy)`` and a
+    rope length, drawn as :class:`PlaneTransferTask` draws its target."""
+
+    def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
+        """Draw a task; entries given in ``options`` replace the drawn ones."""
+        options = check_options(options, HOIST_PLANE_TRANSFER_OPTIONS)
+        base = {k: v for k, v in options.items() if k in PLANE_TRANSFER_OPTIONS}
+        return _sample_lengths(PlaneTransferTask.sample(self, rng, base), self, rng, options)

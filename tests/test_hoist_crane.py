@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from crane_gym.envs.hoist_core import HoistTransferCore, linearize
-from crane_gym.models import hoisting
+from crane_gym.models import hoisting, spatial
 
 ID, ID1 = "CraneGym/HoistCrane-v0", "CraneGym/Crane1D-v0"
 G = 9.81
@@ -276,3 +276,119 @@ def test_linearization_equals_finite_differences(actuator, rope_length_dot):
     swing = np.linalg.eigvals(A[np.ix_([2, 3], [2, 3])])
     rate = -(2 * rope_length_dot / 2.0 + 5.0 / (60.0 * 2.0**2)) / 2
     np.testing.assert_allclose(swing.real, rate, atol=1e-12)
+
+
+# -- The two-axis variant (axes=2) -------------------------------------------------------------
+
+
+@pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
+def test_two_axes_checkers_pass_without_warnings(actuator):
+    env = gym.make(ID, axes=2, actuator=actuator)
+    assert env.action_space.shape == (3,) and env.observation_space.shape == (11,)
+    with warnings.catch_warnings(record=True) as records:
+        warnings.simplefilter("always")
+        gym_check_env(env.unwrapped)
+        sb3_check_env(env)
+    assert not records, [str(r.message) for r in records]
+
+
+def test_two_axes_with_the_girder_held_equal_the_planar_hoisting_crane():
+    planar = gym.make(ID)
+    both = gym.make(ID, axes=2)
+    planar.reset(seed=0, options={"distance": 1.5, "initial_length": 2.4, "target_length": 1.0})
+    both.reset(seed=0, options={"target": (1.5, 0.0), "initial_length": 2.4, "target_length": 1.0})
+    rng = np.random.default_rng(8)
+    for _ in range(400):
+        ux, uh = rng.uniform(-1, 1, 2)
+        planar.step(np.array([ux, uh], np.float32))
+        both.step(np.array([ux, 0.0, uh], np.float32))
+        a, b = planar.unwrapped.state_dict(), both.unwrapped.state_dict()
+        assert b["alpha"] == pytest.approx(a["theta"], abs=1e-9)
+        assert b["beta"] == 0.0 and b["payload_y"] == 0.0
+        for key in ("trolley_x", "rope_length", "rope_length_dot", "payload_x", "payload_z", "payload_z_dot"):
+            assert b[key] == pytest.approx(a[key], abs=1e-9)
+
+
+def _spatial_run(env, actions):
+    core = env.unwrapped._core
+    states, accels = [core.state[0].copy()], []
+    cols = [spatial.X_DOT, spatial.Y_DOT, hoisting.SPATIAL_L_DOT]
+    for u in actions:
+        before = core.state[0].copy()
+        env.step(np.asarray(u, np.float32))
+        accels.append((core.state[0, cols] - before[cols]) / core.dt)
+        states.append(core.state[0].copy())
+    return np.array(states), np.array(accels)
+
+
+def test_two_axes_energy_changes_by_the_tension_work_and_a_cartesian_reference_agrees():
+    """Random three-axis commands through and around the vertical: (1) the payload's energy
+    change equals the rope tension's work; (2) a 3D particle held at ``l(t)`` from the pivot
+    by a force along the rope (independent of the two-angle equations) agrees within
+    1e-4 rad over 30 s."""
+    env = gym.make(ID, axes=2)
+    env.reset(seed=0, options={"target": (1.0, 1.0), "initial_length": 2.2, "target_length": 1.0})
+    p, dt = env.unwrapped.params, env.unwrapped.dt
+    rng = np.random.default_rng(9)
+    states, accels = _spatial_run(env, np.repeat(rng.uniform(-1, 1, (60, 3)), 10, axis=0))
+    assert np.ptp(states[:, hoisting.SPATIAL_L]) > 0.5
+    assert np.min(np.abs(states[:, spatial.ALPHA])) < 0.01 and np.min(np.abs(states[:, spatial.BETA])) < 0.01
+
+    def work_rhs(_, z, acc):
+        s = z[:10]
+        ds = hoisting.spatial_state_derivative(s, acc[0], acc[1], acc[2], p)
+        pos, vel = hoisting.spatial_payload_kinematics(s)
+        u = (pos - np.array([s[spatial.X], s[spatial.Y], 0.0])) / s[hoisting.SPATIAL_L]
+        return np.append(ds, -hoisting.spatial_rope_tension(s, *acc, p) * np.dot(u, vel))
+
+    def particle_rhs(_, z, acc):
+        q, v = z[0:3], z[3:6]
+        x, xd, y, yd, l, ld = z[6:12]
+        d, dv = q - np.array([x, y, 0.0]), v - np.array([xd, yd, 0.0])
+        g = np.array([0.0, 0.0, -G])
+        lam = (np.dot(dv, dv) + np.dot(d, g - np.array([acc[0], acc[1], 0.0])) - l * acc[2] - ld**2) / np.dot(
+            d, d
+        )
+        return np.concatenate((v, g - lam * d, [xd, acc[0], yd, acc[1], ld, acc[2]]))
+
+    z_work = np.append(states[0], 0.0)
+    l0 = states[0, hoisting.SPATIAL_L]
+    z_ref = np.array([0.0, 0.0, -l0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, l0, 0.0])
+    e0 = hoisting.spatial_payload_energy(states[0], p)
+    opts = {"method": "DOP853", "rtol": 1e-11, "atol": 1e-12}
+    for k, acc in enumerate(accels):
+        z_work = solve_ivp(work_rhs, (0, dt), z_work, args=(acc,), **opts).y[:, -1]
+        z_ref = solve_ivp(particle_rhs, (0, dt), z_ref, args=(acc,), **opts).y[:, -1]
+        s = states[k + 1]
+        assert hoisting.spatial_payload_energy(s, p) - e0 == pytest.approx(
+            z_work[10], abs=1e-6 * p.payload_mass
+        )
+        d = z_ref[0:3] - np.array([z_ref[6], z_ref[8], 0.0])
+        assert s[spatial.ALPHA] == pytest.approx(math.atan2(-d[0], -d[2]), abs=1e-4)
+        assert s[spatial.BETA] == pytest.approx(math.asin(-d[1] / np.linalg.norm(d)), abs=1e-4)
+
+
+def test_two_axes_vector_env_equals_single_envs():
+    n = 2
+    venv = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", axes=2)
+    vobs, _ = venv.reset(seed=3)
+    singles = [gym.make(ID, axes=2) for _ in range(n)]
+    np.testing.assert_array_equal(vobs, np.array([e.reset(seed=3 + i)[0] for i, e in enumerate(singles)]))
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        a = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+        vobs, vrew, *_ = venv.step(a)
+        for i, e in enumerate(singles):
+            o, r, *_ = e.step(a[i])
+            np.testing.assert_array_equal(vobs[i], o)
+            assert vrew[i] == r
+
+
+def test_two_axes_bad_input():
+    with pytest.raises(ValueError, match="axes must be 1 .* or 2 .*got 3"):
+        gym.make(ID, axes=3)
+    env = gym.make(ID, axes=2)
+    with pytest.raises(ValueError, match="unknown reset option.*'distance'"):
+        env.reset(options={"distance": 1.0})
+    with pytest.raises(ValueError, match="'target_length' must be within"):
+        env.reset(options={"target": (1.0, 1.0), "target_length": 0.1})

@@ -3,7 +3,7 @@ the transfer."""
 
 from __future__ import annotations
 
-from crane_gym.envs.hoist_core import HoistTransferCore
+from crane_gym.envs.hoist_core import make_hoist_core
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
 
 
@@ -79,9 +79,16 @@ class HoistCraneEnv(TransferEnv):
     ## Arguments
 
     ```python
-    gym.make("CraneGym/HoistCrane-v0", preset="paper000", params=None,
+    gym.make("CraneGym/HoistCrane-v0", axes=1, preset="paper000", params=None,
              actuator="acceleration", dt=0.05, substeps=None, task=None)
     ```
+
+    ``axes=2`` gives the two-axis variant: trolley (x) and girder (y) move together as in
+    ``CraneGym/Crane2D-v0`` (swing angles ``alpha``, ``beta``) while the hoist changes the
+    rope length. Its action is ``(x, y, hoist)`` commands, its observation the 11 entries
+    ``[x - x_t, y - y_t, x', y', alpha, alpha', beta, beta', l, l', l - l_t]``, its reset
+    options ``target`` ``(dx, dy)``, ``initial_swing`` and ``initial_swing_rate`` as pairs,
+    ``initial_length`` and ``target_length``; ``|beta| >= 80 deg`` is outside the model.
 
     As for ``CraneGym/Crane1D-v0``; the hoist's limits are the parameters
     ``hoist_max_speed`` (0.2 m/s), ``hoist_max_accel`` (0.5 m/s^2), ``min_rope_length``
@@ -95,13 +102,13 @@ class HoistCraneEnv(TransferEnv):
 
     ## Version History
 
-    * v0: initial version (planar; acceleration and velocity drives).
+    * v0: initial version (planar or two axes; acceleration and velocity drives).
     """
 
-    core_cls = HoistTransferCore
+    core_cls = staticmethod(make_hoist_core)
 
 
 class HoistCraneVectorEnv(TransferVectorEnv):
     """``num_envs`` copies of :class:`HoistCraneEnv` simulated as one batch."""
 
-    core_cls = HoistTransferCore
+    core_cls = staticmethod(make_hoist_core)

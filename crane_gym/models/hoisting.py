@@ -20,6 +20,10 @@ towards the pivot); ``tests/test_hoist_crane.py`` checks it.
 
 State vector ``[x, x_dot, theta, theta_dot, l, l_dot]`` with a leading batch axis, the sign
 conventions those of :mod:`crane_gym.models.planar`.
+
+The two-axis variant (trolley and girder together) is the spherical pendulum of
+:mod:`crane_gym.models.spatial`, whose equations already carry the hoisting terms, with
+``[l, l_dot]`` appended to its state (the ``spatial_*`` functions below).
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.models import planar
+from crane_gym.models import planar, spatial
 from crane_gym.models.parameters import PlanarCraneParams
 
 X, X_DOT, THETA, THETA_DOT, L, L_DOT = range(6)
@@ -129,3 +133,103 @@ def swing_amplitude(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.f
     (:func:`crane_gym.models.planar.swing_amplitude`)."""
     s = np.asarray(state, dtype=float)
     return planar.swing_amplitude(s[..., THETA], s[..., THETA_DOT], s[..., L], params.gravity)
+
+
+# -- Two axes: trolley and girder together, with the hoist ------------------------------------
+#: State of the two-axis hoisting crane: :data:`crane_gym.models.spatial.STATE_NAMES`, then
+#: rope length and its rate.
+SPATIAL_STATE_NAMES = (*spatial.STATE_NAMES, "rope_length", "rope_length_dot")
+SPATIAL_L, SPATIAL_L_DOT = 8, 9
+
+
+def spatial_state_derivative(
+    state: ArrayLike,
+    accel_x: ArrayLike,
+    accel_y: ArrayLike,
+    hoist_accel: ArrayLike,
+    params: PlanarCraneParams,
+) -> NDArray[np.float64]:
+    """Time derivative of the two-axis hoisting crane's state: the spherical pendulum of
+    :func:`crane_gym.models.spatial.swing_accelerations` (which carries the ``2 l'`` terms)
+    on a hoisting rope."""
+    s = np.asarray(state, dtype=float)
+    l, ld = s[..., SPATIAL_L], s[..., SPATIAL_L_DOT]
+    add, bdd = spatial.swing_accelerations(
+        s[..., spatial.ALPHA],
+        s[..., spatial.ALPHA_DOT],
+        s[..., spatial.BETA],
+        s[..., spatial.BETA_DOT],
+        accel_x,
+        accel_y,
+        l,
+        ld,
+        params.gravity,
+        damping_rate(l, params),
+    )
+    out = np.empty(s.shape)
+    out[..., spatial.X] = s[..., spatial.X_DOT]
+    out[..., spatial.X_DOT] = accel_x
+    out[..., spatial.Y] = s[..., spatial.Y_DOT]
+    out[..., spatial.Y_DOT] = accel_y
+    out[..., spatial.ALPHA] = s[..., spatial.ALPHA_DOT]
+    out[..., spatial.ALPHA_DOT] = add
+    out[..., spatial.BETA] = s[..., spatial.BETA_DOT]
+    out[..., spatial.BETA_DOT] = bdd
+    out[..., SPATIAL_L] = ld
+    out[..., SPATIAL_L_DOT] = hoist_accel
+    return out
+
+
+def spatial_rope_tension(
+    state: ArrayLike,
+    accel_x: ArrayLike,
+    accel_y: ArrayLike,
+    hoist_accel: ArrayLike,
+    params: PlanarCraneParams,
+) -> NDArray[np.float64]:
+    r"""Rope tension of the two-axis crane [N]:
+    :math:`T = m (g \cos\alpha \cos\beta + \ddot x \sin\alpha \cos\beta + \ddot y \sin\beta
+    + l (\cos^2\beta\, \dot\alpha^2 + \dot\beta^2) - \ddot l)`; with ``beta = 0`` the
+    planar :func:`rope_tension`."""
+    s = np.asarray(state, dtype=float)
+    a, ad, b, bd = (
+        s[..., spatial.ALPHA],
+        s[..., spatial.ALPHA_DOT],
+        s[..., spatial.BETA],
+        s[..., spatial.BETA_DOT],
+    )
+    l = s[..., SPATIAL_L]
+    ca, cb = np.cos(a), np.cos(b)
+    return params.payload_mass * (
+        params.gravity * ca * cb
+        + np.asarray(accel_x) * np.sin(a) * cb
+        + np.asarray(accel_y) * np.sin(b)
+        + l * (cb**2 * ad**2 + bd**2)
+        - hoist_accel
+    )
+
+
+def spatial_payload_kinematics(state: ArrayLike) -> tuple[NDArray, NDArray]:
+    """Payload position and velocity of the two-axis crane, each shape (..., 3)."""
+    s = np.asarray(state, dtype=float)
+    return spatial.payload_kinematics(s[..., :8], s[..., SPATIAL_L], s[..., SPATIAL_L_DOT])
+
+
+def spatial_payload_energy(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+    """Kinetic plus potential energy of the two-axis crane's payload [J]."""
+    pos, vel = spatial_payload_kinematics(state)
+    m = params.payload_mass
+    return 0.5 * m * np.sum(vel**2, axis=-1) + m * params.gravity * pos[..., 2]
+
+
+def spatial_swing_amplitude(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+    """Swing amplitude over both axes at the present rope length [rad]."""
+    s = np.asarray(state, dtype=float)
+    return spatial.swing_amplitude(
+        s[..., spatial.ALPHA],
+        s[..., spatial.ALPHA_DOT],
+        s[..., spatial.BETA],
+        s[..., spatial.BETA_DOT],
+        s[..., SPATIAL_L],
+        params.gravity,
+    )
