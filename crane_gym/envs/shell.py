@@ -13,6 +13,10 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from crane_gym.envs.transfer_core import TransferCore, check_actions
+from crane_gym.render.gl import has_display
+
+#: Physics backends: the analytic equations (RK4) or MuJoCo (:mod:`crane_gym.envs.mujoco_core`).
+BACKENDS = ("analytic", "mujoco")
 
 
 def _spaces(core: TransferCore) -> tuple[spaces.Box, spaces.Box]:
@@ -22,22 +26,58 @@ def _spaces(core: TransferCore) -> tuple[spaces.Box, spaces.Box]:
     return obs, act
 
 
-def _check_render_mode(render_mode: str | None) -> None:
-    if render_mode is not None:
-        raise ValueError(f"render_mode {render_mode!r} is not supported; allowed: None")
+def _check_render_mode(render_mode: str | None, allowed: tuple[str, ...] = ()) -> None:
+    if render_mode is not None and render_mode not in allowed:
+        raise ValueError(
+            f"render_mode {render_mode!r} is not supported; allowed: {', '.join(('None',) + allowed)}"
+        )
+
+
+def _make_core(core_cls: type[TransferCore], backend: str, n: int, kwargs: dict[str, Any]) -> TransferCore:
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
+    if backend == "mujoco":
+        from crane_gym.envs.mujoco_core import mujoco_core_for
+
+        core_cls = mujoco_core_for(core_cls)
+    return core_cls(n, **kwargs)
 
 
 class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
-    """A single crane env; subclasses set ``core_cls`` and write the docstring."""
+    """A single crane env; subclasses set ``core_cls`` and write the docstring.
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "render_fps": 20}
+    ``backend`` picks the physics (:data:`BACKENDS`); ``render_mode`` ``"rgb_array"``
+    returns ``(height, width, 3)`` frames drawn by MuJoCo, ``"human"`` opens a window and
+    draws every step (:mod:`crane_gym.render.viewer`).
+    """
+
+    # "human" is listed only where a window can be opened, so checkers try what works here.
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["human", "rgb_array"] if has_display() else ["rgb_array"],
+        "render_fps": 20,
+    }
     core_cls: ClassVar[type[TransferCore]]
 
-    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
-        _check_render_mode(render_mode)
-        self._core = self.core_cls(1, **kwargs)
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        backend: str = "analytic",
+        width: int = 640,
+        height: int = 400,
+        **kwargs: Any,
+    ) -> None:
+        _check_render_mode(render_mode, ("human", "rgb_array"))
+        if render_mode == "human":
+            from crane_gym.render.viewer import check_human_display
+
+            check_human_display()
+        self._core = _make_core(self.core_cls, backend, 1, kwargs)
+        self.backend = backend
         self.observation_space, self.action_space = _spaces(self._core)
         self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": 1.0 / self._core.dt}
+        self._render_size = (width, height)
+        self._renderer: Any = None
         self._needs_reset = True
 
     @property
@@ -74,6 +114,8 @@ class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
         task = self._core.reset_one(0, self.np_random, options)
         self._needs_reset = False
         info = {"task": task, **{k: v[0].item() for k, v in self._core.signals().items()}}
+        if self.render_mode == "human":
+            self.render()
         return self._core.observe()[0], info
 
     def step(self, action):
@@ -83,7 +125,26 @@ class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
         reward, terminated, truncated, info = self._core.step(u[None, :])
         self._needs_reset = bool(terminated[0] or truncated[0])
         info = {k: (v[0].item() if isinstance(v[0], np.generic) else v[0]) for k, v in info.items()}
+        if self.render_mode == "human":
+            self.render()
         return self._core.observe()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+
+    def render(self):
+        """The present frame (``"rgb_array"``), or draw it in the window (``"human"``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() needs a render_mode, e.g. gym.make(..., render_mode='rgb_array')")
+            return None
+        if self._renderer is None:
+            from crane_gym.render.viewer import make_renderer
+
+            self._renderer = make_renderer(self.render_mode, self, *self._render_size)
+        return self._renderer.render(self.state_dict())
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        super().close()
 
 
 class TransferVectorEnv(VectorEnv):
@@ -100,12 +161,14 @@ class TransferVectorEnv(VectorEnv):
     metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
     core_cls: ClassVar[type[TransferCore]]
 
-    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self, num_envs: int = 1, render_mode: str | None = None, backend: str = "analytic", **kwargs: Any
+    ) -> None:
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         _check_render_mode(render_mode)
         self.num_envs = int(num_envs)
-        self._core = self.core_cls(self.num_envs, **kwargs)
+        self._core = _make_core(self.core_cls, backend, self.num_envs, kwargs)
         self.single_observation_space, self.single_action_space = _spaces(self._core)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

@@ -1,0 +1,293 @@
+r"""MuJoCo as the physics of the transfer cores: ``gym.make(..., backend="mujoco")``.
+
+Each crane is rebuilt as an MJCF model from the same parameters -- slide joints for the
+trolley (``x``), the girder (``y``) and the hoist (``l``), hinges for the swing -- and
+stepped by MuJoCo's own RK4 integrator. Only the physics changes: the command of each
+drive (clipping, servo reference), the observation, reward, settling, metrics and
+``state_dict()`` are the analytic core's, inherited. None of the analytic equations of
+motion enter the model, so agreement of the two backends checks them independently.
+
+How the drives become MuJoCo actuators (:func:`drive_xml`):
+
+* ``"acceleration"``: the drive is stiff, the axis' acceleration is prescribed whatever
+  the payload does. The slide gets a reflected drive inertia (MuJoCo's ``armature``)
+  ``J = STIFF_DRIVE_RATIO`` times the crane's moving mass and a motor of gear ``J``, so
+  ``ctrl = a`` gives :math:`\ddot q = a` up to the payload's reaction over ``J``, a
+  relative error below ``1 / STIFF_DRIVE_RATIO``.
+* ``"velocity"``: the same inertia driven by MuJoCo's velocity servo with gain
+  ``kv = J / tau``: :math:`J \ddot q = (J/\tau)(v_c - \dot q)`, the first-order servo.
+* ``"force"``: no added inertia; the trolley body has mass ``M``, joint damping ``D`` and
+  a motor of gear 1, ``ctrl = F``: the payload's reaction comes from MuJoCo's dynamics.
+
+The rope is a massless rigid link: the payload body sits on the swing joints with its
+point mass at the rope's end (a vanishing rotational inertia, ``POINT_INERTIA`` times
+:math:`m l^2`); pivot damping is the hinge's joint damping.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from crane_gym.envs.hoist_core import HoistTransferCore
+from crane_gym.envs.planar_core import PlanarTransferCore
+from crane_gym.envs.spatial_core import SpatialTransferCore
+from crane_gym.envs.transfer_core import TransferCore
+from crane_gym.models import hoisting, planar, spatial
+from crane_gym.render.gl import select_gl_backend
+
+select_gl_backend()
+import mujoco  # noqa: E402
+
+#: Drive inertia of a stiff axis over the crane's moving mass.
+STIFF_DRIVE_RATIO = 1e9
+#: Rotational inertia of the point payload, as a fraction of ``m l^2``.
+POINT_INERTIA = 1e-12
+
+
+def drive_xml(joint: str, drive: str, moving_mass: float, servo_time_constant: float) -> tuple[str, str]:
+    """Joint attributes and the actuator element of one driven slide (see the module table).
+
+    Returns
+    -------
+    joint_attrs : str
+        Extra attributes of the ``<joint>`` element (``armature``).
+    actuator : str
+        The ``<motor>`` or ``<velocity>`` element.
+    """
+    if drive == "force":
+        return "", f'<motor name="{joint}" joint="{joint}" gear="1"/>'
+    inertia = STIFF_DRIVE_RATIO * moving_mass
+    attrs = f'armature="{inertia:.17g}"'
+    if drive == "acceleration":
+        return attrs, f'<motor name="{joint}" joint="{joint}" gear="{inertia:.17g}"/>'
+    if drive == "velocity":
+        return attrs, f'<velocity name="{joint}" joint="{joint}" kv="{inertia / servo_time_constant:.17g}"/>'
+    raise ValueError(f"unknown drive {drive!r}; allowed: acceleration, velocity, force")
+
+
+def _option(timestep: float, gravity: float) -> str:
+    return (
+        f'<option timestep="{timestep:.17g}" gravity="0 0 {-gravity:.17g}" integrator="RK4">'
+        '<flag contact="disable"/></option>'
+    )
+
+
+def _payload(mass: float, depth: float) -> str:
+    i = POINT_INERTIA * mass * depth**2
+    return f'<inertial pos="0 0 {-depth:.17g}" mass="{mass:.17g}" diaginertia="{i:.6g} {i:.6g} {i:.6g}"/>'
+
+
+def planar_xml(params: Any, drive: str, timestep: float) -> str:
+    """MJCF of the planar crane: trolley slide ``x``, swing hinge ``theta`` about ``+y``
+    (a positive angle moves the payload to ``-x``, the planar convention)."""
+    p = params
+    attrs, act = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
+    friction = f' damping="{p.trolley_friction:.17g}"' if drive == "force" else ""
+    return f"""<mujoco model="crane1d">
+  {_option(timestep, p.gravity)}
+  <worldbody>
+    <body name="trolley">
+      <joint name="x" type="slide" axis="1 0 0" {attrs}{friction}/>
+      <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+      <body name="payload">
+        <joint name="theta" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
+        {_payload(p.payload_mass, p.rope_length)}
+      </body>
+    </body>
+  </worldbody>
+  <actuator>{act}</actuator>
+</mujoco>"""
+
+
+def spatial_xml(params: Any, drive: str, timestep: float) -> str:
+    """MJCF of the 2D crane: girder slide ``y`` carrying the trolley slide ``x``, and the
+    swing as two hinges in series on the payload body -- ``alpha`` about ``+y``, then
+    ``beta`` about the rotated ``-x`` -- which is exactly the projected-angle pair of
+    :mod:`crane_gym.models.spatial`."""
+    p = params
+    ya, yact = drive_xml("y", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
+    xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
+    return f"""<mujoco model="crane2d">
+  {_option(timestep, p.gravity)}
+  <worldbody>
+    <body name="girder">
+      <joint name="y" type="slide" axis="0 1 0" {ya}/>
+      <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+      <body name="trolley">
+        <joint name="x" type="slide" axis="1 0 0" {xa}/>
+        <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+        <body name="payload">
+          <joint name="alpha" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
+          <joint name="beta" type="hinge" axis="-1 0 0" damping="{p.pivot_damping:.17g}"/>
+          {_payload(p.payload_mass, p.rope_length)}
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>{xact}{yact}</actuator>
+</mujoco>"""
+
+
+def hoist_xml(params: Any, drive: str, timestep: float) -> str:
+    """MJCF of the hoisting crane: trolley slide ``x``, then on the payload body the swing
+    hinge ``theta`` about the pivot followed by the hoist slide along the swung rope
+    (``+l`` pays out). The slide's zero is at ``params.rope_length``."""
+    p = params
+    xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
+    la, lact = drive_xml("l", drive, p.payload_mass, p.servo_time_constant)
+    l0 = p.rope_length
+    i = POINT_INERTIA * p.payload_mass * p.min_rope_length**2
+    return f"""<mujoco model="hoist_crane">
+  {_option(timestep, p.gravity)}
+  <worldbody>
+    <body name="trolley">
+      <joint name="x" type="slide" axis="1 0 0" {xa}/>
+      <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+      <body name="payload" pos="0 0 {-l0:.17g}">
+        <joint name="theta" type="hinge" pos="0 0 {l0:.17g}" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
+        <joint name="l" type="slide" axis="0 0 -1" {la}/>
+        <inertial pos="0 0 0" mass="{p.payload_mass:.17g}" diaginertia="{i:.6g} {i:.6g} {i:.6g}"/>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>{xact}{lact}</actuator>
+</mujoco>"""
+
+
+class MujocoBackend(TransferCore):
+    """Mixin that advances a transfer core's state with MuJoCo instead of RK4.
+
+    The shared :meth:`TransferCore.step` integrates ``_derivative`` over the period; here
+    :meth:`_command` runs MuJoCo over the whole period for every crane first, and the
+    "derivative" held over the period is the constant mean rate ``(s_new - s) / dt``,
+    which the shared integrator turns back into ``s_new`` exactly (to rounding). So the
+    divergence checks, settling, reward and info stay the shared core's.
+
+    Subclasses set :meth:`_xml`, :meth:`_write` and :meth:`_read`. The mapping between the
+    core's state and MuJoCo's ``qpos``/``qvel`` is complete (no other MuJoCo state
+    matters without contacts), so one ``MjData`` serves every crane of the batch.
+    """
+
+    backend: ClassVar[str] = "mujoco"
+
+    def _setup_mujoco(self) -> None:
+        self.model = mujoco.MjModel.from_xml_string(self._xml(self.dt / self.substeps))
+        self.data = mujoco.MjData(self.model)
+
+    def _xml(self, timestep: float) -> str:
+        raise NotImplementedError
+
+    def _write(self, state: NDArray, data: Any) -> None:
+        """Set ``data.qpos``/``data.qvel`` from one crane's state row."""
+        raise NotImplementedError
+
+    def _read(self, data: Any) -> NDArray:
+        """One crane's state row from ``data``."""
+        raise NotImplementedError
+
+    def _ctrl(self, command: NDArray) -> NDArray:
+        """MuJoCo ``ctrl`` from one crane's physical command (the drive's units)."""
+        return np.atleast_1d(command)
+
+    def simulate(self, state: NDArray, command: NDArray) -> NDArray:
+        """States after one control period from ``state`` (n, k) under held ``command``."""
+        out = np.empty_like(state)
+        m, d = self.model, self.data
+        for i in range(state.shape[0]):
+            mujoco.mj_resetData(m, d)
+            self._write(state[i], d)
+            d.ctrl[:] = self._ctrl(command[i])
+            mujoco.mj_step(m, d, nstep=self.substeps)
+            out[i] = self._read(d)
+        return out
+
+    def _command(self, u: NDArray) -> NDArray:
+        command = super()._command(u)
+        return (self.simulate(self.state, command) - self.state) / self.dt
+
+    def _derivative(self, y: NDArray, command: Any) -> NDArray:
+        return command
+
+
+class MujocoPlanarCore(MujocoBackend, PlanarTransferCore):
+    """:class:`~crane_gym.envs.planar_core.PlanarTransferCore` simulated by MuJoCo
+    (:func:`planar_xml`); same arguments."""
+
+    def __init__(self, n: int, **kwargs: Any) -> None:
+        super().__init__(n, **kwargs)
+        self._setup_mujoco()
+
+    def _xml(self, timestep: float) -> str:
+        return planar_xml(self.params, self.actuator.name, timestep)
+
+    def _write(self, state: NDArray, data: Any) -> None:
+        data.qpos[:] = state[[planar.X, planar.THETA]]
+        data.qvel[:] = state[[planar.X_DOT, planar.THETA_DOT]]
+
+    def _read(self, data: Any) -> NDArray:
+        return np.array([data.qpos[0], data.qvel[0], data.qpos[1], data.qvel[1]])
+
+
+class MujocoSpatialCore(MujocoBackend, SpatialTransferCore):
+    """:class:`~crane_gym.envs.spatial_core.SpatialTransferCore` simulated by MuJoCo
+    (:func:`spatial_xml`); same arguments. ``qpos = [y, x, alpha, beta]``."""
+
+    def __init__(self, n: int, **kwargs: Any) -> None:
+        super().__init__(n, **kwargs)
+        self._setup_mujoco()
+
+    def _xml(self, timestep: float) -> str:
+        return spatial_xml(self.params, self.actuator, timestep)
+
+    def _write(self, state: NDArray, data: Any) -> None:
+        data.qpos[:] = state[[spatial.Y, spatial.X, spatial.ALPHA, spatial.BETA]]
+        data.qvel[:] = state[[spatial.Y_DOT, spatial.X_DOT, spatial.ALPHA_DOT, spatial.BETA_DOT]]
+
+    def _read(self, data: Any) -> NDArray:
+        (y, x, a, b), (yd, xd, ad, bd) = data.qpos, data.qvel
+        return np.array([x, xd, y, yd, a, ad, b, bd])
+
+
+class MujocoHoistCore(MujocoBackend, HoistTransferCore):
+    """:class:`~crane_gym.envs.hoist_core.HoistTransferCore` simulated by MuJoCo
+    (:func:`hoist_xml`); same arguments. ``qpos = [x, theta, l - l0]``. The hinge's
+    damping torque ``-c theta'`` on the payload's inertia ``m l^2`` is the analytic rate
+    ``c / (m l^2)`` at every rope length.
+    """
+
+    def __init__(self, n: int, **kwargs: Any) -> None:
+        super().__init__(n, **kwargs)
+        self._setup_mujoco()
+
+    def _xml(self, timestep: float) -> str:
+        return hoist_xml(self.params, self.actuator, timestep)
+
+    def _write(self, state: NDArray, data: Any) -> None:
+        l0 = self.params.rope_length
+        data.qpos[:] = (state[hoisting.X], state[hoisting.THETA], state[hoisting.L] - l0)
+        data.qvel[:] = state[[hoisting.X_DOT, hoisting.THETA_DOT, hoisting.L_DOT]]
+
+    def _read(self, data: Any) -> NDArray:
+        (x, th, dl), (xd, thd, ld) = data.qpos, data.qvel
+        return np.array([x, xd, th, thd, dl + self.params.rope_length, ld])
+
+
+#: The MuJoCo-backed core of each analytic core.
+MUJOCO_CORES: dict[type[TransferCore], type[TransferCore]] = {
+    PlanarTransferCore: MujocoPlanarCore,
+    SpatialTransferCore: MujocoSpatialCore,
+    HoistTransferCore: MujocoHoistCore,
+}
+
+
+def mujoco_core_for(core_cls: type[TransferCore]) -> type[TransferCore]:
+    """The MuJoCo-backed version of an analytic core class."""
+    if getattr(core_cls, "backend", "analytic") == "mujoco":
+        return core_cls
+    try:
+        return MUJOCO_CORES[core_cls]
+    except KeyError:
+        raise ValueError(f"no MuJoCo backend for {core_cls.__name__}") from None
