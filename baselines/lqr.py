@@ -18,7 +18,9 @@ A linear feedback on a 2 m error would ask for far more than the drive gives, an
 saturated it would overspeed the trolley on the force drive. So the position error fed
 to the gain is clipped to the value at which the closed loop's steady cruise is
 ``max_speed`` (a simple reference governor): the trolley then cruises at the speed limit
-and the LQR takes over near the target.
+and the LQR takes over near the target. The command is also bounded so that the speed the
+linear model predicts for the end of the period stays within ``max_speed`` (the force
+drive has no speed limit of its own).
 """
 
 from __future__ import annotations
@@ -95,7 +97,8 @@ class LQRController:
     R : float, optional
         Input weight in physical units; default ``1 / u_max^2``.
     govern : bool
-        Clip the position error so the cruise stays at ``max_speed`` (module docstring).
+        Clip the position error so the cruise stays at ``max_speed``, and bound the command
+        so that the speed predicted at the period's end stays within ``max_speed``.
 
     Attributes
     ----------
@@ -120,6 +123,7 @@ class LQRController:
         self.gain, self._Phi, self._Gamma = lqr_gain(self.actuator, self.design, self.dt, Q, R)
         self.closed_loop_poles = np.linalg.eigvals(self._Phi - self._Gamma @ self.gain)
         self.scale = command_scale(self.actuator, self.design)
+        self.govern = bool(govern)
         self.error_limit = cruise_error_limit(self.gain, self.actuator, self.design) if govern else np.inf
 
     def predict(
@@ -132,5 +136,12 @@ class LQRController:
         obs = np.asarray(observation, dtype=float).reshape(-1)
         e = obs[:4].copy()
         e[0] = np.clip(e[0], -self.error_limit, self.error_limit)
-        u = -(self.gain @ e)[0] / self.scale
+        u = -(self.gain @ e)[0]
+        if self.govern:
+            # Keep the predicted speed at the period's end within the limit (linear model).
+            free = self._Phi[1] @ obs[:4]
+            g = self._Gamma[1, 0]
+            lo, hi = sorted(((self.design.max_speed - free) / g, (-self.design.max_speed - free) / g))
+            u = float(np.clip(u, lo, hi))
+        u /= self.scale
         return np.clip(np.array([u], dtype=np.float32), -1.0, 1.0), state
