@@ -98,6 +98,39 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    from agents.train import train
+
+    run_dir = train(
+        args.algo,
+        args.env,
+        seed=args.seed,
+        n_timesteps=args.n_timesteps,
+        env_kwargs=args.env_kwargs,
+        log_folder=args.log_folder,
+        progress=not args.no_progress,
+        hyperparams=args.hyperparams,
+    )
+    print(f"model, config and logs written to {run_dir}")
+    return 0
+
+
+def _cmd_benchmark(args: argparse.Namespace) -> int:
+    from agents.benchmark import benchmark
+
+    text = benchmark(
+        args.envs or None,
+        out=args.out,
+        quick=args.quick,
+        baselines_only=args.baselines_only,
+        progress=not args.no_progress,
+    )
+    print(text)
+    if args.out:
+        print(f"table, results and plots written to {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="crane-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -125,6 +158,27 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default="reproduction", help="folder for the figures and REPORT.md")
     rp.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     rp.set_defaults(func=_cmd_reproduce)
+    tr = sub.add_parser("train", help="train a Stable-Baselines3 agent from the shipped hyperparameters")
+    tr.add_argument("--algo", required=True, help="ppo, sac or td3")
+    tr.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--n-timesteps", type=int, help="override the config's training budget")
+    tr.add_argument("--env-kwargs", type=_json_dict, help="gym.make kwargs as JSON, merged over the config's")
+    tr.add_argument("--log-folder", default="logs", help="root folder of the run folders")
+    tr.add_argument(
+        "--hyperparams",
+        type=_json_dict,
+        help='JSON object of entries replacing the config\'s, e.g. \'{"learning_starts": 100}\'',
+    )
+    tr.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    tr.set_defaults(func=_cmd_train)
+    bm = sub.add_parser("benchmark", help="every baseline and shipped agent on each env's fixed task set")
+    bm.add_argument("envs", nargs="*", help="env ids (default: every env with a task set)")
+    bm.add_argument("--out", default="benchmark", help="folder for BENCHMARK.md, results.json and the plots")
+    bm.add_argument("--quick", action="store_true", help="only the first two tasks of each set")
+    bm.add_argument("--baselines-only", action="store_true", help="leave the shipped agents out")
+    bm.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    bm.set_defaults(func=_cmd_benchmark)
     return parser
 
 

@@ -1,0 +1,351 @@
+"""``crane-gym benchmark``: every classical baseline and every shipped agent on a fixed,
+seeded task set per env, through :func:`crane_gym.evaluate`, one reward and one set of
+metrics.
+
+A task is a crane (``params`` overrides of the preset: rope length, payload mass) and one
+set of reset options (distance, target, rope lengths). Each policy is built for each
+task's env -- a classical controller from that env's parameters, as its paper designs it;
+an agent reads the rope length in its observation -- and scored on every task.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import crane_gym
+from crane_gym.metrics import METRIC_UNITS
+
+#: Columns of the benchmark tables.
+TABLE_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One benchmark task: a crane and a transfer."""
+
+    name: str
+    params: dict[str, float] = field(default_factory=dict)
+    options: dict[str, Any] = field(default_factory=dict)
+
+
+def _crane1d_tasks() -> list[Task]:
+    tasks = [Task(f"d={d:+.1f} m", {}, {"distance": d}) for d in (0.5, 1.0, 1.8, 2.2, -1.5, 2.5)]
+    for length in (1.3, 1.95):
+        tasks.append(Task(f"d=+1.8 m, l={length} m", {"rope_length": length}, {"distance": 1.8}))
+    for mass in (30.0, 120.0):
+        tasks.append(Task(f"d=+2.2 m, m={mass:.0f} kg", {"payload_mass": mass}, {"distance": 2.2}))
+    return tasks
+
+
+def _crane2d_tasks() -> list[Task]:
+    targets = ((1.8, 0.0), (0.0, 1.5), (1.2, 1.2), (-1.0, 0.6), (0.5, -2.0))
+    tasks = [Task(f"target=({x:+.1f}, {y:+.1f}) m", {}, {"target": (x, y)}) for x, y in targets]
+    for length in (1.3, 1.95):
+        tasks.append(
+            Task(f"target=(+1.2, +1.2) m, l={length} m", {"rope_length": length}, {"target": (1.2, 1.2)})
+        )
+    tasks.append(Task("target=(+1.8, +0.0) m, m=120 kg", {"payload_mass": 120.0}, {"target": (1.8, 0.0)}))
+    return tasks
+
+
+def _hoist_tasks() -> list[Task]:
+    cases = ((1.8, 2.0, 1.2), (2.2, 1.5, 2.2), (1.0, 2.5, 1.5), (-1.5, 1.8, 1.0), (2.5, 2.0, 2.0))
+    tasks = [
+        Task(
+            f"d={d:+.1f} m, l {l0:.1f}->{lt:.1f} m",
+            {},
+            {"distance": d, "initial_length": l0, "target_length": lt},
+        )
+        for d, l0, lt in cases
+    ]
+    tasks.append(
+        Task(
+            "d=+1.8 m, l 2.0->1.2 m, m=120 kg",
+            {"payload_mass": 120.0},
+            {"distance": 1.8, "initial_length": 2.0, "target_length": 1.2},
+        )
+    )
+    return tasks
+
+
+#: The fixed task set of each env.
+TASK_SETS = {
+    "CraneGym/Crane1D-v0": _crane1d_tasks,
+    "CraneGym/Crane2D-v0": _crane2d_tasks,
+    "CraneGym/HoistCrane-v0": _hoist_tasks,
+}
+
+#: Base seed of every benchmark episode (the tasks are fully given by their options, the
+#: seed fixes everything else).
+SEED = 0
+
+
+def task_set(env_id: str) -> list[Task]:
+    """The benchmark tasks of ``env_id``."""
+    if env_id not in TASK_SETS:
+        raise ValueError(f"no benchmark task set for {env_id!r}; allowed: {', '.join(TASK_SETS)}")
+    return TASK_SETS[env_id]()
+
+
+def _make_env(env_id: str, env_kwargs: dict[str, Any], task: Task) -> gym.Env:
+    kwargs = dict(env_kwargs)
+    kwargs["params"] = {**(kwargs.get("params") or {}), **task.params}
+    return gym.make(env_id, **kwargs)
+
+
+def time_optimal_bound(env: gym.Env, task: Task) -> float | None:
+    """The minimum transport time of a swing-free transfer of the 1D crane at the env's
+    control period (:func:`baselines.time_optimal.time_optimal_bound`), or None where none
+    is known (other cranes, or the module not installed)."""
+    try:
+        from baselines.time_optimal import time_optimal_bound as bound
+    except ImportError:
+        return None
+    if env.spec is None or env.spec.id != "CraneGym/Crane1D-v0" or "distance" not in task.options:
+        return None
+    base = env.unwrapped
+    try:
+        value = bound(base.params, float(task.options["distance"]), base.dt)
+    except (ValueError, NotImplementedError):
+        return None
+    return float(value) if math.isfinite(float(value)) else None
+
+
+@dataclass
+class PolicyResult:
+    """One policy's episodes over a task set (one per task, in order)."""
+
+    name: str
+    kind: str
+    episodes: list[dict[str, Any]]
+    trajectories: list[dict[str, np.ndarray]] = field(repr=False)
+
+    def summary(self) -> dict[str, float]:
+        return {k: float(np.mean([float(ep[k]) for ep in self.episodes])) for k in TABLE_METRICS}
+
+
+def _policy_makers(env_id: str, agents: list[tuple[str, str]] | None, baselines_only: bool) -> list:
+    import baselines
+
+    makers = [(name, "baseline", lambda env, n=name: baselines.make(n, env)) for name in baselines.REGISTRY]
+    if baselines_only:
+        return makers
+    from agents.pretrained import available, load_pretrained
+
+    pairs = [p for p in (agents if agents is not None else available()) if p[0] == env_id]
+    for pair_env, algo in pairs:
+        policy = load_pretrained(pair_env, algo)
+        makers.append((f"{algo} (agent)", "agent", lambda env, p=policy: p))
+    return makers
+
+
+def run_env(
+    env_id: str,
+    tasks: list[Task] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    agents: list[tuple[str, str]] | None = None,
+    baselines_only: bool = False,
+    progress: bool = True,
+) -> tuple[list[Task], list[PolicyResult], list[float | None], list[str]]:
+    """Score every applicable baseline and every shipped agent of ``env_id`` on ``tasks``.
+
+    Returns
+    -------
+    tasks, results, bounds, skipped
+        The tasks, one :class:`PolicyResult` per policy, the time-optimal bound of each task
+        (None where unknown), and the reasons baselines were skipped.
+    """
+    tasks = task_set(env_id) if tasks is None else tasks
+    env_kwargs = dict(env_kwargs or {})
+    envs = [_make_env(env_id, env_kwargs, t) for t in tasks]
+    bounds = [time_optimal_bound(env, t) for env, t in zip(envs, tasks)]
+    makers = _policy_makers(env_id, agents, baselines_only)
+    results, skipped = [], []
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(makers) * len(tasks), desc=f"benchmark {env_id}", unit="ep")
+    for name, kind, make in makers:
+        episodes, trajectories = [], []
+        try:
+            for env, task in zip(envs, tasks):
+                policy = make(env)
+                result = crane_gym.evaluate(policy, env, n_episodes=1, seed=SEED, options=task.options)
+                episodes.append({"task": task.name, **result.episodes[0]})
+                trajectories.append(result.trajectories[0])
+                if bar is not None:
+                    bar.update(1)
+        except ValueError as exc:
+            skipped.append(f"{name}: {exc}")
+            print(f"skipped {name} on {env_id}: {exc}")
+            if bar is not None:
+                bar.update(len(tasks) - len(episodes))
+            continue
+        results.append(PolicyResult(name, kind, episodes, trajectories))
+    if bar is not None:
+        bar.close()
+    for env in envs:
+        env.close()
+    return tasks, results, bounds, skipped
+
+
+def _cell(metric: str, value: float) -> str:
+    return f"{value:.0%}" if metric == "success" else f"{value:.3f}"
+
+
+def summary_table(results: list[PolicyResult], bounds: list[float | None]) -> str:
+    """Markdown table of the means over the task set, one row per policy, with the mean
+    time-optimal bound and each policy's worst ratio of transport time to bound."""
+    known = all(b is not None for b in bounds) and bounds
+    head = ["policy", *[f"{m} [{METRIC_UNITS[m]}]" if METRIC_UNITS.get(m) else m for m in TABLE_METRICS]]
+    if known:
+        head += ["worst time / bound"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    if known:
+        cells = ["time-optimal bound", f"{np.mean(bounds):.3f}", *["" for _ in TABLE_METRICS[1:]], ""]
+        lines.append("| " + " | ".join(cells) + " |")
+    for r in results:
+        s = r.summary()
+        cells = [r.name, *[_cell(m, s[m]) for m in TABLE_METRICS]]
+        if known:
+            ratio = max(ep["transport_time"] / b for ep, b in zip(r.episodes, bounds))
+            cells.append(f"{ratio:.3f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def task_table(tasks: list[Task], results: list[PolicyResult], bounds: list[float | None]) -> str:
+    """Markdown table per task: each policy's transport time [s] / residual swing [deg],
+    ``*`` marking an episode that did not settle."""
+    head = ["task", "bound [s]", *[r.name for r in results]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for i, task in enumerate(tasks):
+        cells = [task.name, "" if bounds[i] is None else f"{bounds[i]:.2f}"]
+        for r in results:
+            ep = r.episodes[i]
+            mark = "" if ep["success"] else "*"
+            cells.append(f"{ep['transport_time']:.2f} / {ep['residual_swing']:.2f}{mark}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def best(results: list[PolicyResult], kind: str) -> PolicyResult | None:
+    """The policy of ``kind`` with the highest mean return."""
+    pool = [r for r in results if r.kind == kind]
+    return max(pool, key=lambda r: r.summary()["return"]) if pool else None
+
+
+def plot_tradeoff(results: list[PolicyResult], path: Path, title: str) -> Path:
+    """Transport time against residual swing, every policy's episodes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for r in results:
+        t = [ep["transport_time"] for ep in r.episodes]
+        s = [max(ep["residual_swing"], 1e-3) for ep in r.episodes]
+        ax.scatter(t, s, label=r.name, marker="o" if r.kind == "baseline" else "^", s=40, alpha=0.8)
+    ax.axhline(0.5, color="r", lw=0.8, ls=":", label="settled tolerance")
+    ax.set_xlabel("transport time [s]")
+    ax.set_ylabel("residual swing [deg]")
+    ax.set_yscale("log")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def _slug(env_id: str) -> str:
+    return env_id.split("/")[-1]
+
+
+def benchmark(
+    env_ids: list[str] | None = None,
+    out: str | Path | None = "benchmark",
+    quick: bool = False,
+    baselines_only: bool = False,
+    progress: bool = True,
+) -> str:
+    """Run the benchmark on each env, write ``BENCHMARK.md``, ``results.json`` and the plots
+    into ``out``; returns the Markdown text.
+
+    Parameters
+    ----------
+    env_ids : list of str, optional
+        Default: every env with a task set that ``gym.make`` can build.
+    out : path or None
+        Output folder (None: write nothing).
+    quick : bool
+        Only the first two tasks of each set (a smoke run).
+    baselines_only : bool
+        Leave the shipped agents out.
+    progress : bool
+        Progress bars.
+    """
+    if env_ids is None:
+        env_ids = [e for e in TASK_SETS if e in gym.registry]
+    out_dir = Path(out) if out is not None else None
+    sections, records = [], {}
+    for env_id in env_ids:
+        tasks = task_set(env_id)
+        if quick:
+            tasks = tasks[:2]
+        tasks, results, bounds, skipped = run_env(
+            env_id, tasks, baselines_only=baselines_only, progress=progress
+        )
+        text = [f"## {env_id}", "", summary_table(results, bounds), "", task_table(tasks, results, bounds)]
+        text += ["", "Per task: transport time [s] / residual swing [deg]; * did not settle."]
+        if skipped:
+            text += ["", "Skipped: " + "; ".join(skipped)]
+        if out_dir is not None:
+            slug = _slug(env_id)
+            tradeoff = plot_tradeoff(results, out_dir / f"{slug}_tradeoff.png", f"{env_id}: every task")
+            text += ["", f"![transport time vs residual swing]({tradeoff.name})"]
+            agent, classical = best(results, "agent"), best(results, "baseline")
+            shown = {r.name: r for r in (agent, classical) if r is not None}
+            if shown:
+                from crane_gym.render.plots import plot_trajectories
+
+                i = 0
+                traj = {f"{name}": r.trajectories[i] for name, r in shown.items()}
+                path = plot_trajectories(
+                    traj,
+                    out_dir / f"{slug}_trajectories.png",
+                    f"{env_id}, {tasks[i].name}: best of each kind",
+                )
+                text += ["", f"![trajectories]({path.name})"]
+        sections.append("\n".join(text))
+        records[env_id] = {
+            "tasks": [{"name": t.name, "params": t.params, "options": t.options} for t in tasks],
+            "bounds": bounds,
+            "skipped": skipped,
+            "policies": {r.name: {"kind": r.kind, "episodes": r.episodes} for r in results},
+        }
+    markdown = "\n\n".join(sections) + "\n"
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "BENCHMARK.md").write_text(markdown)
+        (out_dir / "results.json").write_text(json.dumps(records, indent=2, default=_json_default))
+    return markdown
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (tuple, np.ndarray)):
+        return list(value)
+    raise TypeError(f"not JSON serializable: {type(value).__name__}")

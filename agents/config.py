@@ -1,0 +1,133 @@
+"""Zoo-style hyperparameters: ``hyperparams/<algo>.yml``, keyed by env id, data only.
+
+Each entry holds the algorithm's constructor arguments plus these keys, which the trainer
+consumes itself:
+
+``n_timesteps``
+    Training budget [env steps].
+``n_envs``
+    Number of training envs.
+``vec_env``
+    ``dummy`` (default: SB3's ``DummyVecEnv`` of Gymnasium envs) or ``core``
+    (:class:`agents.core_vec_env.CoreVecEnv`: the batched crane core, same-step autoreset).
+``normalize``
+    ``false``, ``true`` or a dict of :class:`~stable_baselines3.common.vec_env.VecNormalize`
+    arguments (``norm_obs``, ``norm_reward``, ``clip_obs``, ``gamma``).
+``env_kwargs``
+    ``gym.make`` arguments of the training and evaluation env.
+``param_pool``
+    Optional: ``{field: [values]}`` of crane parameters; each training episode draws one
+    value per field (:class:`agents.wrappers.ParameterPool`).
+``train_task``
+    Optional task overrides of the training envs only (e.g. a shorter ``time_limit``, so
+    that training sees more starts); evaluation uses ``env_kwargs`` alone.
+``eval_freq`` / ``eval_options``
+    Period of the crane-metric evaluation [env steps] and its fixed task set (one reset
+    options dict per episode).
+``action_noise``
+    Off-policy exploration noise: ``{"type": "normal" | "ornstein_uhlenbeck", "sigma": s}``.
+
+``policy_kwargs.activation_fn`` is given by name (``relu``, ``tanh``, ``elu``); nothing in a
+config file is evaluated.
+"""
+
+from __future__ import annotations
+
+import copy
+from importlib import resources
+from typing import Any
+
+import yaml
+
+#: Algorithms with a hyperparameter file.
+ALGOS = ("ppo", "sac", "td3")
+
+#: Keys the trainer reads itself; the rest go to the algorithm's constructor.
+TRAINER_KEYS = (
+    "n_timesteps",
+    "n_envs",
+    "normalize",
+    "env_kwargs",
+    "param_pool",
+    "train_task",
+    "vec_env",
+    "eval_freq",
+    "eval_options",
+    "action_noise",
+)
+
+ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
+
+
+def check_algo(algo: str) -> str:
+    """Return ``algo`` lower-cased, or raise ValueError listing the known ones."""
+    if not isinstance(algo, str) or algo.lower() not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; allowed: {', '.join(ALGOS)}")
+    return algo.lower()
+
+
+def load_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
+    """All entries of ``hyperparams/<algo>.yml``, by env id."""
+    algo = check_algo(algo)
+    text = resources.files("agents").joinpath("hyperparams", f"{algo}.yml").read_text()
+    data = yaml.safe_load(text) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"hyperparams/{algo}.yml must map env ids to settings")
+    return data
+
+
+def resolve_config(
+    algo: str,
+    env_id: str,
+    n_timesteps: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    hyperparams: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The settings of ``(algo, env_id)`` with the command line's overrides applied:
+    ``hyperparams`` entries replace the file's, then ``n_timesteps`` and ``env_kwargs``.
+
+    Raises
+    ------
+    ValueError
+        When the file has no entry for ``env_id`` (the message lists those it has), or on a
+        bad ``n_timesteps``.
+    """
+    table = load_hyperparams(algo)
+    if env_id not in table:
+        raise ValueError(
+            f"hyperparams/{algo}.yml has no entry for {env_id!r}; it has: {', '.join(table) or 'none'}"
+        )
+    config = copy.deepcopy(table[env_id])
+    if hyperparams:
+        if not isinstance(hyperparams, dict):
+            raise ValueError(f"hyperparams must be a dict, got {hyperparams!r}")
+        config.update(copy.deepcopy(hyperparams))
+    config.setdefault("n_envs", 1)
+    config.setdefault("normalize", False)
+    config.setdefault("env_kwargs", {})
+    config.setdefault("policy", "MlpPolicy")
+    if n_timesteps is not None:
+        if not isinstance(n_timesteps, int) or n_timesteps < 1:
+            raise ValueError(f"n_timesteps must be an integer >= 1, got {n_timesteps!r}")
+        config["n_timesteps"] = n_timesteps
+    if "n_timesteps" not in config:
+        raise ValueError(f"hyperparams/{algo}.yml entry {env_id!r} lacks n_timesteps")
+    if env_kwargs:
+        merged = dict(config["env_kwargs"])
+        merged.update(env_kwargs)
+        config["env_kwargs"] = merged
+    act = config.get("policy_kwargs", {}).get("activation_fn")
+    if act is not None and act not in ACTIVATIONS:
+        raise ValueError(f"policy_kwargs.activation_fn {act!r} unknown; allowed: {', '.join(ACTIVATIONS)}")
+    return config
+
+
+def policy_kwargs_objects(policy_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """``policy_kwargs`` with the activation's name replaced by the torch class."""
+    import torch.nn as nn
+
+    out = dict(policy_kwargs or {})
+    classes = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "leaky_relu": nn.LeakyReLU}
+    if "activation_fn" in out:
+        out["activation_fn"] = classes[out["activation_fn"]]
+    return out

@@ -1,0 +1,144 @@
+"""An SB3 ``VecEnv`` stepping the cranes' batched transfer core directly.
+
+Gymnasium's vector envs and SB3's ``VecEnv`` disagree on autoreset: the crane vector env
+resets a finished sub-env on the *next* step, SB3 expects the reset observation in the
+*same* step with the final one in ``info["terminal_observation"]``. This adapter drives the
+same :class:`~crane_gym.envs.transfer_core.TransferCore` the Gymnasium envs wrap, so the
+physics, task, reward and termination are the env's own, and resets a finished crane at
+once. It also accepts a parameter pool (one core per parameter combination), so training
+can see several rope lengths in one batch.
+"""
+
+from __future__ import annotations
+
+import importlib
+import itertools
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+
+def core_class(env_id: str) -> type:
+    """The transfer-core class behind a registered crane env id."""
+    entry = gym.spec(env_id).entry_point
+    if not isinstance(entry, str) or ":" not in entry:
+        raise ValueError(f"{env_id!r} has no string entry point to find its core from")
+    module, name = entry.split(":")
+    env_cls = getattr(importlib.import_module(module), name)
+    core = getattr(env_cls, "core_cls", None)
+    if core is None:
+        raise ValueError(f"{env_id!r} is not a crane transfer env (no core_cls)")
+    return core
+
+
+class CoreVecEnv(VecEnv):
+    """``num_envs`` cranes of ``env_id`` as one SB3 vector env, same-step autoreset.
+
+    Parameters
+    ----------
+    env_id : str
+        A crane env id (its ``gym.make`` kwargs are accepted in ``env_kwargs``).
+    num_envs : int
+        Number of cranes; with a pool, split evenly over the pool's members (so it must be
+        a multiple of the number of combinations).
+    env_kwargs : dict
+        ``gym.make`` kwargs of the env (``preset``, ``params``, ``actuator``, ``dt``, ``task``).
+    pool : dict, optional
+        ``{parameter: [values]}``; one core per combination.
+    """
+
+    def __init__(
+        self, env_id: str, num_envs: int, env_kwargs: dict[str, Any], pool: dict[str, list] | None = None
+    ) -> None:
+        cls = core_class(env_id)
+        kwargs = dict(env_kwargs)
+        base = dict(kwargs.pop("params", None) or {})
+        combos = [{}]
+        if pool:
+            names = list(pool)
+            combos = [dict(zip(names, v)) for v in itertools.product(*(pool[n] for n in names))]
+        if num_envs < 1 or num_envs % len(combos):
+            raise ValueError(
+                f"num_envs must be a positive multiple of the pool's {len(combos)} "
+                f"combinations, got {num_envs}"
+            )
+        per = num_envs // len(combos)
+        self.cores = [cls(per, params={**base, **c}, **kwargs) for c in combos]
+        self.per = per
+        highs = [core.observation_bounds().astype(np.float32) for core in self.cores]
+        high = np.max(highs, axis=0)
+        obs_space = gym.spaces.Box(-high, high, dtype=np.float32)
+        act_space = gym.spaces.Box(-1.0, 1.0, shape=(self.cores[0].action_dim,), dtype=np.float32)
+        self.render_mode = None
+        super().__init__(num_envs, obs_space, act_space)
+        self._rngs = [seeding.np_random(None)[0] for _ in range(num_envs)]
+        self._actions = np.zeros((num_envs, act_space.shape[0]))
+        self._returns = np.zeros(num_envs)
+        self._lengths = np.zeros(num_envs, dtype=np.int64)
+
+    def _where(self, i: int) -> tuple[Any, int]:
+        return self.cores[i // self.per], i % self.per
+
+    def _observe(self) -> np.ndarray:
+        return np.concatenate([core.observe() for core in self.cores]).astype(np.float32)
+
+    def reset(self) -> np.ndarray:
+        for i, seed in enumerate(self._seeds if self._seeds else [None] * self.num_envs):
+            if seed is not None:
+                self._rngs[i] = seeding.np_random(int(seed))[0]
+            core, j = self._where(i)
+            core.reset_one(j, self._rngs[i], None)
+        self._seeds = []
+        self._returns[:] = 0.0
+        self._lengths[:] = 0
+        return self._observe()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1), -1.0, 1.0)
+
+    def step_wait(self):
+        rewards, terms, truncs = [], [], []
+        for k, core in enumerate(self.cores):
+            r, te, tr, _ = core.step(self._actions[k * self.per : (k + 1) * self.per])
+            rewards.append(r)
+            terms.append(te)
+            truncs.append(tr)
+        reward = np.concatenate(rewards).astype(np.float32)
+        terminated, truncated = np.concatenate(terms), np.concatenate(truncs)
+        done = terminated | truncated
+        self._returns += reward
+        self._lengths += 1
+        obs = self._observe()
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        for i in np.flatnonzero(done):
+            infos[i] = {
+                "terminal_observation": obs[i].copy(),
+                "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
+                "is_success": bool(terminated[i]),
+                "episode": {"r": float(self._returns[i]), "l": int(self._lengths[i])},
+            }
+            core, j = self._where(i)
+            core.reset_one(j, self._rngs[i], None)
+            self._returns[i] = 0.0
+            self._lengths[i] = 0
+        if done.any():
+            obs = self._observe()
+        return obs, reward, done, infos
+
+    def close(self) -> None:
+        return None
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        return [getattr(self, attr_name)] * len(self._get_indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list[Any]:
+        raise AttributeError(f"CoreVecEnv has no sub-env objects to call {method_name!r} on")
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False] * len(self._get_indices(indices))

@@ -1,0 +1,52 @@
+# Proximal Policy Optimization, keyed by env id. Data only: nothing here is evaluated.
+# Trainer keys are described in agents/config.py; the rest go to PPO().
+
+CraneGym/Crane1D-v0:
+  n_timesteps: 1500000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 40
+  normalize: {norm_obs: true, norm_reward: true}
+  param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
+  train_task: {time_limit: 20.0}
+  n_steps: 128
+  batch_size: 1280
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.995
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  eval_freq: 50000
+  eval_options:
+    - {distance: 0.5}
+    - {distance: 1.0}
+    - {distance: 1.8}
+    - {distance: 2.2}
+    - {distance: -1.5}
+    - {distance: 2.5}
+
+CraneGym/Crane2D-v0:
+  train_task: {time_limit: 20.0}
+  n_timesteps: 1500000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 40
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 128
+  batch_size: 1280
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.995
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  eval_freq: 50000
+  eval_options:
+    - {target: [1.8, 0.0]}
+    - {target: [0.0, 1.5]}
+    - {target: [1.2, 1.2]}
+    - {target: [-1.0, 0.6]}
+    - {target: [0.5, -2.0]}

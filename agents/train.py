@@ -1,0 +1,267 @@
+"""Train a Stable-Baselines3 agent on a crane task from the shipped hyperparameters.
+
+A run writes into ``<log_folder>/<algo>/<env>_<seed>/``:
+
+``model.zip`` / ``best_model.zip``
+    The final model and the one with the best mean return at an evaluation.
+``vecnormalize.pkl`` / ``best_vecnormalize.pkl``
+    The observation-normalization statistics that go with them (when ``normalize`` is set).
+``config.yml``
+    The resolved config (hyperparameters after overrides, algorithm, env, seed).
+``training.json``
+    Measured wall-clock time, timesteps, torch threads, and every evaluation's summary.
+``evaluations.json``
+    Per-evaluation crane metrics; ``tb/``: TensorBoard logs.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import yaml
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
+
+import crane_gym
+from agents.config import TRAINER_KEYS, check_algo, policy_kwargs_objects, resolve_config
+from agents.core_vec_env import CoreVecEnv
+from agents.wrappers import ParameterPool
+
+#: The crane metrics logged at every evaluation.
+LOGGED_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
+
+
+def algo_class(algo: str):
+    """The SB3 class of ``algo``."""
+    from stable_baselines3 import PPO, SAC, TD3
+
+    return {"ppo": PPO, "sac": SAC, "td3": TD3}[check_algo(algo)]
+
+
+def run_name(env_id: str, seed: int) -> str:
+    """Folder name of a run: the env id without its namespace, and the seed."""
+    return f"{env_id.split('/')[-1]}_{seed}"
+
+
+class NormalizedPolicy:
+    """A model and (optionally) observation-normalization statistics as one policy whose
+    ``predict`` takes raw observations."""
+
+    def __init__(self, model: Any, normalizer: VecNormalize | None = None) -> None:
+        self.model = model
+        self.normalizer = normalizer
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None and self.normalizer.norm_obs:
+            obs = self.normalizer.normalize_obs(obs).astype(np.float32)
+        return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+
+
+class CraneEvalCallback(BaseCallback):
+    """Every ``eval_freq`` env steps, score the current policy with :func:`crane_gym.evaluate`
+    on a fixed, seeded task set, log the crane metrics, and keep the best model.
+
+    Parameters
+    ----------
+    eval_env : gymnasium.Env
+        The evaluation env (raw observations).
+    options : list of dict
+        Reset options, one per evaluation episode.
+    eval_freq : int
+        Period [env steps, summed over the training envs].
+    run_dir : Path
+        Where ``best_model.zip`` (and ``best_vecnormalize.pkl``) go.
+    seed : int
+        Seed of the evaluation episodes.
+    """
+
+    def __init__(
+        self, eval_env: gym.Env, options: list[dict], eval_freq: int, run_dir: Path, seed: int = 0
+    ) -> None:
+        super().__init__(verbose=0)
+        if not isinstance(eval_freq, int) or eval_freq < 1:
+            raise ValueError(f"eval_freq must be an integer >= 1, got {eval_freq!r}")
+        self.eval_env = eval_env
+        self.options = list(options)
+        self.eval_freq = eval_freq
+        self.run_dir = run_dir
+        self.seed = seed
+        self.best_return = -np.inf
+        self.history: list[dict[str, float]] = []
+        self._next = eval_freq
+
+    def _normalizer(self) -> VecNormalize | None:
+        env = self.model.get_env()
+        return env if isinstance(env, VecNormalize) else None
+
+    def evaluate_now(self) -> dict[str, float]:
+        """Evaluate, log, and save the model if it is the best so far; returns the summary."""
+        policy = NormalizedPolicy(self.model, self._normalizer())
+        result = crane_gym.evaluate(
+            policy, self.eval_env, n_episodes=len(self.options), seed=self.seed, options=self.options
+        )
+        summary = {k: float(result.summary[k]) for k in LOGGED_METRICS}
+        summary["timesteps"] = int(self.num_timesteps)
+        for key in LOGGED_METRICS:
+            self.logger.record(f"eval/{key}", summary[key])
+        self.logger.dump(self.num_timesteps)
+        if summary["return"] > self.best_return:
+            self.best_return = summary["return"]
+            self.model.save(self.run_dir / "best_model.zip")
+            norm = self._normalizer()
+            if norm is not None:
+                norm.save(str(self.run_dir / "best_vecnormalize.pkl"))
+            summary["best"] = True
+        self.history.append(summary)
+        return summary
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self._next:
+            self._next += self.eval_freq
+            self.evaluate_now()
+        return True
+
+
+def _make_env(env_id: str, env_kwargs: dict[str, Any], pool: dict[str, list] | None):
+    def factory() -> gym.Env:
+        env = ParameterPool(env_id, env_kwargs, pool) if pool else gym.make(env_id, **env_kwargs)
+        return Monitor(env)
+
+    return factory
+
+
+def _action_noise(spec: dict[str, Any] | None, n_actions: int):
+    if not spec:
+        return None
+    kind, sigma = spec.get("type", "normal"), float(spec.get("sigma", 0.1))
+    cls = {"normal": NormalActionNoise, "ornstein_uhlenbeck": OrnsteinUhlenbeckActionNoise}.get(kind)
+    if cls is None:
+        raise ValueError(f"action_noise type {kind!r} unknown; allowed: normal, ornstein_uhlenbeck")
+    return cls(mean=np.zeros(n_actions), sigma=sigma * np.ones(n_actions))
+
+
+def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
+    """The (normalized) vector env of a resolved config."""
+    env_kwargs = dict(config["env_kwargs"])
+    if config.get("train_task"):
+        env_kwargs["task"] = {**(env_kwargs.get("task") or {}), **config["train_task"]}
+    kind = config.get("vec_env", "dummy")
+    if kind == "core":
+        venv: VecEnv = CoreVecEnv(env_id, config["n_envs"], env_kwargs, config.get("param_pool"))
+    elif kind == "dummy":
+        pool = config.get("param_pool")
+        venv = DummyVecEnv([_make_env(env_id, env_kwargs, pool) for _ in range(config["n_envs"])])
+    else:
+        raise ValueError(f"vec_env {kind!r} unknown; allowed: dummy, core")
+    venv.seed(seed)
+    norm = config["normalize"]
+    if norm:
+        kwargs = dict(norm) if isinstance(norm, dict) else {}
+        kwargs.setdefault("gamma", config.get("gamma", 0.99))
+        venv = VecNormalize(venv, **kwargs)
+    return venv
+
+
+def train(
+    algo: str,
+    env_id: str,
+    seed: int = 0,
+    n_timesteps: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    log_folder: str | Path = "logs",
+    progress: bool = True,
+    hyperparams: dict[str, Any] | None = None,
+) -> Path:
+    """Train ``algo`` on ``env_id`` with ``hyperparams/<algo>.yml``.
+
+    Parameters
+    ----------
+    algo : {"ppo", "sac", "td3"}
+    env_id : str
+        An env id with an entry in the hyperparameter file.
+    seed : int
+        Seed of the model, the training envs and the action noise.
+    n_timesteps : int, optional
+        Overrides the config's budget.
+    env_kwargs : dict, optional
+        Merged over the config's ``env_kwargs``.
+    log_folder : str or Path
+        Root of the run folders.
+    progress : bool
+        Show SB3's progress bar.
+    hyperparams : dict, optional
+        Entries replacing the config's (e.g. ``{"learning_starts": 100}``); saved in the
+        resolved config like the rest.
+
+    Returns
+    -------
+    Path
+        The run folder.
+    """
+    import torch
+
+    algo = check_algo(algo)
+    config = resolve_config(algo, env_id, n_timesteps, env_kwargs, hyperparams)
+    run_dir = Path(log_folder) / algo / run_name(env_id, seed)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    resolved = {"algo": algo, "env_id": env_id, "seed": seed, **config}
+    (run_dir / "config.yml").write_text(yaml.safe_dump(resolved, sort_keys=False))
+
+    torch.set_num_threads(1)
+    venv = make_training_env(config, env_id, seed)
+    kwargs = {k: v for k, v in config.items() if k not in TRAINER_KEYS and k != "policy"}
+    kwargs["policy_kwargs"] = policy_kwargs_objects(config.get("policy_kwargs"))
+    noise = _action_noise(config.get("action_noise"), venv.action_space.shape[0])
+    if noise is not None:
+        kwargs["action_noise"] = noise
+    model = algo_class(algo)(
+        config["policy"],
+        venv,
+        seed=seed,
+        device="cpu",
+        tensorboard_log=str(run_dir / "tb"),
+        verbose=0,
+        **kwargs,
+    )
+    eval_env = gym.make(env_id, **config["env_kwargs"])
+    options = config.get("eval_options") or [{}] * 5
+    callback = CraneEvalCallback(
+        eval_env, options, int(config.get("eval_freq", 10_000)), run_dir, seed=10_000 + seed
+    )
+    start = time.perf_counter()
+    model.learn(
+        total_timesteps=int(config["n_timesteps"]),
+        callback=callback,
+        progress_bar=progress,
+        tb_log_name=algo,
+    )
+    train_seconds = time.perf_counter() - start
+    final = callback.evaluate_now()
+    model.save(run_dir / "model.zip")
+    if isinstance(venv, VecNormalize):
+        venv.save(str(run_dir / "vecnormalize.pkl"))
+    info = {
+        "algo": algo,
+        "env_id": env_id,
+        "seed": seed,
+        "timesteps": int(model.num_timesteps),
+        "train_seconds": round(train_seconds, 1),
+        "torch_threads": torch.get_num_threads(),
+        "machine": platform.processor() or platform.machine(),
+        "best_return": float(callback.best_return),
+        "final": final,
+        "evaluations": callback.history,
+    }
+    (run_dir / "training.json").write_text(json.dumps(info, indent=2))
+    eval_env.close()
+    venv.close()
+    return run_dir

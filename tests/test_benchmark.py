@@ -1,0 +1,59 @@
+"""The benchmark on a tiny task set: every applicable baseline and every shipped agent,
+the Markdown table with the time-optimal bound, and the plots."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import pytest
+
+import baselines
+from agents.benchmark import Task, run_env, summary_table, task_set, time_optimal_bound
+from crane_gym.cli import main
+
+PNG = b"\x89PNG"
+
+
+def test_benchmark_cli_writes_table_and_plots(tmp_path, capsys):
+    rc = main(["benchmark", "CraneGym/Crane1D-v0", "--quick", "--out", str(tmp_path), "--no-progress"])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    text = (tmp_path / "BENCHMARK.md").read_text()
+    assert text in printed
+    assert "| policy | transport_time [s] | residual_swing [deg] | max_swing [deg]" in text
+    assert "time-optimal bound" in text
+    records = json.loads((tmp_path / "results.json").read_text())["CraneGym/Crane1D-v0"]
+    assert len(records["tasks"]) == 2
+    skipped = {line.split(":")[0] for line in records["skipped"]}
+    for name in baselines.REGISTRY:
+        assert name in records["policies"] or name in skipped, name
+        if name in records["policies"]:
+            assert f"| {name} |" in text
+    assert any(p["kind"] == "agent" for p in records["policies"].values())
+    for png in ("Crane1D-v0_tradeoff.png", "Crane1D-v0_trajectories.png"):
+        data = (tmp_path / png).read_bytes()
+        assert data[:4] == PNG and len(data) > 10_000, png
+
+
+def test_bound_is_a_lower_bound_and_tables_use_it():
+    """No policy settles faster than the time-optimal bound of the sampled linear crane."""
+    tasks = [Task("d=+1.0 m", {}, {"distance": 1.0})]
+    _, results, bounds, _ = run_env("CraneGym/Crane1D-v0", tasks, progress=False)
+    assert bounds[0] is not None and bounds[0] > 1.0 / 0.3
+    for r in results:
+        if r.episodes[0]["success"]:
+            assert r.episodes[0]["transport_time"] >= bounds[0] - 1e-9, r.name
+    table = summary_table(results, bounds)
+    assert "worst time / bound" in table
+
+
+def test_task_sets_are_fixed_and_varied():
+    tasks = task_set("CraneGym/Crane1D-v0")
+    assert tasks == task_set("CraneGym/Crane1D-v0")
+    assert {t.params.get("rope_length") for t in tasks} >= {None, 1.3, 1.95}
+    assert any("payload_mass" in t.params for t in tasks)
+    env = gym.make("CraneGym/Crane2D-v0")
+    assert time_optimal_bound(env, task_set("CraneGym/Crane2D-v0")[0]) is None
+    with pytest.raises(ValueError, match="no benchmark task set"):
+        task_set("CraneGym/Nope-v0")

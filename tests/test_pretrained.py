@@ -1,0 +1,62 @@
+"""The shipped agents load, take raw observations, and reproduce their recorded scores."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import crane_gym
+from agents import load_pretrained
+from agents.pretrained import available, metadata, recorded_tasks, score
+
+PAIRS = available()
+#: Episodes of each recorded task set replayed here (the rest stay for the benchmark).
+SUBSET = 2
+
+
+def test_agents_are_shipped_for_every_crane():
+    envs = {env_id for env_id, _ in PAIRS}
+    assert {"CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0"} <= envs
+
+
+@pytest.mark.parametrize(("env_id", "algo"), PAIRS)
+def test_shipped_agent_reaches_its_recorded_score(env_id, algo):
+    meta = metadata(env_id, algo)
+    assert meta["training"]["train_seconds"] <= 30 * 60
+    assert meta["training"]["timesteps"] >= meta["config"]["n_timesteps"]
+    env_kwargs, options, seed = recorded_tasks(meta)
+    policy = load_pretrained(env_id, algo)
+    got = score(policy, env_id, env_kwargs, options[:SUBSET], seed)
+    for ep, want in zip(got, meta["score"]["episodes"][:SUBSET]):
+        assert ep["success"] == want["success"]
+        assert ep["transport_time"] == pytest.approx(want["transport_time"], abs=1e-9)
+        assert ep["residual_swing"] == pytest.approx(want["residual_swing"], abs=1e-6)
+        assert ep["return"] == pytest.approx(want["return"], abs=1e-6)
+
+
+@pytest.mark.parametrize(("env_id", "algo"), PAIRS[:1])
+def test_normalization_is_folded_in(env_id, algo):
+    """predict() takes the env's raw observation: scoring through crane_gym.evaluate works
+    like any policy, and the action differs from the model's on the unnormalized input."""
+    policy = load_pretrained(env_id, algo)
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=0)
+    action, _ = policy.predict(obs, deterministic=True)
+    assert action.shape == env.action_space.shape
+    assert np.all(np.abs(action) <= 1.0)
+    if policy.normalizer is not None:
+        raw, _ = policy.model.predict(obs, deterministic=True)
+        assert not np.allclose(raw, action)
+    result = crane_gym.evaluate(policy, env, n_episodes=1, seed=0, options={"distance": 1.0})
+    assert result.summary["episodes"] == 1
+
+
+def test_missing_agent_names_the_available_pairs():
+    listed = ", ".join(f"({e}, {a})" for e, a in PAIRS)
+    with pytest.raises(ValueError) as err:
+        load_pretrained("CraneGym/Nope-v0", "sac")
+    assert "no pretrained agent for (CraneGym/Nope-v0, sac)" in str(err.value)
+    assert listed in str(err.value)
+    with pytest.raises(ValueError, match="unknown algorithm 'dqn'"):
+        load_pretrained("CraneGym/Crane1D-v0", "dqn")
