@@ -3,6 +3,7 @@
 from crane_gym.envs.crane1d import Crane1DEnv, Crane1DVectorEnv
 from crane_gym.envs.crane2d import Crane2DEnv, Crane2DVectorEnv
 from crane_gym.envs.hoist_crane import HoistCraneEnv, HoistCraneVectorEnv
+from crane_gym.envs.path_pendulum import PathPendulumEnv, PathPendulumVectorEnv
 
 __all__ = [
     "Crane1DEnv",
@@ -11,4 +12,6 @@ __all__ = [
     "Crane2DVectorEnv",
     "HoistCraneEnv",
     "HoistCraneVectorEnv",
+    "PathPendulumEnv",
+    "PathPendulumVectorEnv",
 ]
