@@ -11,7 +11,7 @@ import pytest
 from scipy.signal import cont2discrete
 
 import baselines
-import crane_gym  # noqa: F401  (registers the envs)
+import crane_gym
 from baselines.lqr_redesign import (
     LQRDigitalRedesign,
     bilinear_inverse,
@@ -292,3 +292,17 @@ def test_force_drive_step_settles_without_error():
     assert k * 0.01 < 6.0
     # the linear loop predicts 7.1 deg of swing for a 0.6 m step
     assert 6.0 < math.degrees(max_swing) < 8.0
+
+
+@pytest.mark.parametrize(
+    "actuator, design_model",
+    [("velocity", "paper"), ("acceleration", "paper"), ("force", "actuator"), ("velocity", "actuator")],
+)
+def test_other_drives_and_design_models_settle(actuator, design_model):
+    env = make_env(0.01, actuator=actuator, task={"time_limit": 15.0})
+    policy = LQRDigitalRedesign(env, design_model=design_model)
+    if design_model == "actuator":
+        assert not np.allclose(policy.A, paper_model(env.unwrapped.params)[0])
+        np.testing.assert_allclose(np.linalg.eigvals(policy.observer.A_hat), np.exp(-10 * 0.01), rtol=1e-6)
+    result = crane_gym.evaluate(policy, env, n_episodes=1, options={"distance": 0.3}).episodes[0]
+    assert result["success"] and result["transport_time"] < 6.0

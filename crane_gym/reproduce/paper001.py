@@ -361,9 +361,10 @@ discrete gain within 1.2e-4 (3 ms) to 1.3e-3 (10 ms) -- the agreement the paper 
 sampled loops are stable; the simulations use the paper's gains.
 
 **Experiments.** In simulation the two designs and the four sampling times give nearly the
-same responses: settling 3.5-3.7 s for the 1.5 V step, recovery about 2 s after the push,
-no steady-state error after the reference changes (the force drive's inverse dynamics and
-viscous friction leave none). Table 1's experimental settling times grow from about 3 s at
+same responses: settling 3.5-3.7 s for the 1.5 V step (the continuous loop: 3.71 s), recovery
+2.6-2.8 s after the push (Table 1: 2.7-4.4 s, and 2.78 / 2.7 s at 3 ms), no steady-state error
+after the reference changes (the force drive's inverse dynamics and viscous friction leave
+none), each change settling like the first step. Table 1's experimental settling times grow from about 3 s at
 3 ms to about 12 s at 10 ms and its initial swings vary between 3.6 and 10.8 deg for the
 same step; the sampled linear loop cannot produce this (the slowest closed-loop pole times T
 is below 0.09), so the differences come from what the rig adds and the model lacks: the DC
