@@ -40,6 +40,12 @@ Choices where the paper leaves details open (written down here, used throughout)
 * The paper switches the anti-swing law on at 0.9 s in Fig. 8; ``T/4`` on its rig is 0.64 s,
   the first 150 ms sample after it 0.75 s. We switch at the first sample at or after ``T/4``.
 
+What the simulation shows (``crane_gym.reproduce.paper000``): eq. 10's line starts with a
+step in the acceleration, ``-v(T2)/(0.6 D)``, which no choice of ``D`` cancels; it leaves
+about ``a/g`` of swing, 0.5-0.6 deg on the paper's rig, above the env's 0.5 deg settling
+tolerance. The paper reports none; its sensor does not resolve such small angles near
+zero.
+
 Gain units: the paper quotes ``K`` in cm/s per degree; ``gain`` takes that unit and
 ``gain_si = gain * 0.01 * 180/pi`` [m/s per rad] is used inside.
 """
@@ -104,6 +110,15 @@ class AntiSwingController:
     mode : str
         ``"transfer"`` (the full move) or ``"damp"`` (the anti-swing law alone from ``t = 0``
         and rest, as in the gain experiment of Fig. 6).
+    damp_to_rest : bool
+        Not in the paper: keep adding the anti-swing law's increments on top of the
+        deceleration and stop-position commands. It removes the swing the deceleration
+        leaves (module docstring) but the increments shift the stop, and the 1 cm/s creep of
+        eq. 11 then takes seconds to make it up.
+    angle_hysteresis : float
+        Sensor model [deg]: the measured angle is ``theta + h/2 sign(theta)``, a jump of
+        ``h`` at each zero crossing, the near-zero hysteresis the paper blames for the
+        oscillation at large ``K``. 0 is an ideal sensor.
     nominal : dict, optional
         Parameter overrides for the design model (period, servo lag, speed limit).
 
@@ -125,7 +140,8 @@ class AntiSwingController:
         linear_fraction: float = 0.2,
         stop_threshold: float = 0.01,
         mode: str = "transfer",
-        damp_to_rest: bool = True,
+        damp_to_rest: bool = False,
+        angle_hysteresis: float = 0.0,
         nominal: dict[str, Any] | None = None,
     ) -> None:
         base = env.unwrapped
@@ -163,6 +179,11 @@ class AntiSwingController:
         self.stop_threshold = float(stop_threshold)
         self.mode = mode
         self.damp_to_rest = bool(damp_to_rest)
+        if not (math.isfinite(angle_hysteresis) and 0.0 <= angle_hysteresis < 5.0):
+            raise ValueError(
+                f"anti_swing option angle_hysteresis must be in [0, 5) deg, got {angle_hysteresis!r}"
+            )
+        self.angle_hysteresis = math.radians(angle_hysteresis)
         self.switch_on_time = self.design.period / 4.0
         self._area = deceleration_area(self.linear_fraction)
         self._reset()
@@ -208,6 +229,8 @@ class AntiSwingController:
             self._theta = 0.0
         s = self._sign
         remaining, speed, theta = -s * obs[0], s * obs[1], s * obs[2]
+        if self.angle_hysteresis:
+            theta += 0.5 * self.angle_hysteresis * float(np.sign(theta))
         t = self._k * self.dt
         vmax = self.design.max_speed
         if self._phase == "step" and t >= self.switch_on_time - 1e-9:
