@@ -38,8 +38,9 @@ Conventions that reproduce the paper's numbers, and what is odd about them
   the closed loop (that is ``A - B F``) and is unstable. The printed gains therefore *grow*
   with ``T`` (``7.07 -> 7.54`` at 10 ms), while the consistent bilinear equivalent
   ``F (I - T/2 (A - B F))^-1`` *shrinks* (``7.07 -> 6.65``) and agrees with the optimal
-  discrete gain to about 1e-5 -- the agreement the paper claims. Both loops are stable at
-  3-10 ms. ``redesign_convention="paper"`` (default, the gains the paper ran) or
+  discrete gain within 1.2e-4 (3 ms) to 1.3e-3 (10 ms) -- the agreement the paper claims;
+  the printed gains differ from it by 3.7 % (3 ms) to 13 % (10 ms). Both sampled loops are
+  stable at 3-10 ms. ``redesign_convention="paper"`` (default, the gains the paper ran) or
   ``"consistent"``.
 * **Rounded model constants.** ``F`` is reproduced to all printed digits by
   ``g / l = 32.67`` (``9.8 / 0.3`` rounded; ``g = 9.801`` with ``l = 0.3``) and
