@@ -17,6 +17,10 @@ name               controller
                    deceleration, stop-position control (``"velocity"`` actuator)
 ``time_optimal``   the minimum-time swing-free move of the sampled linear model (an LP)
 ``lqr``            saturated discrete LQR state feedback to the target, any 1D actuator
+``partial_state_feedback``
+                   paper 002: 5/10/5 s move on the torque-driven gantry (Crane2D,
+                   ``preset="paper002"``) with swing-only feedback through a torque
+                   ratio (Bass-Gura), a separate gain at constant speed
 =================  ==================================================================
 """
 
@@ -29,6 +33,7 @@ from baselines.anti_swing import AntiSwingController
 from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.open_loop import PlannedTransfer
+from baselines.partial_state_feedback import PartialStateFeedback
 from baselines.time_optimal import TimeOptimalTransfer
 
 
@@ -58,6 +63,7 @@ REGISTRY["ei"] = _ei
 REGISTRY["anti_swing"] = AntiSwingController
 REGISTRY["time_optimal"] = TimeOptimalTransfer
 REGISTRY["lqr"] = LQRController
+REGISTRY["partial_state_feedback"] = PartialStateFeedback
 
 
 def make(name: str, env: Any, **options: Any) -> Any:
