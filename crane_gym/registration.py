@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS = ("CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0", "CraneGym/PathPendulum-v0")
+ENV_IDS = (
+    "CraneGym/Crane1D-v0",
+    "CraneGym/Crane2D-v0",
+    "CraneGym/HoistCrane-v0",
+    "CraneGym/PathPendulum-v0",
+    "CraneGym/Crane1DFlexible-v0",
+)
 
 
 def register_envs() -> None:
@@ -13,6 +19,7 @@ def register_envs() -> None:
         ("CraneGym/Crane1D-v0", "crane1d", "Crane1D"),
         ("CraneGym/Crane2D-v0", "crane2d", "Crane2D"),
         ("CraneGym/HoistCrane-v0", "hoist_crane", "HoistCrane"),
+        ("CraneGym/Crane1DFlexible-v0", "flexible", "Crane1DFlexible"),
         ("CraneGym/PathPendulum-v0", "path_pendulum", "PathPendulum"),
     ):
         if env_id not in gym.registry:

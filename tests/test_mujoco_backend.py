@@ -19,11 +19,14 @@ CASES = [
     ("CraneGym/Crane2D-v0", "velocity", {"target": (1.2, -0.8), "initial_swing": (0.1, -0.15)}),
     ("CraneGym/HoistCrane-v0", "acceleration", {"distance": 1.5, "initial_swing": 0.1}),
     ("CraneGym/HoistCrane-v0", "velocity", {"distance": 1.5, "initial_swing": 0.1}),
+    ("CraneGym/HoistCrane-v0", "acceleration", {"target": (1.2, -0.8), "initial_swing": (0.1, -0.15)}),
 ]
+#: Extra arguments per case: the hoisting crane with trolley and girder.
+EXTRA = {7: {"axes": 2}}
 
 
 def swing_angles(env_id: str, state: dict[str, float]) -> np.ndarray:
-    if env_id == "CraneGym/Crane2D-v0":
+    if "alpha" in state:
         return np.array([state["alpha"], state["beta"]])
     return np.array([state["theta"]])
 
@@ -35,8 +38,10 @@ def actions(shape: tuple[int, ...], seed: int = 3) -> np.ndarray:
     return np.repeat(u, 10, axis=0).astype(np.float32)
 
 
-def rollout(env_id, backend, actuator, options, params=None):
-    env = gym.make(env_id, backend=backend, actuator=actuator, params=params, disable_env_checker=True)
+def rollout(env_id, backend, actuator, options, params=None, **kwargs):
+    env = gym.make(
+        env_id, backend=backend, actuator=actuator, params=params, disable_env_checker=True, **kwargs
+    )
     obs, _ = env.reset(seed=0, options=options)
     states, observations, rewards = [env.unwrapped.state_dict()], [obs], []
     for u in actions(env.action_space.shape):
@@ -53,10 +58,12 @@ def rms_swing_difference(env_id, a, b) -> float:
     return float(np.degrees(np.sqrt(np.mean(np.sum(diff**2, axis=1)))))
 
 
-@pytest.mark.parametrize("env_id, actuator, options", CASES)
-def test_backends_agree_over_20_s(env_id, actuator, options):
-    analytic, obs_a, rew_a = rollout(env_id, "analytic", actuator, options)
-    mujoco_, obs_m, rew_m = rollout(env_id, "mujoco", actuator, options)
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_backends_agree_over_20_s(case):
+    env_id, actuator, options = CASES[case]
+    extra = EXTRA.get(case, {})
+    analytic, obs_a, rew_a = rollout(env_id, "analytic", actuator, options, **extra)
+    mujoco_, obs_m, rew_m = rollout(env_id, "mujoco", actuator, options, **extra)
     # The excitation is real: the payload swings by degrees, not hundredths.
     peak = max(np.degrees(np.max(np.abs(swing_angles(env_id, s)))) for s in analytic)
     assert peak > 3.0

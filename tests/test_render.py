@@ -13,7 +13,15 @@ import pytest
 
 from crane_gym.render.gl import RenderBackendError
 
-ENV_IDS = ["CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0"]
+CRANES = [
+    ("CraneGym/Crane1D-v0", {}),
+    ("CraneGym/Crane2D-v0", {}),
+    ("CraneGym/HoistCrane-v0", {}),
+    ("CraneGym/HoistCrane-v0", {"axes": 2}),
+    ("CraneGym/PathPendulum-v0", {}),
+    ("CraneGym/Crane1DFlexible-v0", {}),
+    ("CraneGym/Crane1D-v0", {"backend": "mujoco"}),
+]
 
 
 def payload_mask(frame: np.ndarray) -> np.ndarray:
@@ -28,9 +36,9 @@ def centroid(frame: np.ndarray) -> np.ndarray:
     return np.array([cols.mean(), rows.mean()])
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_rgb_frames_of_every_crane(env_id):
-    env = gym.make(env_id, render_mode="rgb_array", width=320, height=200)
+@pytest.mark.parametrize("env_id, kwargs", CRANES)
+def test_rgb_frames_of_every_crane(env_id, kwargs):
+    env = gym.make(env_id, render_mode="rgb_array", width=320, height=200, **kwargs)
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (200, 320, 3) and frame.dtype == np.uint8

@@ -31,10 +31,11 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from crane_gym.envs.hoist_core import HoistTransferCore
+from crane_gym.envs.hoist_core import HoistTransferCore, SpatialHoistTransferCore, make_hoist_core
 from crane_gym.envs.planar_core import PlanarTransferCore
 from crane_gym.envs.spatial_core import SpatialTransferCore
 from crane_gym.envs.transfer_core import TransferCore
+from crane_gym.errors import SimulationDivergedError
 from crane_gym.models import hoisting, planar, spatial
 from crane_gym.render.gl import select_gl_backend
 
@@ -157,14 +158,47 @@ def hoist_xml(params: Any, drive: str, timestep: float) -> str:
 </mujoco>"""
 
 
+def spatial_hoist_xml(params: Any, drive: str, timestep: float) -> str:
+    """MJCF of the hoisting crane with trolley and girder: girder slide ``y``, trolley
+    slide ``x``, then on the payload body the swing hinges ``alpha`` and ``beta`` about the
+    pivot (as :func:`spatial_xml`) followed by the hoist slide along the swung rope."""
+    p = params
+    ya, yact = drive_xml("y", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
+    xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
+    la, lact = drive_xml("l", drive, p.payload_mass, p.servo_time_constant)
+    l0 = p.rope_length
+    i = POINT_INERTIA * p.payload_mass * p.min_rope_length**2
+    return f"""<mujoco model="hoist_crane_2d">
+  {_option(timestep, p.gravity)}
+  <worldbody>
+    <body name="girder">
+      <joint name="y" type="slide" axis="0 1 0" {ya}/>
+      <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+      <body name="trolley">
+        <joint name="x" type="slide" axis="1 0 0" {xa}/>
+        <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+        <body name="payload" pos="0 0 {-l0:.17g}">
+          <joint name="alpha" type="hinge" pos="0 0 {l0:.17g}" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
+          <joint name="beta" type="hinge" pos="0 0 {l0:.17g}" axis="-1 0 0" damping="{p.pivot_damping:.17g}"/>
+          <joint name="l" type="slide" axis="0 0 -1" {la}/>
+          <inertial pos="0 0 0" mass="{p.payload_mass:.17g}" diaginertia="{i:.6g} {i:.6g} {i:.6g}"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>{xact}{yact}{lact}</actuator>
+</mujoco>"""
+
+
 class MujocoBackend(TransferCore):
     """Mixin that advances a transfer core's state with MuJoCo instead of RK4.
 
     The shared :meth:`TransferCore.step` integrates ``_derivative`` over the period; here
-    :meth:`_command` runs MuJoCo over the whole period for every crane first, and the
-    "derivative" held over the period is the constant mean rate ``(s_new - s) / dt``,
-    which the shared integrator turns back into ``s_new`` exactly (to rounding). So the
-    divergence checks, settling, reward and info stay the shared core's.
+    :meth:`_command` runs MuJoCo over the whole period (``substeps`` MuJoCo steps) for
+    every crane first, and the "derivative" held over the period is the constant mean
+    rate ``(s_new - s) / dt``, which one step of the shared integrator turns back into
+    ``s_new`` exactly (to rounding). So the divergence checks, settling, reward and info
+    stay the shared core's.
 
     Subclasses set :meth:`_xml`, :meth:`_write` and :meth:`_read`. The mapping between the
     core's state and MuJoCo's ``qpos``/``qvel`` is complete (no other MuJoCo state
@@ -176,6 +210,18 @@ class MujocoBackend(TransferCore):
     def _setup_mujoco(self) -> None:
         self.model = mujoco.MjModel.from_xml_string(self._xml(self.dt / self.substeps))
         self.data = mujoco.MjData(self.model)
+        self._mujoco_steps = self.substeps
+
+    def step(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
+        # MuJoCo takes the sub-steps; the shared integrator needs one step of the held
+        # mean rate to reproduce MuJoCo's state, not ``substeps`` of them.
+        steps, self.substeps = self.substeps, 1
+        try:
+            return super().step(u)
+        except SimulationDivergedError as exc:
+            raise SimulationDivergedError(str(exc).replace("(now 1)", f"(now {steps})")) from None
+        finally:
+            self.substeps = steps
 
     def _xml(self, timestep: float) -> str:
         raise NotImplementedError
@@ -200,7 +246,7 @@ class MujocoBackend(TransferCore):
             mujoco.mj_resetData(m, d)
             self._write(state[i], d)
             d.ctrl[:] = self._ctrl(command[i])
-            mujoco.mj_step(m, d, nstep=self.substeps)
+            mujoco.mj_step(m, d, nstep=self._mujoco_steps)
             out[i] = self._read(d)
         return out
 
@@ -275,16 +321,56 @@ class MujocoHoistCore(MujocoBackend, HoistTransferCore):
         return np.array([x, xd, th, thd, dl + self.params.rope_length, ld])
 
 
-#: The MuJoCo-backed core of each analytic core.
-MUJOCO_CORES: dict[type[TransferCore], type[TransferCore]] = {
+class MujocoSpatialHoistCore(MujocoBackend, SpatialHoistTransferCore):
+    """:class:`~crane_gym.envs.hoist_core.SpatialHoistTransferCore` simulated by MuJoCo
+    (:func:`spatial_hoist_xml`); same arguments. ``qpos = [y, x, alpha, beta, l - l0]``."""
+
+    def __init__(self, n: int, **kwargs: Any) -> None:
+        super().__init__(n, **kwargs)
+        self._setup_mujoco()
+
+    def _xml(self, timestep: float) -> str:
+        return spatial_hoist_xml(self.params, self.actuator, timestep)
+
+    def _write(self, state: NDArray, data: Any) -> None:
+        l0 = self.params.rope_length
+        data.qpos[:] = (
+            state[spatial.Y],
+            state[spatial.X],
+            state[spatial.ALPHA],
+            state[spatial.BETA],
+            state[hoisting.SPATIAL_L] - l0,
+        )
+        data.qvel[:] = state[
+            [spatial.Y_DOT, spatial.X_DOT, spatial.ALPHA_DOT, spatial.BETA_DOT, hoisting.SPATIAL_L_DOT]
+        ]
+
+    def _read(self, data: Any) -> NDArray:
+        (y, x, a, b, dl), (yd, xd, ad, bd, ld) = data.qpos, data.qvel
+        return np.array([x, xd, y, yd, a, ad, b, bd, dl + self.params.rope_length, ld])
+
+
+def make_mujoco_hoist_core(n: int, axes: int = 1, **kwargs: Any) -> TransferCore:
+    """:func:`~crane_gym.envs.hoist_core.make_hoist_core` with MuJoCo as the physics."""
+    if axes == 1:
+        return MujocoHoistCore(n, **kwargs)
+    if axes == 2:
+        return MujocoSpatialHoistCore(n, **kwargs)
+    raise ValueError(f"axes must be 1 (trolley and hoist) or 2 (trolley, girder and hoist), got {axes!r}")
+
+
+#: The MuJoCo-backed core (class or factory) of each analytic core class or factory.
+MUJOCO_CORES: dict[Any, Any] = {
     PlanarTransferCore: MujocoPlanarCore,
     SpatialTransferCore: MujocoSpatialCore,
     HoistTransferCore: MujocoHoistCore,
+    SpatialHoistTransferCore: MujocoSpatialHoistCore,
+    make_hoist_core: make_mujoco_hoist_core,
 }
 
 
-def mujoco_core_for(core_cls: type[TransferCore]) -> type[TransferCore]:
-    """The MuJoCo-backed version of an analytic core class."""
+def mujoco_core_for(core_cls: Any) -> Any:
+    """The MuJoCo-backed version of an analytic core class (or core factory)."""
     if getattr(core_cls, "backend", "analytic") == "mujoco":
         return core_cls
     try:

@@ -143,7 +143,7 @@ def scene_xml(spec: SceneSpec) -> str:
         girder_z = h + 0.6 * u
     hook = (
         f"""<body name="hook" mocap="true">
-      <geom type="cylinder" size="{_v(0.45 * u, 0.25 * u)}" quat="0.7071 0.7071 0 0" rgba="0.8 0.15 0.1 1"/>
+      <geom type="cylinder" size="{_v(0.45 * u, 0.25 * u)}" quat="0.7071 0.7071 0 0" rgba="0.25 0.25 0.3 1"/>
     </body>"""
         if spec.hook
         else ""
