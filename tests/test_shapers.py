@@ -6,6 +6,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 import baselines
 import crane_gym
@@ -49,32 +50,33 @@ def test_defining_conditions(zeta):
 
 
 def _band(shaper, limit=0.05):
-    """Frequency ratios around 1 over which the residual vibration stays below ``limit``."""
-    r = np.linspace(0.6, 1.4, 80001)
-    v = np.array([residual_vibration(shaper, x, 0.0, 1.0) for x in r])
-    ok = v <= limit
-    i1 = np.argmin(np.abs(r - 1.0))
-    lo = i1
-    while lo > 0 and ok[lo - 1]:
-        lo -= 1
-    hi = i1
-    while hi < len(r) - 1 and ok[hi + 1]:
-        hi += 1
-    return r[lo], r[hi]
+    """Edges of the frequency-ratio band around 1 in which the residual vibration stays below
+    ``limit`` (from the closed forms below, the edges lie in (0.6, 0.95) and (1.05, 1.4))."""
+
+    def excess(r):
+        return residual_vibration(shaper, r, 0.0, 1.0) - limit
+
+    return brentq(excess, 0.6, 0.95, xtol=1e-12), brentq(excess, 1.05, 1.4, xtol=1e-12)
 
 
 def test_insensitivity_matches_the_closed_forms():
     # Undamped: V_zv = |cos(pi r / 2)|, V_zvd = cos^2(pi r / 2),
     # V_ei = |(1+V)/2 cos(pi r) + (1-V)/2| (amplitudes [(1+V)/4, (1-V)/2, (1+V)/4]).
-    lo, hi = _band(zv_shaper())
-    assert lo == pytest.approx(2 * math.acos(0.05) / math.pi, abs=1e-4)
-    assert hi == pytest.approx(2 - 2 * math.acos(0.05) / math.pi, abs=1e-4)
     lo, hi = _band(zvd_shaper())
-    assert lo == pytest.approx(2 * math.acos(math.sqrt(0.05)) / math.pi, abs=1e-4)
+    assert lo == pytest.approx(2 * math.acos(math.sqrt(0.05)) / math.pi, abs=1e-9)
+    assert hi == pytest.approx(2 - lo, abs=1e-9)
     lo, hi = _band(ei_shaper())
-    assert lo == pytest.approx(math.acos((0.1 - 0.95) / 1.05) / math.pi, abs=1e-4)
-    # The textbook widths: ZV about +-3 %, ZVD about +-14 %, EI about +-20 %.
+    assert lo == pytest.approx(math.acos((0.1 - 0.95) / 1.05) / math.pi, abs=1e-9)
+    assert hi == pytest.approx(2 - lo, abs=1e-9)
+    # The textbook widths: ZV about +-3 % (below), ZVD about +-14 %, EI about +-20 %.
     assert (lo, hi) == pytest.approx((0.80, 1.20), abs=0.002)
+    r = 2 * math.acos(0.05) / math.pi
+    assert residual_vibration(zv_shaper(), r, 0.0, 1.0) == pytest.approx(0.05, abs=1e-12)
+    assert (
+        residual_vibration(zv_shaper(), 0.99, 0.0, 1.0)
+        < 0.05
+        < residual_vibration(zv_shaper(), 0.96, 0.0, 1.0)
+    )
 
 
 def test_times_follow_the_damped_period_and_a_phase_function():
