@@ -17,6 +17,10 @@ name               controller
                    deceleration, stop-position control (``"velocity"`` actuator)
 ``time_optimal``   the minimum-time swing-free move of the sampled linear model (an LP)
 ``lqr``            saturated discrete LQR state feedback to the target, any 1D actuator
+``residual_vibration_input``
+                   paper 003: nominal quintic plus polynomial additional inputs from the
+                   linearization about the nominal response, iterated (PathPendulum,
+                   HoistCrane)
 ``partial_state_feedback``
                    paper 002: 5/10/5 s move on the torque-driven gantry (Crane2D,
                    ``preset="paper002"``) with swing-only feedback through a torque
@@ -34,6 +38,7 @@ from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.open_loop import PlannedTransfer
 from baselines.partial_state_feedback import PartialStateFeedback
+from baselines.residual_vibration import ResidualVibrationInput
 from baselines.time_optimal import TimeOptimalTransfer
 
 
@@ -63,6 +68,7 @@ REGISTRY["ei"] = _ei
 REGISTRY["anti_swing"] = AntiSwingController
 REGISTRY["time_optimal"] = TimeOptimalTransfer
 REGISTRY["lqr"] = LQRController
+REGISTRY["residual_vibration_input"] = ResidualVibrationInput
 REGISTRY["partial_state_feedback"] = PartialStateFeedback
 
 
