@@ -22,11 +22,19 @@ class Crane2DEnv(TransferEnv):
     crane's ``theta``); ``beta`` swings out of it, positive towards ``-y``. The payload is at
     ``(x - l sin(alpha) cos(beta), y - l sin(beta), -l cos(alpha) cos(beta))``, ``z`` up.
 
+    ``preset="paper002"`` is paper 002's gantry crane (:mod:`crane_gym.models.gantry`):
+    trolley ``m1`` on a girder ``m2``, a rigid-body payload (inertias ``I_t``, ``I_a``) with
+    rope torsion (stiffness ``p``, torsion angle ``phi``, ``phi' = -alpha' sin(beta)``, the
+    payload's angular velocity about the rope), driven through drums by motor torques.
+
     ## Action Space
 
     ``Box(-1, 1, (2,), float32)``: the x and y drive commands, each mapped as the 1D
     crane's (``"acceleration"``: ``a = u * max_accel`` with the speed clip;
-    ``"velocity"``: servo to ``u * max_speed``). Values beyond [-1, 1] saturate.
+    ``"velocity"``: servo to ``u * max_speed``). Values beyond [-1, 1] saturate. With
+    ``preset="paper002"`` the default is ``"torque"``: motor torques
+    ``T1 = u[0] * max_torque_x`` (trolley), ``T2 = u[1] * max_torque_y`` (girder), the carts
+    otherwise free (no speed clip); the stiff drives are available too.
 
     ## Observation Space
 
@@ -40,11 +48,17 @@ class Crane2DEnv(TransferEnv):
     | 6, 7  | swing angle ``beta`` and its rate        | rad, rad/s |
     | 8     | rope length                              | m     |
 
+    With ``"torque"`` the speed bound is what the torque limits can reach within the time
+    limit. The torsion angle is not observed; ``state_dict()`` holds it (``torsion``,
+    ``torsion_dot``) and paper 002's spherical angles ``theta``, ``psi`` beside the fields
+    of the point-mass crane.
+
     ## Rewards
 
     The one reward of :mod:`crane_gym.reward` with ``|e|`` the distance to the target and
     ``A`` the swing amplitude over both axes (the angle from the vertical at which the
-    swing energy would be all potential).
+    swing energy would be all potential; for the rigid-body payload that of the compound
+    pendulum, length ``l m_t``).
 
     ## Starting State
 
@@ -64,10 +78,13 @@ class Crane2DEnv(TransferEnv):
 
     ```python
     gym.make("CraneGym/Crane2D-v0", preset="paper000", params=None,
-             actuator="acceleration", dt=0.05, substeps=None, task=None)
+             actuator=None, dt=0.05, substeps=None, task=None)
     ```
 
-    As for ``CraneGym/Crane1D-v0``; the limits apply per axis.
+    As for ``CraneGym/Crane1D-v0``; the limits apply per axis. ``preset``: ``"paper000"``,
+    ``"paper001"`` (point mass; actuators ``"acceleration"`` (default), ``"velocity"``) or
+    ``"paper002"`` (actuators ``"torque"`` (default), ``"acceleration"``, ``"velocity"``;
+    ``params`` overrides :class:`crane_gym.models.gantry.GantryCraneParams` fields).
 
     ## Vectorized environment
 
@@ -75,7 +92,8 @@ class Crane2DEnv(TransferEnv):
 
     ## Version History
 
-    * v0: initial version (point-mass payload; acceleration and velocity drives).
+    * v0: initial version (point-mass payload; acceleration and velocity drives; paper
+      002's gantry preset with the torque drive).
     """
 
     core_cls = SpatialTransferCore
