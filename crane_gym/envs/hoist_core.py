@@ -9,6 +9,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from crane_gym.envs import spatial_core
 from crane_gym.envs.transfer_core import TransferCore, default_substeps, make_task
 from crane_gym.models import hoisting, spatial
 from crane_gym.models.actuators import axis_accel, axis_command
@@ -25,22 +26,10 @@ OBSERVATION_NAMES = (
     "rope_length_dot",
     "length_error",
 )
-SPATIAL_OBSERVATION_NAMES = (
-    "error_x",
-    "error_y",
-    "trolley_x_dot",
-    "trolley_y_dot",
-    "alpha",
-    "alpha_dot",
-    "beta",
-    "beta_dot",
-    "rope_length",
-    "rope_length_dot",
-    "length_error",
-)
-#: Largest |beta| of the two-axis model (as Crane2D's): near 90 deg the two-angle
+SPATIAL_OBSERVATION_NAMES = (*spatial_core.OBSERVATION_NAMES[:8], *OBSERVATION_NAMES[4:])
+#: Largest |beta| of the two-axis model, Crane2D's: near 90 deg the two-angle
 #: representation approaches its singularity.
-BETA_LIMIT = math.radians(80.0)
+BETA_LIMIT = spatial_core.BETA_LIMIT
 
 
 class _HoistCore(TransferCore):
