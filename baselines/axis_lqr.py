@@ -1,0 +1,112 @@
+"""LQR state feedback per axis for the 2D crane and the hoisting crane.
+
+About the hanging payload the two-axis crane decouples into two planar cranes
+(:func:`crane_gym.envs.spatial_core.linearize`), and while hoisting the trolley's swing
+model is the planar one at the present rope length
+(:func:`crane_gym.envs.hoist_core.linearize`, at zero hoist speed). So each axis gets the
+1D crane's saturated discrete LQR (:mod:`baselines.lqr`: Bryson weights, exact
+discretization, the cruise-speed governor), and on the hoisting crane its gain is
+scheduled on the rope length: designed on a grid of lengths over the rope range and
+interpolated. The hoist itself runs to the target length at a speed proportional to the
+length error, ``l'_c = clip(-k e_l, +-hoist_max_speed)`` with ``k = 1.5 /s``, braking well
+within ``hoist_max_accel``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from baselines.lqr import cruise_error_limit, lqr_gain
+from crane_gym.models.actuators import make_actuator
+
+#: Gain of the hoist's length loop [1/s].
+HOIST_GAIN = 1.5
+
+
+class AxisLQR:
+    """Saturated discrete LQR on each trolley axis, gain-scheduled on the rope length, as a
+    policy with SB3's ``predict``; for ``CraneGym/Crane2D-v0`` and ``CraneGym/HoistCrane-v0``
+    (one or two axes).
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        The env (its unwrapped ``params``, ``dt``, ``actuator`` and core layout are read).
+    nominal : dict, optional
+        Parameter overrides for the design model (model-mismatch studies).
+    lengths : int
+        Rope lengths in the gain schedule (hoisting crane only).
+    """
+
+    def __init__(self, env: Any, nominal: dict[str, Any] | None = None, lengths: int = 12) -> None:
+        base = env.unwrapped
+        core = getattr(base, "_core", None)
+        drive = getattr(base, "actuator", None)
+        if core is None or len(getattr(core, "observation_names", ())) not in (7, 9, 11):
+            raise ValueError(f"AxisLQR needs a Crane2D or HoistCrane env, got {base!r}")
+        name = getattr(drive, "name", drive)
+        if name not in ("acceleration", "velocity"):
+            raise ValueError(f"AxisLQR supports the acceleration and velocity drives, got {name!r}")
+        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.dt = base.dt
+        self.drive = make_actuator(name)
+        self.hoisting = hasattr(core, "L_DOT")
+        self.axes = 2 if len(core.observation_names) in (9, 11) else 1
+        p = self.design
+        grid = (
+            np.linspace(p.min_rope_length, p.max_rope_length, lengths) if self.hoisting else [p.rope_length]
+        )
+        self.lengths = np.asarray(grid, dtype=float)
+        designs = [p.replace(rope_length=float(l)) for l in self.lengths]
+        gains = [lqr_gain(self.drive, d, self.dt) for d in designs]
+        self.gains = np.array([k[0][0] for k in gains])  # (lengths, 4)
+        self._speed_rows = np.array([np.append(k[1][1], k[2][1, 0]) for k in gains])  # Phi[1], Gamma[1]
+        self.error_limits = np.array(
+            [cruise_error_limit(k[0], self.drive, d) for k, d in zip(gains, designs)]
+        )
+        self.scale = p.max_accel if name == "acceleration" else p.max_speed
+
+    def _interp(self, table: NDArray, length: float) -> NDArray:
+        if len(self.lengths) == 1:
+            return table[0]
+        cols = np.atleast_2d(table.T) if table.ndim > 1 else table[None, :]
+        return np.array([np.interp(length, self.lengths, c) for c in cols]).squeeze()
+
+    def _axis_command(self, e: NDArray, length: float) -> float:
+        """Physical command of one axis for its error state ``[x - x_t, x', th, th']``."""
+        K = self._interp(self.gains, length)
+        limit = float(self._interp(self.error_limits, length))
+        e = e.copy()
+        e[0] = np.clip(e[0], -limit, limit)
+        u = -float(K @ e)
+        row = self._interp(self._speed_rows, length)
+        free, g = float(row[:4] @ e), float(row[4])
+        lo, hi = sorted(((self.design.max_speed - free) / g, (-self.design.max_speed - free) / g))
+        return float(np.clip(u, lo, hi)) / self.scale
+
+    def predict(
+        self,
+        observation: NDArray,
+        state: Any = None,
+        episode_start: NDArray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray, Any]:
+        obs = np.asarray(observation, dtype=float).reshape(-1)
+        k = self.axes
+        length = obs[4 * k]
+        u = []
+        for axis in range(k):
+            e = np.array([obs[axis], obs[k + axis], obs[2 * k + 2 * axis], obs[2 * k + 2 * axis + 1]])
+            u.append(self._axis_command(e, length))
+        if self.hoisting:
+            p = self.design
+            speed, error = obs[4 * k + 1], obs[4 * k + 2]
+            wanted = np.clip(-HOIST_GAIN * error, -p.hoist_max_speed, p.hoist_max_speed)
+            if self.drive.name == "acceleration":
+                u.append((wanted - speed) / (p.hoist_max_accel * self.dt))
+            else:
+                u.append(wanted / p.hoist_max_speed)
+        return np.clip(np.array(u, dtype=np.float32), -1.0, 1.0), state
