@@ -17,6 +17,11 @@ bisection; ``N dt`` is the minimum transport time at that control period, the lo
 every controller sampled at ``dt`` can be compared with. Among the minimum-time moves the
 LP picks the one of least total ``|a|`` (an L1 objective), which removes needless
 acceleration chatter.
+
+The policy (:class:`TimeOptimalTransfer`) solves the same problem on the env's own
+actuator model (the velocity servo's or the force drive's linearization, the command box
+``|u| <= u_max`` and the acceleration bounded at each period's start) and tracks the planned
+samples with the discrete LQR, so on every drive the linear model ends exactly at rest.
 """
 
 from __future__ import annotations
@@ -29,10 +34,10 @@ from numpy.typing import NDArray
 from scipy.optimize import linprog
 from scipy.signal import cont2discrete
 
-from baselines.open_loop import PlannedTransfer
+from baselines.lqr import command_scale, lqr_gain
 from baselines.profiles import AccelerationProfile, trapezoid
 from crane_gym.models import PlanarCraneParams
-from crane_gym.models.actuators import make_actuator
+from crane_gym.models.actuators import Actuator, make_actuator
 
 
 def discrete_crane(params: PlanarCraneParams, dt: float) -> tuple[NDArray, NDArray]:
@@ -129,25 +134,149 @@ def time_optimal_bound(params: PlanarCraneParams, distance: float, dt: float) ->
     return time_optimal_plan(params, distance, dt).duration
 
 
-class TimeOptimalTransfer(PlannedTransfer):
-    """Plays the minimum-time move (:func:`time_optimal_plan`), planned on the nominal model
-    at the env's control period, through the actuator's inverse like every planned transfer
-    (:class:`~baselines.open_loop.PlannedTransfer`).
+def discrete_actuator(actuator: Actuator, params: PlanarCraneParams, dt: float) -> tuple[NDArray, NDArray]:
+    """Exact zero-order-hold discretization ``(Phi, Gamma)`` of ``actuator``'s linearization,
+    the input in the physical command's units."""
+    A, B = actuator.linearize(params)
+    Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
+    return Phi, Gamma
+
+
+def _solve_commands(
+    actuator: Actuator, params: PlanarCraneParams, distance: float, dt: float, n: int
+) -> tuple[NDArray, NDArray] | None:
+    """Held commands and sampled states of a swing-free ``n``-step move on the actuator's
+    own linear model, or ``None``: the LP of the module docstring with the command box
+    ``|u| <= u_max``, the speed limit at the samples and the trolley acceleration
+    ``A[1] s_k + B[1] u_k`` bounded by ``max_accel`` at each period's start (on the velocity
+    servo the acceleration only decays within a period; on the acceleration drive it is
+    the command itself)."""
+    A, B = actuator.linearize(params)
+    Phi, Gamma = discrete_actuator(actuator, params, dt)
+    scale = command_scale(actuator, params)
+    # States s_1..s_n as linear maps of the normalized commands w (u = scale w), s_0 = 0.
+    S = np.zeros((n + 1, 4, n))
+    for k in range(n):
+        S[k + 1] = Phi @ S[k]
+        S[k + 1][:, k] += Gamma[:, 0] * scale
+    eye = np.eye(n)
+    speed = S[1:, 1, :]
+    accel = S[:-1, :, :].transpose(0, 2, 1) @ A[1] + np.diag(np.full(n, B[1, 0] * scale))
+    zeros = np.zeros((n, n))
+    A_ub = np.block(
+        [[eye, -eye], [-eye, -eye], [speed, zeros], [-speed, zeros], [accel, zeros], [-accel, zeros]]
+    )
+    b_ub = np.concatenate(
+        [np.zeros(2 * n), np.full(2 * n, params.max_speed), np.full(2 * n, params.max_accel)]
+    )
+    A_eq = np.hstack([S[n], np.zeros((4, n))])
+    b_eq = np.array([distance, 0.0, 0.0, 0.0])
+    bounds = [(-1.0, 1.0)] * n + [(0.0, 1.0)] * n
+    cost = np.concatenate([np.zeros(n), np.ones(n)])
+    res = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
+    if res.status != 0:
+        return None
+    w = np.asarray(res.x[:n])
+    return w * scale, S @ w
+
+
+def time_optimal_commands(
+    actuator: Actuator, params: PlanarCraneParams, distance: float, dt: float
+) -> tuple[NDArray, NDArray]:
+    """The minimum-time swing-free move on ``actuator``'s own sampled linear model.
+
+    Returns
+    -------
+    commands : ndarray, shape (N,)
+        Physical commands held over each period (acceleration, servo speed or force).
+    states : ndarray, shape (N + 1, 4)
+        The model's states ``[x, x', theta, theta']`` at the samples, ending at
+        ``[distance, 0, 0, 0]``.
+
+    On the acceleration drive this is :func:`time_optimal_plan`; the velocity servo and the
+    force drive take a period or two longer, because their acceleration cannot be held
+    at the limit over a whole period.
+    """
+    _check(params, distance, dt)
+    if distance == 0.0:
+        return np.zeros(0), np.zeros((1, 4))
+    lo = max(1, math.floor(time_optimal_bound(params, distance, dt) / dt) - 1)
+    hi = lo + 8
+    best = _solve_commands(actuator, params, distance, dt, hi)
+    while best is None:
+        lo, hi = hi, 2 * hi
+        if hi * dt > 1e4:
+            raise ValueError(f"no swing-free move of {distance!r} m found within {hi * dt:.0f} s")
+        best = _solve_commands(actuator, params, distance, dt, hi)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        sol = _solve_commands(actuator, params, distance, dt, mid)
+        if sol is None:
+            lo = mid
+        else:
+            hi, best = mid, sol
+    return best
+
+
+class TimeOptimalTransfer:
+    """Plays the minimum-time move of the env's own actuator model
+    (:func:`time_optimal_commands`, planned on the nominal model at the env's control
+    period), with the discrete LQR (:func:`baselines.lqr.lqr_gain`) tracking the planned
+    samples, ``u = u_k - K (s - s_k)``, and holding the target after the move.
 
     Parameters
     ----------
     env : gymnasium.Env
     nominal : dict, optional
         Parameter overrides for the design model.
-    tracking_bandwidth : float, optional
-        See :class:`~baselines.open_loop.PlannedTransfer`.
     """
 
-    def __init__(
-        self, env: Any, nominal: dict[str, Any] | None = None, tracking_bandwidth: float | None = None
-    ) -> None:
-        super().__init__(env, shaper=None, nominal=nominal, tracking_bandwidth=tracking_bandwidth)
+    def __init__(self, env: Any, nominal: dict[str, Any] | None = None) -> None:
+        base = env.unwrapped
+        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.actuator = base.actuator
+        self.dt = base.dt
+        self.scale = command_scale(self.actuator, self.design)
+        self.gain, *_ = lqr_gain(self.actuator, self.design, self.dt)
+        self._plans: dict[float, tuple[NDArray, NDArray]] = {}
+        self._commands = np.zeros(0)
+        self._states = np.zeros((1, 4))
+        self._k = 0
+        self._started = False
 
-    def plan(self, distance: float) -> AccelerationProfile:
-        """The minimum-time acceleration profile for ``distance`` [m]."""
-        return time_optimal_plan(self.design, float(distance), self.dt)
+    def plan(self, distance: float) -> tuple[NDArray, NDArray]:
+        """Commands and sampled states of the move over ``distance`` [m] (cached)."""
+        key = float(distance)
+        if key not in self._plans:
+            self._plans[key] = time_optimal_commands(self.actuator, self.design, key, self.dt)
+        return self._plans[key]
+
+    @property
+    def duration(self) -> float:
+        """Length of the present episode's move [s]."""
+        return len(self._commands) * self.dt
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation, dtype=float).reshape(-1)
+        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+        if starting or not self._started:
+            distance = -float(obs[0])
+            self._commands, states = self.plan(distance)
+            # Planned states relative to the target, like the observation.
+            self._states = states - np.array([distance, 0.0, 0.0, 0.0])
+            self._k = 0
+            self._started = True
+        k = self._k
+        self._k += 1
+        if k < len(self._commands):
+            u_ff, ref = self._commands[k], self._states[k]
+        else:
+            u_ff, ref = 0.0, np.zeros(4)
+        u = u_ff - float(self.gain[0] @ (obs[:4] - ref))
+        return np.clip(np.array([u / self.scale], dtype=np.float32), -1.0, 1.0), state

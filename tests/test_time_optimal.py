@@ -11,7 +11,7 @@ import baselines
 import crane_gym
 from baselines.input_shaping import zv
 from baselines.profiles import trapezoid
-from baselines.time_optimal import _solve, time_optimal_bound, time_optimal_plan
+from baselines.time_optimal import _solve, time_optimal_bound, time_optimal_commands, time_optimal_plan
 from crane_gym.models import make_params
 
 ENV_ID = "CraneGym/Crane1D-v0"
@@ -62,19 +62,24 @@ def test_plan_respects_limits_and_ends_at_rest_on_the_nonlinear_pendulum():
 
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity", "force"])
 def test_policy_on_the_nonlinear_plant(actuator):
-    env = gym.make(ENV_ID, actuator=actuator)
-    result = crane_gym.evaluate(
-        baselines.make("time_optimal", env),
-        env,
-        n_episodes=2,
-        options=[{"distance": 1.8}, {"distance": -2.2}],
-    )
-    for ep, distance in zip(result.episodes, (1.8, 2.2)):
+    env = gym.make(ENV_ID, actuator=actuator, dt=0.15)
+    policy = baselines.make("time_optimal", env)
+    result = crane_gym.evaluate(policy, env, n_episodes=2, options=[{"distance": 1.8}, {"distance": -2.2}])
+    for ep, traj, distance in zip(result.episodes, result.trajectories, (1.8, -2.2)):
+        bound = time_optimal_bound(P, distance, 0.15)
+        commands, states = time_optimal_commands(env.unwrapped.actuator, P, distance, 0.15)
+        np.testing.assert_allclose(states[-1], [distance, 0, 0, 0], atol=1e-7)
         assert ep["success"]
         assert ep["position_error"] < 0.01
-        assert ep["residual_swing"] < (0.05 if actuator == "acceleration" else 0.25)
-        # Settled no later than the bound plus the tracking loop's tail.
-        assert ep["transport_time"] <= time_optimal_bound(P, distance, 0.05) + 0.5
+        assert ep["residual_swing"] < 0.02
+        assert np.max(np.abs(traj["trolley_x_dot"])) <= P.max_speed * 1.001
+        # Settled when the move ends: at the bound on the acceleration and force drives; the
+        # velocity servo, whose acceleration decays within each period, needs a few more.
+        assert ep["transport_time"] == pytest.approx(len(commands) * 0.15)
+        if actuator == "velocity":
+            assert bound < ep["transport_time"] <= bound + 4 * 0.15
+        else:
+            assert ep["transport_time"] == pytest.approx(bound)
 
 
 def test_faster_than_zvd_and_zv():
