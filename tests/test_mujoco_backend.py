@@ -80,6 +80,23 @@ def test_backends_agree_over_20_s(case):
     np.testing.assert_allclose(rew_m, rew_a, atol=1e-6)
 
 
+@pytest.mark.parametrize(
+    "env_id, actuator, options, bound",
+    [
+        ("CraneGym/Crane1D-v0", "force", {"distance": 1.5, "initial_swing": 0.1}, 1e-6),
+        ("CraneGym/HoistCrane-v0", "acceleration", {"distance": 1.5, "initial_swing": 0.1}, 1e-4),
+        # MuJoCo's hinge damping is a torque -c alpha' on the inertia m l^2 cos(beta)^2; the
+        # analytic model damps alpha'' by -c alpha' / (m l^2). They differ off the x-z plane.
+        ("CraneGym/Crane2D-v0", "acceleration", {"target": (1.2, -0.8), "initial_swing": (0.1, -0.15)}, 0.01),
+    ],
+)
+def test_backends_agree_with_damping_and_friction(env_id, actuator, options, bound):
+    params = {"pivot_damping": 5.0, "trolley_friction": 50.0}
+    analytic, *_ = rollout(env_id, "analytic", actuator, options, params=params)
+    mujoco_, *_ = rollout(env_id, "mujoco", actuator, options, params=params)
+    assert rms_swing_difference(env_id, analytic, mujoco_) < bound
+
+
 def test_the_check_would_catch_a_two_percent_rope_error():
     """The 0.1 deg bound has teeth: a 2 % longer rope in the analytic model breaks it."""
     env_id, actuator, options = CASES[0]

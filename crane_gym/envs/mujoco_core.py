@@ -21,7 +21,12 @@ How the drives become MuJoCo actuators (:func:`drive_xml`):
 
 The rope is a massless rigid link: the payload body sits on the swing joints with its
 point mass at the rope's end (a vanishing rotational inertia, ``POINT_INERTIA`` times
-:math:`m l^2`); pivot damping is the hinge's joint damping.
+:math:`m l^2`); pivot damping is the hinge's joint damping, a torque :math:`-c \dot q`.
+For the planar cranes that is the analytic model's rate :math:`c / (m l^2)`; for the 2D
+crane the ``alpha`` hinge's inertia is :math:`m l^2 \cos^2\beta`, so off the x-z plane
+MuJoCo damps ``alpha`` slightly more than the analytic
+:mod:`crane_gym.models.spatial` (a difference of ~1e-3 deg RMS over 20 s at
+``pivot_damping = 5``; none without damping).
 """
 
 from __future__ import annotations
