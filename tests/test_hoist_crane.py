@@ -1,14 +1,12 @@
 """HoistCrane: the planar crane with a hoist, checked against physics and against Crane1D."""
 
 import math
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env as gym_check_env
+from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from crane_gym.envs.hoist_core import HoistTransferCore, linearize
 from crane_gym.models import hoisting, spatial
@@ -19,12 +17,7 @@ G = 9.81
 
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
 def test_checkers_pass_without_warnings(actuator):
-    env = gym.make(ID, actuator=actuator)
-    with warnings.catch_warnings(record=True) as records:
-        warnings.simplefilter("always")
-        gym_check_env(env.unwrapped)
-        sb3_check_env(env)
-    assert not records, [str(r.message) for r in records]
+    assert_checkers_pass(gym.make(ID, actuator=actuator))
 
 
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
@@ -186,20 +179,7 @@ def test_hoist_stays_within_its_range_and_speed_limit(direction):
 
 
 def test_vector_env_equals_single_envs_and_runs_are_deterministic():
-    n = 3
-    venv = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point")
-    vobs, _ = venv.reset(seed=7)
-    singles = [gym.make(ID) for _ in range(n)]
-    obs = [e.reset(seed=7 + i)[0] for i, e in enumerate(singles)]
-    np.testing.assert_array_equal(vobs, np.array(obs))
-    rng = np.random.default_rng(0)
-    for _ in range(100):
-        a = rng.uniform(-1, 1, (n, 2)).astype(np.float32)
-        vobs, vrew, *_ = venv.step(a)
-        for i, e in enumerate(singles):
-            o, r, *_ = e.step(a[i])
-            np.testing.assert_array_equal(vobs[i], o)
-            assert vrew[i] == r
+    assert_vector_env_equals_single_envs(ID)
     again = gym.make(ID)
     again.reset(seed=7)
     rng = np.random.default_rng(0)
@@ -285,11 +265,7 @@ def test_linearization_equals_finite_differences(actuator, rope_length_dot):
 def test_two_axes_checkers_pass_without_warnings(actuator):
     env = gym.make(ID, axes=2, actuator=actuator)
     assert env.action_space.shape == (3,) and env.observation_space.shape == (11,)
-    with warnings.catch_warnings(record=True) as records:
-        warnings.simplefilter("always")
-        gym_check_env(env.unwrapped)
-        sb3_check_env(env)
-    assert not records, [str(r.message) for r in records]
+    assert_checkers_pass(env)
 
 
 def test_two_axes_with_the_girder_held_equal_the_planar_hoisting_crane():
@@ -369,19 +345,7 @@ def test_two_axes_energy_changes_by_the_tension_work_and_a_cartesian_reference_a
 
 
 def test_two_axes_vector_env_equals_single_envs():
-    n = 2
-    venv = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", axes=2)
-    vobs, _ = venv.reset(seed=3)
-    singles = [gym.make(ID, axes=2) for _ in range(n)]
-    np.testing.assert_array_equal(vobs, np.array([e.reset(seed=3 + i)[0] for i, e in enumerate(singles)]))
-    rng = np.random.default_rng(0)
-    for _ in range(60):
-        a = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
-        vobs, vrew, *_ = venv.step(a)
-        for i, e in enumerate(singles):
-            o, r, *_ = e.step(a[i])
-            np.testing.assert_array_equal(vobs[i], o)
-            assert vrew[i] == r
+    assert_vector_env_equals_single_envs(ID, n=2, steps=60, axes=2)
 
 
 def test_two_axes_bad_input():
