@@ -87,8 +87,8 @@ def test_swing_out_of_plane_and_hoisting_move_the_payload_on_screen():
 
 
 def test_record_video(tmp_path):
-    imageio = pytest.importorskip("imageio", reason="the 'video' extra is not installed")
-    pytest.importorskip("moviepy", reason="the 'video' extra is not installed")
+    import imageio  # the "video" extra, part of the "test" extra too
+
     env = gym.make("CraneGym/Crane1D-v0", render_mode="rgb_array", width=320, height=192)
     env = gym.wrappers.RecordVideo(env, str(tmp_path), episode_trigger=lambda i: True, disable_logger=True)
     env.reset(seed=0, options={"distance": 0.5, "initial_swing": 0.1})
