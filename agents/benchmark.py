@@ -184,6 +184,7 @@ def run_env(
                 if bar is not None:
                     bar.update(1)
         except ValueError as exc:
+            # A controller refuses an env or actuator its method does not cover.
             skipped.append(f"{name}: {exc}")
             print(f"skipped {name} on {env_id}: {exc}")
             if bar is not None:
@@ -252,16 +253,20 @@ def plot_tradeoff(results: list[PolicyResult], path: Path, title: str) -> Path:
 
     fig, ax = plt.subplots(figsize=(7, 5))
     for r in results:
-        t = [ep["transport_time"] for ep in r.episodes]
-        s = [max(ep["residual_swing"], 1e-3) for ep in r.episodes]
-        ax.scatter(t, s, label=r.name, marker="o" if r.kind == "baseline" else "^", s=40, alpha=0.8)
+        t = np.array([ep["transport_time"] for ep in r.episodes])
+        s = np.array([max(ep["residual_swing"], 1e-3) for ep in r.episodes])
+        ok = np.array([bool(ep["success"]) for ep in r.episodes])
+        marker = "o" if r.kind == "baseline" else "^"
+        dots = ax.scatter(t[ok], s[ok], label=r.name, marker=marker, s=40, alpha=0.8)
+        # Unsettled episodes hollow, in the same colour.
+        ax.scatter(t[~ok], s[~ok], marker=marker, s=40, facecolors="none", edgecolors=dots.get_facecolor())
     ax.axhline(0.5, color="r", lw=0.8, ls=":", label="settled tolerance")
     ax.set_xlabel("transport time [s]")
     ax.set_ylabel("residual swing [deg]")
     ax.set_yscale("log")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(title)
+    ax.set_title(f"{title} (hollow: did not settle)")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)

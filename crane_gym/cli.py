@@ -168,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument(
         "--hyperparams",
         type=_json_dict,
-        help='JSON object of entries replacing the config\'s, e.g. \'{"learning_starts": 100}\'',
+        help="JSON object of entries replacing the config's, e.g. '{\"learning_starts\": 100}'",
     )
     tr.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     tr.set_defaults(func=_cmd_train)

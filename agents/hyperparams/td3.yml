@@ -1,21 +1,27 @@
 # Twin Delayed DDPG, keyed by env id. Data only: nothing here is evaluated.
-# Trainer keys are described in agents/config.py; the rest go to TD3().
+# Trainer keys (n_timesteps, n_envs, vec_env, normalize, env_kwargs, param_pool, train_task,
+# eval_freq, eval_options, action_noise) are described in agents/config.py; the rest go to TD3().
+#
+# Sized like the SAC entries (torch with one
+# thread): ten cranes stepped as one batch (vec_env: core), two gradient steps of 1024
+# samples per ten env steps.
 
 CraneGym/Crane1D-v0:
-  n_timesteps: 150000
+  n_timesteps: 130000
   policy: MlpPolicy
-  n_envs: 1
+  vec_env: core
+  n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
   train_task: {time_limit: 20.0}
   learning_rate: 0.001
-  buffer_size: 200000
-  learning_starts: 2000
-  batch_size: 256
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 1024
   gamma: 0.99
   tau: 0.005
-  train_freq: 2
-  gradient_steps: 1
+  train_freq: 1
+  gradient_steps: 2
   action_noise: {type: normal, sigma: 0.1}
   policy_kwargs: {net_arch: [64, 64]}
   eval_freq: 10000
@@ -28,19 +34,21 @@ CraneGym/Crane1D-v0:
     - {distance: 2.5}
 
 CraneGym/Crane2D-v0:
-  train_task: {time_limit: 20.0}
-  n_timesteps: 150000
+  n_timesteps: 130000
   policy: MlpPolicy
-  n_envs: 1
+  vec_env: core
+  n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
+  param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
+  train_task: {time_limit: 20.0}
   learning_rate: 0.001
-  buffer_size: 200000
-  learning_starts: 2000
-  batch_size: 256
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 1024
   gamma: 0.99
   tau: 0.005
-  train_freq: 2
-  gradient_steps: 1
+  train_freq: 1
+  gradient_steps: 2
   action_noise: {type: normal, sigma: 0.1}
   policy_kwargs: {net_arch: [64, 64]}
   eval_freq: 10000
@@ -50,3 +58,27 @@ CraneGym/Crane2D-v0:
     - {target: [1.2, 1.2]}
     - {target: [-1.0, 0.6]}
     - {target: [0.5, -2.0]}
+
+CraneGym/HoistCrane-v0:
+  n_timesteps: 130000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 10
+  normalize: {norm_obs: true, norm_reward: false}
+  train_task: {time_limit: 20.0}
+  learning_rate: 0.001
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 1024
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 2
+  action_noise: {type: normal, sigma: 0.1}
+  policy_kwargs: {net_arch: [64, 64]}
+  eval_freq: 10000
+  eval_options:
+    - {distance: 1.8, initial_length: 2.0, target_length: 1.2}
+    - {distance: 2.2, initial_length: 1.5, target_length: 2.2}
+    - {distance: 1.0, initial_length: 2.5, target_length: 1.5}
+    - {distance: -1.5, initial_length: 1.8, target_length: 1.0}
