@@ -72,6 +72,8 @@ class TerminalPlant:
         Residual swing amplitude [rad] of a terminal state.
     swing : tuple of int
         Indices of the swing states (for reports).
+    prescribed : callable or None
+        A second input the design does not change (the hoist acceleration), ``t -> value``.
     """
 
     derivative: Callable[[float, NDArray, float], NDArray]
@@ -83,6 +85,7 @@ class TerminalPlant:
     nominal: Callable[[float], float]
     amplitude: Callable[[NDArray], float]
     swing: tuple[int, ...]
+    prescribed: Callable[[float], float] | None = None
 
 
 def path_plant(params: path.PathPendulumParams, move_time: float = 2.0) -> TerminalPlant:
@@ -150,6 +153,7 @@ def hoist_plant(
             planar.swing_amplitude(z[hoisting.THETA], z[hoisting.THETA_DOT], z[hoisting.L], params.gravity)
         ),
         swing=(hoisting.THETA, hoisting.THETA_DOT),
+        prescribed=hoist,
     )
 
 
@@ -196,13 +200,16 @@ class Iteration:
 
 @dataclass
 class Design:
-    """Result of :func:`design`: the nominal move and each iteration's improved input."""
+    """Result of :func:`design`: the nominal move and each iteration's improved input;
+    ``map_condition`` is the condition number of eq. 9's matrix (the terminal map of the
+    polynomial coefficients), finite where the controllability Gramian (eq. 4) is not
+    singular."""
 
     plant: TerminalPlant = field(repr=False)
     hold: float | None
     nominal: Iteration
     iterations: list[Iteration]
-    gramian_condition: float
+    map_condition: float
 
     def pick(self, iteration: int = -1) -> Iteration:
         """Iteration ``iteration``: 0 the nominal input, 1.. the improved ones, -1 the last."""
@@ -221,7 +228,7 @@ class Design:
         if self.hold is None:
             raise ValueError("the design is continuous (hold=None); it has no held inputs")
         it = self.pick(iteration)
-        return _Schedule(self.plant, self.hold).held(it.coefficients)
+        return InputSchedule(self.plant, self.hold).held(it.coefficients)
 
     @property
     def residuals(self) -> list[float]:
@@ -229,8 +236,9 @@ class Design:
         return [self.nominal.residual] + [it.residual for it in self.iterations]
 
 
-class _Schedule:
-    """Segments of ``[0, t_f]`` and the input on each (continuous or held)."""
+class InputSchedule:
+    """Segments of ``[0, t_f]`` and the input on each: the continuous polynomial (``hold=None``)
+    or its mean over each control period of length ``hold``."""
 
     def __init__(self, plant: TerminalPlant, hold: float | None, pieces: int = 8) -> None:
         tf = plant.move_time
@@ -246,7 +254,9 @@ class _Schedule:
         """``(t / t_f)^j``, j = 0..order-1 (scaled for conditioning)."""
         return (t / self.scale) ** np.arange(self.order)
 
-    def _mean(self, f: Callable[[float], Any], k: int) -> Any:
+    def period_mean(self, f: Callable[[float], Any], k: int) -> Any:
+        """Mean of ``f`` over segment ``k`` (6-point Gauss-Legendre: exact for the
+        polynomials used here, degree <= 11)."""
         a, b = self.edges[k], self.edges[k + 1]
         nodes = 0.5 * (a + b) + 0.5 * (b - a) * _GAUSS_NODES
         return sum(0.5 * wt * np.asarray(f(x)) for wt, x in zip(_GAUSS_WEIGHTS, nodes))
@@ -259,21 +269,25 @@ class _Schedule:
 
         if self.hold is None:
             return w
-        value = float(self._mean(w, k))
+        value = float(self.period_mean(w, k))
         return lambda t: value
 
     def basis_fn(self, k: int) -> Callable[[float], NDArray]:
         if self.hold is None:
             return self.basis
-        value = self._mean(self.basis, k)
+        value = self.period_mean(self.basis, k)
         return lambda t: value
+
+    def means(self, f: Callable[[float], float]) -> NDArray:
+        """Means of ``f`` over every segment, shape (segments,)."""
+        return np.array([float(self.period_mean(f, k)) for k in range(len(self.edges) - 1)])
 
     def held(self, coeffs_t: NDArray) -> NDArray:
         scaled = coeffs_t * self.scale ** np.arange(self.order)
         return np.array([self.input_fn(scaled, k)(0.0) for k in range(len(self.edges) - 1)])
 
 
-def simulate(plant: TerminalPlant, schedule: _Schedule, coeffs: NDArray) -> Response:
+def simulate(plant: TerminalPlant, schedule: InputSchedule, coeffs: NDArray) -> Response:
     """Nonlinear response to the nominal plus additional input (scaled coefficients)."""
     z = np.asarray(plant.initial_state, dtype=float)
     states, segments = [z], []
@@ -293,7 +307,11 @@ def simulate(plant: TerminalPlant, schedule: _Schedule, coeffs: NDArray) -> Resp
 
 
 def sensitivity(
-    plant: TerminalPlant, schedule: _Schedule, response: Response, coeffs: NDArray, jacobian: str = "analytic"
+    plant: TerminalPlant,
+    schedule: InputSchedule,
+    response: Response,
+    coeffs: NDArray,
+    jacobian: str = "analytic",
 ) -> tuple[NDArray, NDArray]:
     """State transition matrix :math:`\\Phi(t_f, 0)` (eq. 3) and the map
     :math:`M = \\Phi(t_f,0)\\int_0^{t_f}\\Phi^{-1}(\\tau,0)B(\\tau)\\Psi(\\tau)d\\tau` from the
@@ -357,7 +375,7 @@ def design(
         raise ValueError(f"iterations must be an integer in [0, 20], got {iterations!r}")
     if hold is not None and not (isinstance(hold, (int, float)) and math.isfinite(hold) and hold > 0):
         raise ValueError(f"hold must be None or a control period > 0 s, got {hold!r}")
-    schedule = _Schedule(plant, hold)
+    schedule = InputSchedule(plant, hold)
     idx = list(plant.conditions)
     order = np.arange(schedule.order)
 
@@ -476,12 +494,7 @@ class ResidualVibrationInput:
             if self.kind == "path":
                 actions = (w * p.radius / p.max_accel)[:, None]
             else:
-                hoist = _Schedule(plant, self.dt)
-                dl = plant.final_state[hoisting.L] - plant.initial_state[hoisting.L]
-                h = np.array(
-                    [float(hoist._mean(lambda t: path.quintic_path(t, plant.move_time, dl)[2], k))
-                     for k in range(len(hoist.edges) - 1)]
-                )  # fmt: skip
+                h = InputSchedule(plant, self.dt).means(plant.prescribed)
                 actions = np.column_stack((w / p.max_accel, h / p.hoist_max_accel))
             if np.max(np.abs(actions)) > 1.0 + 1e-9:
                 raise ValueError(

@@ -140,7 +140,7 @@ def test_agrees_with_a_cartesian_constrained_particle_reference(sign):
         a, b = angles(ref.y[:, k])
         worst = max(worst, abs(s["alpha"] - a), abs(s["beta"] - b))
     assert s["time"] == pytest.approx(33.0)
-    assert worst < 1e-4
+    assert worst < 1e-6  # measured 3e-8 (sign +1) and 1.1e-7 rad (sign -1); the issue asks 1e-4
 
 
 @pytest.mark.parametrize("sign", [1, -1])

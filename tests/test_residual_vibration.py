@@ -48,7 +48,7 @@ def test_the_transition_matrix_and_the_input_map_predict_the_nonlinear_response(
     """Eqs. 2 and 8 against the nonlinear simulation: small changes of the initial state and
     of the polynomial coefficients move the terminal state as Phi and M say."""
     plant = rv.path_plant(RIG, 2.0)
-    sched = rv._Schedule(plant, None)
+    sched = rv.InputSchedule(plant, None)
     base = rv.simulate(plant, sched, np.zeros(6))
     phi, M = rv.sensitivity(plant, sched, base, np.zeros(6))
     rng = np.random.default_rng(0)
@@ -63,7 +63,7 @@ def test_the_transition_matrix_and_the_input_map_predict_the_nonlinear_response(
 
 def test_analytic_and_finite_difference_linearizations_agree():
     plant = rv.path_plant(RIG.replace(length_sign=-1), 2.0)
-    sched = rv._Schedule(plant, None)
+    sched = rv.InputSchedule(plant, None)
     base = rv.simulate(plant, sched, np.zeros(6))
     phi_a, m_a = rv.sensitivity(plant, sched, base, np.zeros(6), "analytic")
     phi_f, m_f = rv.sensitivity(plant, sched, base, np.zeros(6), "finite_difference")

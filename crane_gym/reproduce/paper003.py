@@ -89,13 +89,8 @@ def hoist_case() -> tuple[rv.Design, list[float]]:
     p = base.params
     plant = rv.hoist_plant(p, distance, l0, lf, tf)
     d = rv.design(plant, ITERATIONS, hold=base.dt)
-    sched = rv._Schedule(plant, base.dt)
-    hoist = np.array(
-        [
-            float(sched._mean(lambda t: path.quintic_path(t, tf, lf - l0)[2], k))
-            for k in range(len(sched.edges) - 1)
-        ]
-    )
+    sched = rv.InputSchedule(plant, base.dt)
+    hoist = sched.means(plant.prescribed)
     played = []
     for i in range(ITERATIONS + 1):
         env.reset(seed=0, options={"distance": distance, "initial_length": l0, "target_length": lf})
