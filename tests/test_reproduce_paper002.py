@@ -48,7 +48,19 @@ def test_controlled_cases(runs):
         assert abs(r["x"][-1] - r["x"][-2]) < 1e-6
 
 
+def test_the_papers_scheme_on_its_own_model_swings_far_more():
+    """The paper's spherical-angle feedback on the paper's equations: theta_max several
+    times the open-loop 1.76 deg, and (zeta 0.5) the girder travelling backwards."""
+    r = paper002.simulate_paper_scheme(0.5)
+    assert np.degrees(r["theta"].max()) == pytest.approx(3.309, abs=0.01)
+    assert r["y"][-1] == pytest.approx(-3.28, abs=0.01)
+    r = paper002.simulate_paper_scheme(0.2)
+    assert np.degrees(r["theta"].max()) == pytest.approx(7.675, abs=0.01)
+    assert r["y"].min() > -0.01
+
+
 def test_run_writes_the_figure_and_report(tmp_path, monkeypatch, runs):
+    monkeypatch.setattr(paper002, "PAPER_SCHEME_ZETAS", (0.5,))
     monkeypatch.setattr(
         paper002,
         "simulate",

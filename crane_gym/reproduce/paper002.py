@@ -3,6 +3,7 @@ gantry crane, open loop and under partial state feedback (cases A and B, Fig. 3)
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -69,6 +70,78 @@ def simulate_paper_model(step: float = DT) -> dict[str, np.ndarray]:
     return {"time": o[:, 0], "theta": np.abs(o[:, 1]), "psi": o[:, 2]}
 
 
+def simulate_paper_scheme(zeta_accel: float, zeta_cruise: float = 0.7) -> dict[str, np.ndarray]:
+    """The paper's controller on the paper's own model: feedback of the spherical
+    ``[theta - theta_e, theta', psi - psi_e, psi']`` (``x_m`` of Fig. 2) through a torque
+    ratio while accelerating and decelerating, ``k_c`` on ``theta`` through the trolley
+    torque at constant speed (eq. 15), on :func:`crane_gym.models.gantry.paper_spherical_derivative`
+    with RK4 at 0.1 s from ``theta = psi = 0``. ``A_a``, ``B_a`` by central differences of
+    the paper's equations about ``theta_e = -a_t/g``, ``psi_e = atan2(y'', x'')`` (eq. 12);
+    poles and ``q`` chosen as in :class:`baselines.partial_state_feedback.PartialStateFeedback`;
+    torques clipped at the assumed limits."""
+    from baselines.partial_state_feedback import bass_gura, damped_poles
+
+    p = gantry.PAPER002
+    a = SPEED / ACCEL_TIME
+    ff = np.array([p.mass_x * a * p.drum_radius_x, p.mass_y * a * p.drum_radius_y])
+    t_max = np.array([p.max_torque_x, p.max_torque_y])
+    swing = [4, 5, 6, 7]
+
+    def f(z: np.ndarray, torque: np.ndarray) -> np.ndarray:
+        return gantry.paper_spherical_derivative(z, torque[0], torque[1], p)
+
+    designs = {}
+    for sign in (1.0, -1.0):
+        ax = ay = sign * a
+        psi_e = math.atan2(ay, ax)
+        theta_e = math.atan(-(ax * math.cos(psi_e) + ay * math.sin(psi_e)) / p.gravity)
+        z_e = np.zeros(9)
+        z_e[4], z_e[6] = theta_e, psi_e
+        t0, h = sign * ff, 1e-6
+        A = np.column_stack([(f(z_e + h * e, t0) - f(z_e - h * e, t0)) / (2 * h) for e in np.eye(9)])
+        B = np.column_stack(
+            [(f(z_e, t0 + 100 * h * e) - f(z_e, t0 - 100 * h * e)) / (200 * h) for e in np.eye(2)]
+        )
+        A_a, B_a = A[np.ix_(swing, swing)], B[swing]
+        poles = damped_poles(A_a, zeta_accel)
+        best = None
+        for chi in (np.arange(72) + 0.5) * np.pi / 72:
+            q = t_max * np.array([math.cos(chi), math.sin(chi)])
+            k = bass_gura(A_a, B_a @ q, poles)
+            cost = np.linalg.norm(np.outer(q / t_max, k))
+            if best is None or cost < best[0]:
+                best = (cost, q, k)
+        designs[sign] = (best[1], best[2], np.array([theta_e, 0.0, psi_e, 0.0]))
+    # Eq. 15: theta through u1 = T1 r1/(l J1) alone.
+    g_l, den = p.gravity / p.rope_length, p.m_t - p.d1
+    A0 = np.array([[0.0, 1.0], [-g_l / den, 0.0]])
+    b0 = np.array([0.0, -p.drum_radius_x / (p.rope_length * p.mass_x * p.drum_radius_x**2) / den])
+    k_c = bass_gura(A0, b0, damped_poles(A0, zeta_cruise))
+    z = np.zeros(9)
+    out = []
+    for k in range(int(round(DURATION / DT))):
+        t = k * DT
+        sign = 1.0 if t < ACCEL_TIME else (0.0 if t < ACCEL_TIME + CRUISE_TIME else -1.0)
+        sign = 0.0 if t >= 2 * ACCEL_TIME + CRUISE_TIME else sign
+        torque = sign * ff
+        if sign:
+            q, gain, x_m = designs[sign]
+            torque = torque + q * (-gain @ (z[swing] - x_m))
+        else:
+            torque = torque - np.array([k_c @ z[4:6], 0.0])
+        torque = np.clip(torque, -t_max, t_max)
+        z = rk4(lambda y, tq=torque: f(y[0], tq)[None], z[None], DT, 1)[0]
+        if not np.all(np.isfinite(z)):
+            raise RuntimeError(f"the paper's scheme diverged at t = {t:.1f} s (zeta_accel = {zeta_accel})")
+        out.append((t + DT, z[4], z[6], z[0], z[2]))
+    o = np.array(out)
+    return {"time": o[:, 0], "theta": np.abs(o[:, 1]), "psi": o[:, 2], "x": o[:, 3], "y": o[:, 4]}
+
+
+#: Damping ratios of the paper's scheme on the paper's model shown in the report.
+PAPER_SCHEME_ZETAS = (0.2, 0.5, 0.8)
+
+
 def _plot(runs: dict[str, dict[str, np.ndarray]], path: Path) -> Path:
     import matplotlib
 
@@ -79,7 +152,9 @@ def _plot(runs: dict[str, dict[str, np.ndarray]], path: Path) -> Path:
     for name, r in runs.items():
         t = r["time"]
         axes[0, 0].plot(t, np.degrees(r["theta"]), label=name)
-        axes[0, 1].plot(t, np.degrees(np.unwrap(r["psi"])), label=name)
+        # psi is undefined with the rope vertical: drawn only where theta > 0.05 deg.
+        psi = np.where(r["theta"] > np.radians(0.05), np.degrees(np.unwrap(r["psi"])), np.nan)
+        axes[0, 1].plot(t, psi, label=name)
         axes[1, 0].plot(t, r["x"], label=name)
         axes[1, 1].plot(t, r["y"], label=name)
     for ax, title in zip(axes.flat, ("(a) theta [deg]", "(b) psi [deg]", "(c) x [m]", "(d) y [m]")):
@@ -162,27 +237,46 @@ def run(out_dir: str | Path, progress: bool = True) -> Report:
                 "",
             )
         )
+    for zeta in PAPER_SCHEME_ZETAS:
+        log(f"paper002: the paper's scheme on its own model, zeta {zeta}")
+        r = simulate_paper_scheme(zeta)
+        rows.append(
+            Row(
+                f"paper's scheme on the paper's model, zeta_accel={zeta}: theta_max",
+                "14.1 (A), 11.1 (B)",
+                float(deg(r["theta"].max())),
+                "deg",
+                f"girder ends at y = {r['y'][-1]:.2f} m, lowest {r['y'].min():.2f} m (plan: 7.875 m)",
+            )
+        )
     text = """
 Paper 002 prints no open-loop result; its controlled transfers swing to 14.1 deg (A) and
-11.1 deg (B), about seven times the 2 deg the open-loop move gives on its own parameters
-(ours, and about the same on the paper's own equations). Feedback that damps the swing
-cannot make it seven times larger, so the printed maxima come from the paper's particular
-designs, none of whose numbers it prints (desired poles, torque ratios q and how q was
-re-chosen every 0.1 s). Two things in the paper point to where the large swing came from:
-its feedback acts on the spherical azimuth error psi - psi_e with psi_e = 45 deg while psi
-is undefined at the start (theta = 0), and it reports the girder moving backwards (y
-decreasing) although the move is forwards on both axes -- feedback torques far above the
-feedforward's. Ours feeds back the singularity-free swing angles about the operating point
-(the same closed-loop poles in the linear model), keeps the open-loop frequencies and adds
-damping (A: 0.2, B: 0.5): theta_max falls below the open-loop value, A above B as in the
-paper, and the swing converges at constant speed, as the paper says. The carts end past
-the target: positions are not fed back, as in the paper.
+11.1 deg (B), about seven times the 2 deg the open-loop move gives on its parameters (ours,
+1.95 deg; 1.76 deg on the paper's own equations). The paper prints neither its poles nor
+its torque ratios q nor how q was re-chosen every 0.1 s, and says of A and B only that A
+swings more, with a larger psi and a longer travel: A and B are two designs we cannot
+recover. Our controller feeds back the singularity-free swing angles about the operating
+point (the same closed-loop poles in the linear model), keeps the open-loop frequencies and
+adds damping (A: 0.2, B: 0.5). Its theta_max stays below the open-loop one, A above B as
+in the paper, and the swing converges at constant speed, as the paper says. The carts end
+past the target: positions are not fed back, as in the paper.
 
-The model: the paper's spin-free payload in spherical angles yaws with psi (its eq. 4),
-which is singular at the vertical; ours is spin-free in the env's Cardan swing frame
-(phi' = -alpha' sin(beta)). With I_a = p = 0 the two are the same model (tested to 1e-4
-rad over 30 s); with the paper's I_a the paper's payload resists any turn of its swing
-plane at small theta (its psi inertia m_t sin^2 theta + m_a cos^2 theta is mostly m_a).
-Drum radii 0.25 m and torque limits of 750 N m and 1,500 N m are assumed (not printed).
+The paper's scheme on the paper's own model (its spherical equations, feedback of
+psi - psi_e from psi = 0 at the start, k_c on theta alone at constant speed) shows where
+its large swings come from: psi is undefined at the start (theta = 0) and set to 0 while
+psi_e = 45 deg, and the paper's psi mode is slow (0.19 rad/s, held back by the payload's
+yaw inertia m_a), so this 45 deg azimuth error dominates the feedback. The swing grows to
+several times the open-loop one, by an amount that depends strongly on the design (3 to 36
+deg over the table's damping ratios), and for some designs the girder travels backwards,
+as the paper reports (y decreasing). Without torque limits most such designs diverge at the
+paper's 0.1 s RK4 step.
+
+The model: the paper's payload is spin-free in the spherical angles' frame, so it yaws with
+psi (its eq. 4), which is singular at the vertical; ours is spin-free in the env's Cardan
+swing frame (phi' = -alpha' sin(beta)). With I_a = p = 0 the two are the same model (tested
+to 1e-4 rad over 30 s); with the paper's I_a the paper's payload resists any turn of its
+swing plane at small theta (its psi inertia m_t sin^2 theta + m_a cos^2 theta is mostly
+m_a). Drum radii 0.25 m and torque limits of 750 N m and 1,500 N m are assumed (not
+printed).
 """
     return Report("paper002", "Partial state feedback of a two-axis gantry crane", rows, [figure], text)
