@@ -37,6 +37,11 @@ def test_gain_sweep_fig6():
     assert min(paper000.GAINS, key=lambda k: sensor[k]["settle"]) == 5.0
     assert sensor[5.0]["settle"] == pytest.approx(3.0, abs=0.3)
     assert math.isinf(sensor[10.0]["settle"]) and sensor[10.0]["late_amp"] > 0.5
+    # The turning point: a 0.4 deg jump still lets K = 10 settle first, 0.5 deg does not.
+    small = paper000.gain_sweep((5.0, 10.0), hysteresis=0.4)
+    large = paper000.gain_sweep((5.0, 10.0), hysteresis=0.5)
+    assert small[10.0]["settle"] < small[5.0]["settle"]
+    assert large[5.0]["settle"] < large[10.0]["settle"]
 
 
 def test_uncontrolled_move_fig7():
@@ -83,6 +88,7 @@ def test_run_writes_the_figures_and_the_tables(tmp_path, monkeypatch):
     monkeypatch.setattr(paper000, "CONTROLLERS", ("zv", "lqr"))
     monkeypatch.setattr(paper000, "MISMATCH", {"rope +20 %": {"rope_length": 1.2}})
     monkeypatch.setattr(paper000, "MASS_MISMATCH", {})
+    monkeypatch.setattr(paper000, "SENSOR_JUMPS", (0.0, 0.6))
     report = paper000.run(tmp_path, progress=False)
     assert "paper000" in PAPERS
     assert len(report.figures) == 4 and all(f.exists() for f in report.figures)
@@ -90,3 +96,4 @@ def test_run_writes_the_figures_and_the_tables(tmp_path, monkeypatch):
     assert "| 1.8 m: trolley at rest | about 10.5 |" in md
     assert "| lqr | rope +20 % |" in md
     assert "| time-optimal bound | 7.35 | 8.10 |" in md
+    assert "| best K (first to stay within 0.5 deg), sensor jump 0.6 deg | 5 | 5 |" in md

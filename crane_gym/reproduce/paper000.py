@@ -10,7 +10,9 @@ On ``CraneGym/Crane1D-v0`` with the paper's rig (``preset="paper000"``: 1.628 m 
   period (K = 0), how fast the swing decays, whether the command returns to zero, and the
   settling time within 0.5 deg, once with an ideal angle sensor and once with a sensor
   whose reading jumps by :data:`SENSOR_HYSTERESIS` at zero (the paper blames the
-  oscillation at large K on such a sensor; it gives no size, so this one is assumed).
+  oscillation at large K on such a sensor; it gives no size, so this one is assumed), and
+  the best gain for each jump in :data:`SENSOR_JUMPS`: with an ideal sensor K = 10 settles
+  first, from a jump of about 0.5 deg on K = 10 keeps oscillating and K = 5 is best.
 * **Fig. 7**, the uncontrolled move: a 20 cm/s speed step held 9 s, then stop.
 * **Figs. 8 and 9**, the controlled transfers over 1.8 m and 2.2 m (``K`` = 5, ``K_p`` = 0.5):
   the phase switch times, when the trolley is at rest, the final position error and the
@@ -49,6 +51,8 @@ ACTUATOR = "velocity"
 GAINS = (0.0, 2.5, 5.0, 10.0)
 #: Assumed jump of the angle sensor's reading at zero [deg] (the paper gives none).
 SENSOR_HYSTERESIS = 0.6
+#: Sensor jumps [deg] over which the best gain of Fig. 6 is reported.
+SENSOR_JUMPS = (0.0, 0.3, 0.5, 0.6, 0.8)
 DISTANCES = (1.8, 2.2)
 #: Paper Figs. 8-9 (experiment): switch-on, deceleration start and end, at rest [s].
 PAPER_TIMES = {1.8: {"T1": 0.9, "T2": 4.9, "T4'": 9.75, "rest": 10.5}, 2.2: {"rest": 11.7}}
@@ -297,6 +301,18 @@ def run(out_dir: str | Path, progress: bool = True) -> Report:
                 f"ideal sensor: {r['settle']:.2f} s; late oscillation {s['late_amp']:.2f} deg with the jump",
             ),
         ]
+    for h in SENSOR_JUMPS:
+        sweep = ideal if h == 0.0 else sensor if h == SENSOR_HYSTERESIS else gain_sweep(GAINS, hysteresis=h)
+        best = min(GAINS, key=lambda k: sweep[k]["settle"])
+        rows.append(
+            Row(
+                f"best K (first to stay within 0.5 deg), sensor jump {h:g} deg",
+                "5",
+                best,
+                "cm/s/deg",
+                "the paper gives no size for its sensor's hysteresis",
+            )
+        )
     figures = [out / "paper000_fig6_gain_sweep.png"]
     _plot_fig6(figures[0], ideal, sensor)
 
