@@ -16,6 +16,7 @@ from baselines.input_shaping import (
     ei_shaper,
     impulse_times,
     residual_vibration,
+    swing_phase,
     zv_shaper,
     zvd_shaper,
 )
@@ -155,3 +156,21 @@ def test_robust_shapers_beat_zv_under_rope_length_error(scale):
     assert residual["zv"] == pytest.approx(abs(math.cos(math.pi * r / 2)) * raw, rel=0.15)
     assert residual["zvd"] < residual["zv"] / 3
     assert residual["ei"] < residual["zv"] / 3
+
+
+def test_swing_phase_of_a_constant_hoist_speed():
+    # l = l0 + c t: phi = integral sqrt(g / l) = (2 sqrt(g) / c) (sqrt(l0 + c t) - sqrt(l0)).
+    g, l0, c = 9.81, 2.5, -0.2
+    phase = swing_phase(lambda t: l0 + c * t, g, horizon=8.0, step=0.001)
+    for t in (1.0, 4.0, 8.0):
+        assert phase(t) == pytest.approx(
+            2 * math.sqrt(g) / c * (math.sqrt(l0 + c * t) - math.sqrt(l0)), rel=1e-6
+        )
+    # Beyond the horizon the last frequency holds.
+    assert phase(9.0) - phase(8.0) == pytest.approx(math.sqrt(g / (l0 + 8 * c)), rel=1e-6)
+    # Reeling in raises the frequency, so ZVD's impulses come sooner than at constant length.
+    times = impulse_times(zvd_shaper(), math.sqrt(g / l0), phase=phase)
+    constant = impulse_times(zvd_shaper(), math.sqrt(g / l0))
+    assert np.all(times[1:] < constant[1:])
+    with pytest.raises(ValueError, match="rope_length must stay finite"):
+        swing_phase(lambda t: 1.0 - t, g, horizon=2.0)
