@@ -51,7 +51,11 @@ def test_the_other_string_sign_and_the_hoisting_crane(report):
 
 def test_figures_and_text(report):
     names = sorted(p.name for p in report.figures)
-    assert names == ["paper003_fig10_response.png", "paper003_fig11_iterations.png"]
+    assert names == [
+        "paper003_fig08_09_length_and_input.png",
+        "paper003_fig10_response.png",
+        "paper003_fig11_iterations.png",
+    ]
     for f in report.figures:
         data = f.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000

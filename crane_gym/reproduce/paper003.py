@@ -269,7 +269,32 @@ def _plots(out: Path, d: rv.Design, params: path.PathPendulumParams) -> list[Pat
     f11 = out / "paper003_fig11_iterations.png"
     fig.savefig(f11, dpi=110)
     plt.close(fig)
-    return [f10, f11]
+
+    # Figs. 8-9: string length and swing frequency along the move; head accelerations.
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
+    for i, style, name in ((0, "--", "nominal"), (ITERATIONS, "-", "control (3rd improved)")):
+        resp = d.pick(i).response
+        z = np.array([resp(t) for t in t_move])
+        w = np.array([d.input(t, i) for t in t_move])
+        l, _, _ = path.string_length(z[:, path.ZETA], z[:, path.ZETA_DOT], 0.0, params)
+        _, _, acc = path.head_kinematics(z[:, path.ZETA], z[:, path.ZETA_DOT], w, params.radius)
+        if i == 0:
+            axes[0].plot(t_move, l, "k-", label="string length [m]")
+            axes[0].plot(t_move, np.sqrt(params.gravity / l) / (2 * np.pi), "k:", label="frequency [Hz]")
+        axes[1].plot(t_move, acc[:, 0], style, label=name)
+        axes[2].plot(t_move, acc[:, 1], style, label=name)
+    axes[0].set_title("Fig. 8: string length and small-angle swing frequency (nominal move)")
+    axes[1].set_title("Fig. 9 (a): head acceleration in x [m/s^2]")
+    axes[2].set_title("Fig. 9 (b): head acceleration in y [m/s^2]")
+    axes[-1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    f9 = out / "paper003_fig08_09_length_and_input.png"
+    fig.savefig(f9, dpi=110)
+    plt.close(fig)
+    return [f9, f10, f11]
 
 
 def _text(paper, newton, short, env, hoist, played, gap_deg: float, peak_accel: float) -> str:
@@ -300,7 +325,10 @@ and the iteration stalls.
 CraneGym/PathPendulum-v0 leaves {", ".join(f"{math.degrees(v):.3f}" for v in env)} deg
 (nominal, 1st-3rd), within {gap_deg:.1g} deg of the design's own nonlinear simulation. The
 improved inputs need head accelerations up to {peak_accel:.2f} m/s^2 (the nominal: 0.34
-m/s^2); the env's drive limit is set to 5 m/s^2 for this reason.
+m/s^2); the env's drive limit is set to 5 m/s^2 for this reason. Eq. 59's six coefficients
+are all spent on the six terminal conditions, so the improved path acceleration does not
+vanish at the start and the end: the head's acceleration steps there (Fig. 9), which a real
+drive would round off.
 
 **On HoistCrane.** A 1.2 m trolley move in 9 s while the hoist lifts the payload from 2.2 m
 to 1.4 m (prescribed quintic), the trolley acceleration corrected by a cubic (four terminal
