@@ -386,3 +386,21 @@ def test_agrees_with_the_papers_spherical_equations_where_they_apply():
     assert np.max(np.abs(traj[:, 4] - a_ref)) < 1e-4
     assert np.max(np.abs(traj[:, 6] - b_ref)) < 1e-4
     np.testing.assert_allclose(traj[:, [0, 2]], z[[0, 2]].T, atol=1e-4)
+
+
+def test_vector_env_equals_single_envs_and_is_deterministic():
+    n, kw = 2, {"preset": "paper002", "params": {"torsion_stiffness": 50.0}}
+    venv = gym.make_vec(ID2, num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    vobs, _ = venv.reset(seed=3)
+    singles = [gym.make(ID2, **kw) for _ in range(n)]
+    obs = [e.reset(seed=3 + i)[0] for i, e in enumerate(singles)]
+    np.testing.assert_array_equal(vobs, np.array(obs))
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        a = rng.uniform(-1, 1, (n, 2)).astype(np.float32)
+        vobs, vrew, *_ = venv.step(a)
+        for i, e in enumerate(singles):
+            o, r, *_ = e.step(a[i])
+            np.testing.assert_array_equal(vobs[i], o)
+            assert vrew[i] == r
+    assert venv.state_dict(1)["torsion"] == singles[1].unwrapped.state_dict()["torsion"]

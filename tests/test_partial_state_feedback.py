@@ -88,3 +88,16 @@ def test_feedback_damps_the_swing_that_the_open_loop_move_leaves():
     assert result[True][250:].max() < 0.05
     assert result[True].max() < result[False].max()
     assert math.isfinite(result[True].sum())
+
+
+def test_scored_by_the_one_evaluation():
+    from crane_gym import evaluate
+
+    env = gym.make(ID2, preset="paper002", dt=0.1, task={**TASK, "time_limit": 25.0})
+    policy = baselines.make("partial_state_feedback", env)
+    result = evaluate(policy, env, n_episodes=1, options={"target": (7.875, 7.875)})
+    ep = result.episodes[0]
+    # The metric is in degrees; the default design is the reproduction's case B.
+    assert ep["max_swing"] == pytest.approx(1.422, abs=0.01)
+    # Positions are not fed back: the carts end about a metre past the target.
+    assert 0.5 < ep["position_error"] < 2.0

@@ -252,59 +252,75 @@ def make_gantry_params(
     return params
 
 
-def _terms(s: NDArray, p: GantryCraneParams) -> dict[str, NDArray]:
-    """Mass-matrix entries and generalized forces (without the drives) of the module's equations."""
-    a, ad, b, bd, phi = s[..., ALPHA], s[..., ALPHA_DOT], s[..., BETA], s[..., BETA_DOT], s[..., TORSION]
-    sa, ca, sb, cb = np.sin(a), np.cos(a), np.sin(b), np.cos(b)
+def _terms(a: Any, ad: Any, b: Any, bd: Any, phi: Any, p: GantryCraneParams, sin: Any, cos: Any) -> tuple:
+    """Mass-matrix entries and generalized forces (without the drives) of the module's
+    equations: ``(M_aa, M_xa, M_xb, M_yb, f_a, f_b, h_x, h_y, phi_dot)``. Plain arithmetic,
+    so it serves numpy arrays (``np.sin``) and, faster for one crane, floats (``math.sin``)."""
+    sa, ca, sb, cb = sin(a), cos(a), sin(b), cos(b)
     m, l, g = p.payload_mass, p.rope_length, p.gravity
-    ml = m * l
-    J = m * l**2 + p.inertia_transverse
+    ml, mgl = m * l, m * g * l
+    J = m * l * l + p.inertia_transverse
     K = J - p.inertia_axial
     c = p.pivot_damping
-    return {
-        "M_aa": J * cb**2 + p.inertia_axial * sb**2,
-        "M_bb": J,
-        "M_xa": -ml * ca * cb,
-        "M_xb": ml * sa * sb,
-        "M_yb": -ml * cb,
+    cb2 = cb * cb
+    return (
+        J * cb2 + p.inertia_axial * sb * sb,
+        -ml * ca * cb,
+        ml * sa * sb,
+        -ml * cb,
         # Everything on the swing rows but the cart accelerations, moved to the right.
-        "f_a": 2.0 * K * sb * cb * ad * bd
-        - m * g * l * sa * cb
-        + p.torsion_stiffness * phi * sb
-        - c * cb**2 * ad,
-        "f_b": -sb * (K * cb * ad**2 + m * g * l * ca) - c * bd,
+        2.0 * K * sb * cb * ad * bd - mgl * sa * cb + p.torsion_stiffness * phi * sb - c * cb2 * ad,
+        -sb * (K * cb * ad * ad + mgl * ca) - c * bd,
         # Velocity terms of the cart rows, moved to the right.
-        "h_x": -ml * (sa * cb * (ad**2 + bd**2) + 2.0 * ca * sb * ad * bd),
-        "h_y": -ml * sb * bd**2,
-        "phi_dot": -ad * sb,
-    }
+        -ml * (sa * cb * (ad * ad + bd * bd) + 2.0 * ca * sb * ad * bd),
+        -ml * sb * bd * bd,
+        -ad * sb,
+    )
 
 
-def _assemble(s: NDArray, xdd: NDArray, ydd: NDArray, add: NDArray, bdd: NDArray, phid: NDArray) -> NDArray:
-    out = np.empty(s.shape)
-    out[..., X] = s[..., X_DOT]
-    out[..., X_DOT] = xdd
-    out[..., Y] = s[..., Y_DOT]
-    out[..., Y_DOT] = ydd
-    out[..., ALPHA] = s[..., ALPHA_DOT]
-    out[..., ALPHA_DOT] = add
-    out[..., BETA] = s[..., BETA_DOT]
-    out[..., BETA_DOT] = bdd
-    out[..., TORSION] = phid
-    return out
+def _stiff(s: Any, ax: Any, ay: Any, p: GantryCraneParams, sin: Any, cos: Any) -> tuple:
+    M_aa, M_xa, M_xb, M_yb, f_a, f_b, _, _, phid = _terms(s[4], s[5], s[6], s[7], s[8], p, sin, cos)
+    J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
+    add = (f_a - M_xa * ax) / M_aa
+    bdd = (f_b - M_xb * ax - M_yb * ay) / J
+    return (s[1], ax, s[3], ay, s[5], add, s[7], bdd, phid)
+
+
+def _torque(s: Any, tx: Any, ty: Any, p: GantryCraneParams, sin: Any, cos: Any) -> tuple:
+    M_aa, xa, xb, yb, f_a, f_b, h_x, h_y, phid = _terms(s[4], s[5], s[6], s[7], s[8], p, sin, cos)
+    J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
+    Mx, My = p.mass_x, p.mass_y
+    hx = tx / p.drum_radius_x + h_x
+    hy = ty / p.drum_radius_y + h_y
+    a11 = M_aa - xa * xa / Mx
+    a12 = -xa * xb / Mx
+    a22 = J - xb * xb / Mx - yb * yb / My
+    r1 = f_a - xa * hx / Mx
+    r2 = f_b - xb * hx / Mx - yb * hy / My
+    det = a11 * a22 - a12 * a12
+    add = (a22 * r1 - a12 * r2) / det
+    bdd = (a11 * r2 - a12 * r1) / det
+    return (s[1], (hx - xa * add - xb * bdd) / Mx, s[3], (hy - yb * bdd) / My, s[5], add, s[7], bdd, phid)
+
+
+def _evaluate(rows: Any, state: ArrayLike, u1: ArrayLike, u2: ArrayLike, p: GantryCraneParams) -> NDArray:
+    s = np.asarray(state, dtype=float)
+    if s.size == 9:
+        # One crane: floats and math are several times faster than numpy on size-1 arrays.
+        out = rows(s.reshape(-1).tolist(), float(np.asarray(u1).reshape(-1)[0]),
+                   float(np.asarray(u2).reshape(-1)[0]), p, math.sin, math.cos)  # fmt: skip
+        return np.array(out).reshape(s.shape)
+    cols = [s[..., i] for i in range(9)]
+    out = rows(cols, np.asarray(u1, dtype=float), np.asarray(u2, dtype=float), p, np.sin, np.cos)
+    return np.stack(np.broadcast_arrays(*out), axis=-1)
 
 
 def derivative_stiff(
     state: ArrayLike, accel_x: ArrayLike, accel_y: ArrayLike, p: GantryCraneParams
 ) -> NDArray:
-    """State derivative with the cart accelerations given (stiff drives) [SI]."""
-    s = np.asarray(state, dtype=float)
-    t = _terms(s, p)
-    add = (t["f_a"] - t["M_xa"] * accel_x) / t["M_aa"]
-    bdd = (t["f_b"] - t["M_xb"] * accel_x - t["M_yb"] * accel_y) / t["M_bb"]
-    return _assemble(
-        s, np.broadcast_to(accel_x, add.shape), np.broadcast_to(accel_y, add.shape), add, bdd, t["phi_dot"]
-    )
+    """State derivative with the cart accelerations given (stiff drives) [SI]; ``state``
+    shape (..., 9), the accelerations broadcast against its leading axes."""
+    return _evaluate(_stiff, state, accel_x, accel_y, p)
 
 
 def derivative_torque(
@@ -315,33 +331,20 @@ def derivative_torque(
     The cart rows are eliminated (Schur complement of the mass matrix), leaving a 2x2
     positive-definite system in the swing accelerations.
     """
-    s = np.asarray(state, dtype=float)
-    t = _terms(s, p)
-    Mx, My = p.mass_x, p.mass_y
-    hx = np.asarray(torque_x) / p.drum_radius_x + t["h_x"]
-    hy = np.asarray(torque_y) / p.drum_radius_y + t["h_y"]
-    xa, xb, yb = t["M_xa"], t["M_xb"], t["M_yb"]
-    a11 = t["M_aa"] - xa**2 / Mx
-    a12 = -xa * xb / Mx
-    a22 = t["M_bb"] - xb**2 / Mx - yb**2 / My
-    r1 = t["f_a"] - xa * hx / Mx
-    r2 = t["f_b"] - xb * hx / Mx - yb * hy / My
-    det = a11 * a22 - a12**2
-    add = (a22 * r1 - a12 * r2) / det
-    bdd = (a11 * r2 - a12 * r1) / det
-    xdd = (hx - xa * add - xb * bdd) / Mx
-    ydd = (hy - yb * bdd) / My
-    return _assemble(s, xdd, ydd, add, bdd, t["phi_dot"])
+    return _evaluate(_torque, state, torque_x, torque_y, p)
 
 
 def energy(state: ArrayLike, p: GantryCraneParams) -> NDArray:
     """Total energy ``T + V`` [J] (gravity zero at the pivot's level, torsion ``p phi^2/2``);
     conserved without drive torques and damping."""
     s = np.asarray(state, dtype=float)
-    t = _terms(s, p)
     xd, yd, ad, bd = s[..., X_DOT], s[..., Y_DOT], s[..., ALPHA_DOT], s[..., BETA_DOT]
-    kinetic = 0.5 * (p.mass_x * xd**2 + p.mass_y * yd**2 + t["M_aa"] * ad**2 + t["M_bb"] * bd**2)
-    kinetic = kinetic + t["M_xa"] * xd * ad + t["M_xb"] * xd * bd + t["M_yb"] * yd * bd
+    M_aa, M_xa, M_xb, M_yb, *_ = _terms(
+        s[..., ALPHA], ad, s[..., BETA], bd, s[..., TORSION], p, np.sin, np.cos
+    )
+    J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
+    kinetic = 0.5 * (p.mass_x * xd**2 + p.mass_y * yd**2 + M_aa * ad**2 + J * bd**2)
+    kinetic = kinetic + M_xa * xd * ad + M_xb * xd * bd + M_yb * yd * bd
     height = -p.rope_length * np.cos(s[..., ALPHA]) * np.cos(s[..., BETA])
     return kinetic + p.payload_mass * p.gravity * height + 0.5 * p.torsion_stiffness * s[..., TORSION] ** 2
 
