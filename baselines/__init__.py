@@ -17,6 +17,9 @@ name               controller
                    deceleration, stop-position control (``"velocity"`` actuator)
 ``time_optimal``   the minimum-time swing-free move of the sampled linear model (an LP)
 ``lqr``            saturated discrete LQR state feedback to the target, any 1D actuator
+``zv_hoisting``,   HoistCrane: the shaper's impulses on the accumulated swing phase of
+``zvd_hoisting``,  the changing rope length, with a simultaneous hoist trapezoid
+``ei_hoisting``
 ``residual_vibration_input``
                    paper 003: nominal quintic plus polynomial additional inputs from the
                    linearization about the nominal response, iterated (PathPendulum,
@@ -34,6 +37,7 @@ from collections.abc import Callable
 from typing import Any
 
 from baselines.anti_swing import AntiSwingController
+from baselines.hoist_shaping import HoistShapedTransfer
 from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.open_loop import PlannedTransfer
@@ -68,6 +72,17 @@ REGISTRY["ei"] = _ei
 REGISTRY["anti_swing"] = AntiSwingController
 REGISTRY["time_optimal"] = TimeOptimalTransfer
 REGISTRY["lqr"] = LQRController
+
+
+def _hoisting(shaper: str) -> Callable[..., Any]:
+    def build(env: Any, **options: Any) -> HoistShapedTransfer:
+        return HoistShapedTransfer(env, shaper=shaper, **options)
+
+    return build
+
+
+for _name in ("zv", "zvd", "ei"):
+    REGISTRY[f"{_name}_hoisting"] = _hoisting(_name)
 REGISTRY["residual_vibration_input"] = ResidualVibrationInput
 REGISTRY["partial_state_feedback"] = PartialStateFeedback
 

@@ -226,5 +226,8 @@ def ei(omega: float, zeta: float = 0.0, tolerance: float = 0.05) -> tuple[NDArra
     return _as_pair(ei_shaper(zeta, tolerance), omega, zeta)
 
 
+#: Shaper name -> ``f(zeta=0) -> Shaper`` (impulses on the swing phase).
+SHAPER_DESIGNS = {"zv": zv_shaper, "zvd": zvd_shaper, "ei": ei_shaper}
+
 #: Shaper name -> ``f(omega, zeta=0) -> (amplitudes, times)``.
 SHAPERS = {"zv": zv, "zvd": zvd, "ei": ei}
