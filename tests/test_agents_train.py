@@ -131,6 +131,20 @@ def test_core_vec_env_pool_covers_every_rope_length():
     venv = CoreVecEnv("CraneGym/Crane1D-v0", 4, {}, {"rope_length": [1.2, 2.0]})
     venv.seed(0)
     obs = venv.reset()
-    assert sorted(set(np.round(obs[:, 4], 3))) == [1.2, 2.0]
+    assert sorted({round(float(v), 3) for v in obs[:, 4]}) == [1.2, 2.0]
     with pytest.raises(ValueError, match="multiple"):
         CoreVecEnv("CraneGym/Crane1D-v0", 3, {}, {"rope_length": [1.2, 2.0]})
+
+
+def test_parameter_pool_draws_every_member_reproducibly():
+    from agents.wrappers import ParameterPool
+
+    pool = ParameterPool("CraneGym/Crane1D-v0", {}, {"rope_length": [1.2, 2.0]})
+    lengths = [pool.reset(seed=s)[0][4] for s in range(20)]
+    assert {round(float(v), 3) for v in lengths} == {1.2, 2.0}
+    again = [pool.reset(seed=s)[0][4] for s in range(20)]
+    assert lengths == again
+    obs, _ = pool.reset(seed=0)
+    assert pool.observation_space.contains(obs)
+    with pytest.raises(ValueError, match="param_pool"):
+        ParameterPool("CraneGym/Crane1D-v0", {}, {"rope_length": []})
