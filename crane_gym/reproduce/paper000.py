@@ -356,15 +356,22 @@ def run(out_dir: str | Path, progress: bool = True) -> Report:
     for d in PAPER_TIMES:
         t = transfers[d]
         rows += [
-            Row(f"{d} m: trolley at rest", f"about {PAPER_TIMES[d]['rest']}", t["rest"], "s"),
+            Row(
+                f"{d} m: trolley at rest",
+                f"about {PAPER_TIMES[d]['rest']}",
+                t["rest"],
+                "s",
+                "within 1 cm and 1 cm/s; our slower cruise and the profile's slow tail partly offset",
+            ),
             Row(f"{d} m: final position error", "0", 100 * t["final_error"], "cm"),
             Row(
                 f"{d} m: residual swing after the deceleration",
                 "none",
                 t["residual_swing"],
                 "deg",
-                "eq. 10's line starts with an acceleration step v(T2)/(0.6 D), which leaves about a/g of "
-                "swing; below what the paper's sensor resolves near zero",
+                "eq. 10's line starts with an acceleration step v(T2)/(0.6 D) that no choice of D cancels; "
+                "it leaves about a/g of swing, which the paper's sensor, with its hysteresis near zero, "
+                "may not have shown",
             ),
         ]
     rows.append(
