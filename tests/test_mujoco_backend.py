@@ -97,6 +97,42 @@ def test_backends_agree_with_damping_and_friction(env_id, actuator, options, bou
     assert rms_swing_difference(env_id, analytic, mujoco_) < bound
 
 
+GANTRY_OPTIONS = {"target": (1.2, -0.8), "initial_swing": (0.1, -0.15)}
+
+
+@pytest.mark.parametrize("actuator", ["torque", "acceleration"])
+def test_paper002_gantry_backends_agree(actuator):
+    """Paper 002's crane: motor torques through drums, a rigid-body payload (I_t, I_a) and
+    the rope's torsion, against MuJoCo's rigid-body dynamics."""
+    analytic, *_ = rollout("CraneGym/Crane2D-v0", "analytic", actuator, GANTRY_OPTIONS, preset="paper002")
+    mujoco_, *_ = rollout("CraneGym/Crane2D-v0", "mujoco", actuator, GANTRY_OPTIONS, preset="paper002")
+    assert max(np.degrees(abs(s["alpha"])) for s in analytic) > 3.0
+    assert rms_swing_difference("CraneGym/Crane2D-v0", analytic, mujoco_) < 1e-4
+    torsion = np.array([[a["torsion"], m["torsion"]] for a, m in zip(analytic, mujoco_)])
+    assert np.max(np.abs(torsion[:, 0])) > 0.01
+    np.testing.assert_allclose(torsion[:, 1], torsion[:, 0], atol=1e-5)
+
+
+def test_paper002_torsion_is_checked_too():
+    """With a rope 2e5 times stiffer in torsion than the preset's, torsion moves the swing by
+    0.06 deg RMS; MuJoCo (torsion applied as a torque on the payload) follows it to 3 %."""
+    run = {
+        (backend, p): rollout(
+            "CraneGym/Crane2D-v0",
+            backend,
+            "torque",
+            GANTRY_OPTIONS,
+            params={"torsion_stiffness": p},
+            preset="paper002",
+        )[0]
+        for backend, p in (("analytic", 2e4), ("analytic", 0.0), ("mujoco", 2e4))
+    }
+    effect = rms_swing_difference("CraneGym/Crane2D-v0", run["analytic", 2e4], run["analytic", 0.0])
+    error = rms_swing_difference("CraneGym/Crane2D-v0", run["analytic", 2e4], run["mujoco", 2e4])
+    assert effect > 0.03
+    assert error < 0.03 * effect
+
+
 def test_the_check_would_catch_a_two_percent_rope_error():
     """The 0.1 deg bound has teeth: a 2 % longer rope in the analytic model breaks it."""
     env_id, actuator, options = CASES[0]

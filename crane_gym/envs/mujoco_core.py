@@ -18,6 +18,8 @@ How the drives become MuJoCo actuators (:func:`drive_xml`):
   ``kv = J / tau``: :math:`J \ddot q = (J/\tau)(v_c - \dot q)`, the first-order servo.
 * ``"force"``: no added inertia; the trolley body has mass ``M``, joint damping ``D`` and
   a motor of gear 1, ``ctrl = F``: the payload's reaction comes from MuJoCo's dynamics.
+* ``"torque"`` (paper 002's gantry): a drum of radius ``r`` and inertia ``I`` per axis,
+  ``armature = I / r^2`` and gear ``1 / r``, ``ctrl = T`` (:func:`gantry_xml`).
 
 The rope is a massless rigid link: the payload body sits on the swing joints with its
 point mass at the rope's end (a vanishing rotational inertia, ``POINT_INERTIA`` times
@@ -129,6 +131,51 @@ def spatial_xml(params: Any, drive: str, timestep: float) -> str:
           <joint name="alpha" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
           <joint name="beta" type="hinge" axis="-1 0 0" damping="{p.pivot_damping:.17g}"/>
           {_payload(p.payload_mass, p.rope_length)}
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>{xact}{yact}</actuator>
+</mujoco>"""
+
+
+def gantry_xml(params: Any, drive: str, timestep: float) -> str:
+    """MJCF of paper 002's gantry (:mod:`crane_gym.models.gantry`): girder (mass ``m2``) on
+    slide ``y``, trolley (``m1``) on slide ``x``, the payload a rigid body of inertia
+    ``(I_t, I_t, I_a)`` about its centre at the rope's end, on the ``alpha``, ``beta`` hinge
+    pair of :func:`spatial_xml`. The ``"torque"`` drive turns a drum of radius ``r`` and
+    inertia ``I`` per axis: the slide's ``armature`` is ``I / r^2`` and the motor's gear
+    ``1 / r`` (``ctrl = T``). The stiff drives are :func:`drive_xml`'s. Rope torsion is not
+    in the model; :class:`MujocoSpatialCore` applies it as a torque on the payload."""
+    p = params
+    axes = []
+    for name, inertia, radius, moved in (
+        ("x", p.drum_inertia_x, p.drum_radius_x, p.mass_x),
+        ("y", p.drum_inertia_y, p.drum_radius_y, p.mass_y),
+    ):
+        if drive == "torque":
+            attrs = f'armature="{inertia / radius**2:.17g}"'
+            act = f'<motor name="{name}" joint="{name}" gear="{1.0 / radius:.17g}"/>'
+        else:
+            attrs, act = drive_xml(name, drive, moved, p.servo_time_constant)
+        axes.append((attrs, act))
+    (xa, xact), (ya, yact) = axes
+    it, ia = p.inertia_transverse, p.inertia_axial
+    floor = POINT_INERTIA * p.payload_mass * p.rope_length**2  # MuJoCo needs inertia > 0
+    return f"""<mujoco model="gantry_crane">
+  {_option(timestep, p.gravity)}
+  <worldbody>
+    <body name="girder">
+      <joint name="y" type="slide" axis="0 1 0" {ya}/>
+      <inertial pos="0 0 0" mass="{p.girder_mass:.17g}" diaginertia="1 1 1"/>
+      <body name="trolley">
+        <joint name="x" type="slide" axis="1 0 0" {xa}/>
+        <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+        <body name="payload">
+          <joint name="alpha" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
+          <joint name="beta" type="hinge" axis="-1 0 0" damping="{p.pivot_damping:.17g}"/>
+          <inertial pos="0 0 {-p.rope_length:.17g}" mass="{p.payload_mass:.17g}"
+                    diaginertia="{max(it, floor):.17g} {max(it, floor):.17g} {max(ia, floor):.17g}"/>
         </body>
       </body>
     </body>
@@ -251,9 +298,13 @@ class MujocoBackend(TransferCore):
             mujoco.mj_resetData(m, d)
             self._write(state[i], d)
             d.ctrl[:] = self._ctrl(command[i])
-            mujoco.mj_step(m, d, nstep=self._mujoco_steps)
+            self._advance(d)
             out[i] = self._read(d)
         return out
+
+    def _advance(self, data: Any) -> None:
+        """Run MuJoCo over one control period from ``data``."""
+        mujoco.mj_step(self.model, data, nstep=self._mujoco_steps)
 
     def _command(self, u: NDArray) -> NDArray:
         command = super()._command(u)
@@ -284,22 +335,63 @@ class MujocoPlanarCore(MujocoBackend, PlanarTransferCore):
 
 class MujocoSpatialCore(MujocoBackend, SpatialTransferCore):
     """:class:`~crane_gym.envs.spatial_core.SpatialTransferCore` simulated by MuJoCo
-    (:func:`spatial_xml`); same arguments. ``qpos = [y, x, alpha, beta]``."""
+    (:func:`spatial_xml`, or :func:`gantry_xml` for paper 002's presets); same arguments.
+    ``qpos = [y, x, alpha, beta]``.
+
+    Paper 002's rope torsion ``phi`` (the rope twists at the payload's angular velocity
+    about the rope, ``phi' = w . e``, and resists with the torque ``-p phi e``) is not a
+    MuJoCo joint: here ``phi`` is integrated beside MuJoCo, one MuJoCo step at a time by
+    the trapezoidal rule on MuJoCo's own ``w . e``, and applied as a torque on the payload
+    held over each step (first order in the step; the preset's ``p = 0.1 N m/rad`` against
+    ``m g l = 2e5 N m`` makes its effect on the swing ~1e-6 of it).
+    """
 
     def __init__(self, n: int, **kwargs: Any) -> None:
         super().__init__(n, **kwargs)
         self._setup_mujoco()
+        self._payload = self.model.body("payload").id
+        self._velocity = np.zeros(6)
 
     def _xml(self, timestep: float) -> str:
+        if self.gantry:
+            return gantry_xml(self.params, self.actuator, timestep)
         return spatial_xml(self.params, self.actuator, timestep)
 
     def _write(self, state: NDArray, data: Any) -> None:
         data.qpos[:] = state[[spatial.Y, spatial.X, spatial.ALPHA, spatial.BETA]]
         data.qvel[:] = state[[spatial.Y_DOT, spatial.X_DOT, spatial.ALPHA_DOT, spatial.BETA_DOT]]
+        if self.gantry:
+            self._torsion = float(state[8])
 
     def _read(self, data: Any) -> NDArray:
         (y, x, a, b), (yd, xd, ad, bd) = data.qpos, data.qvel
+        if self.gantry:
+            return np.array([x, xd, y, yd, a, ad, b, bd, self._torsion])
         return np.array([x, xd, y, yd, a, ad, b, bd])
+
+    def _twist_rate(self, data: Any) -> tuple[float, NDArray]:
+        """The payload's angular velocity about the rope, ``w . e`` [rad/s], and ``e``."""
+        m = self.model
+        mujoco.mj_kinematics(m, data)
+        mujoco.mj_comPos(m, data)
+        mujoco.mj_comVel(m, data)
+        mujoco.mj_objectVelocity(m, data, mujoco.mjtObj.mjOBJ_BODY, self._payload, self._velocity, 0)
+        rope = data.xipos[self._payload] - data.xpos[self._payload]
+        e = rope / np.linalg.norm(rope)
+        return float(self._velocity[:3] @ e), e
+
+    def _advance(self, data: Any) -> None:
+        if not self.gantry:
+            return super()._advance(data)
+        m, h, p = self.model, self.model.opt.timestep, self.params.torsion_stiffness
+        rate, e = self._twist_rate(data)
+        for _ in range(self._mujoco_steps):
+            data.xfrc_applied[self._payload, 3:] = -p * self._torsion * e
+            mujoco.mj_step(m, data)
+            new_rate, e = self._twist_rate(data)
+            self._torsion += 0.5 * h * (rate + new_rate)
+            rate = new_rate
+        return None
 
 
 class MujocoHoistCore(MujocoBackend, HoistTransferCore):
