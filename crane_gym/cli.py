@@ -50,15 +50,32 @@ def evaluate_policies(
     return rows
 
 
-def _cmd_evaluate(args: argparse.Namespace) -> int:
+def applicable_policies(env_id: str, env_kwargs: dict[str, Any]) -> list[str]:
+    """The registered baselines that accept this env (each refuses others with ValueError)."""
+    import gymnasium as gym
+
     import baselines
+
+    env = gym.make(env_id, **env_kwargs)
+    names = []
+    for name in baselines.REGISTRY:
+        try:
+            baselines.make(name, env)
+        except ValueError:
+            continue
+        names.append(name)
+    env.close()
+    return names
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
     from crane_gym.evaluation import format_table
 
     env_kwargs = dict(args.env_kwargs or {})
     for key in ("preset", "actuator", "dt"):
         if getattr(args, key) is not None:
             env_kwargs[key] = getattr(args, key)
-    policies = args.policies or list(baselines.REGISTRY)
+    policies = args.policies or applicable_policies(args.env, env_kwargs)
     results = evaluate_policies(
         args.env, policies, args.distances, env_kwargs, args.seed, not args.no_progress
     )
