@@ -27,8 +27,7 @@ The transfer (Fig. 3, eqs. 7-11) has three phases, all in the direction of the m
 Choices where the paper leaves details open (written down here, used throughout):
 
 * ``D`` is not printed: the paper tuned ``T3'``, ``T4'`` by experiment. Fig. 8 (1.8 m) has
-  the deceleration from 4.9 s to 9.75 s, so the default is ``D0 = 4.85 s``; it is close to
-  a zero of the deceleration's residual swing on the paper's rig (1.9 periods).
+  the deceleration from 4.9 s to 9.75 s, so the default is ``D0 = 4.85 s`` (1.9 periods).
 * The switch to the deceleration (eq. 8, ``|x - (x_d - dx)| < 1 cm``) cannot be hit within
   1 cm at 30 cm/s sampled every 150 ms (4.5 cm a sample). Instead ``T2`` is the first sample
   where the deceleration of length ``D0`` would no longer fit, to within half a sample, and
@@ -38,13 +37,15 @@ Choices where the paper leaves details open (written down here, used throughout)
   so that the position loop can still finish: ``v = sign(e) min(K_p |e|, max(v_pre, 1 cm/s))``.
 * ``K_p = 0.5 /s`` (the value the paper gives for Fig. 8).
 * The paper switches the anti-swing law on at 0.9 s in Fig. 8; ``T/4`` on its rig is 0.64 s,
-  the first 150 ms sample after it 0.75 s. We switch at the first sample at or after ``T/4``.
+  the first 150 ms sample after it 0.75 s. We switch at the first sample at or after ``T/4``
+  (through the servo's lag the swing peaks later than ``T/4``, about 0.8 s here, which may
+  be what the paper's 0.9 s reflects).
 
 What the simulation shows (``crane_gym.reproduce.paper000``): eq. 10's line starts with a
 step in the acceleration, ``-v(T2)/(0.6 D)``, which no choice of ``D`` cancels; it leaves
 about ``a/g`` of swing, 0.5-0.6 deg on the paper's rig, above the env's 0.5 deg settling
-tolerance. The paper reports none; its sensor does not resolve such small angles near
-zero.
+tolerance. The paper reports none; its sensor, with its hysteresis near zero, may not have
+shown such small angles.
 
 Gain units: the paper quotes ``K`` in cm/s per degree; ``gain`` takes that unit and
 ``gain_si = gain * 0.01 * 180/pi`` [m/s per rad] is used inside.
