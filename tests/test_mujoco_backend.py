@@ -31,20 +31,20 @@ def swing_angles(env_id: str, state: dict[str, float]) -> np.ndarray:
     return np.array([state["theta"]])
 
 
-def actions(shape: tuple[int, ...], seed: int = 3) -> np.ndarray:
-    """Random actions held for 0.5 s each: hard, varied excitation of every axis."""
+def actions(shape: tuple[int, ...], seed: int = 3, steps: int = STEPS) -> np.ndarray:
+    """Random actions held for 10 control periods each: hard, varied excitation of every axis."""
     rng = np.random.default_rng(seed)
-    u = np.clip(rng.normal(0.0, 0.7, (STEPS // 10, *shape)), -1.0, 1.0)
+    u = np.clip(rng.normal(0.0, 0.7, (steps // 10, *shape)), -1.0, 1.0)
     return np.repeat(u, 10, axis=0).astype(np.float32)
 
 
-def rollout(env_id, backend, actuator, options, params=None, **kwargs):
-    env = gym.make(
-        env_id, backend=backend, actuator=actuator, params=params, disable_env_checker=True, **kwargs
-    )
+def rollout(env_id, backend, actuator, options, params=None, steps=STEPS, **kwargs):
+    if actuator is not None:  # None: the env's only drive (paper 003's rig)
+        kwargs["actuator"] = actuator
+    env = gym.make(env_id, backend=backend, params=params, disable_env_checker=True, **kwargs)
     obs, _ = env.reset(seed=0, options=options)
     states, observations, rewards = [env.unwrapped.state_dict()], [obs], []
-    for u in actions(env.action_space.shape):
+    for u in actions(env.action_space.shape, steps=steps):
         obs, reward, terminated, truncated, _ = env.step(u)
         states.append(env.unwrapped.state_dict())
         observations.append(obs)
@@ -133,6 +133,19 @@ def test_paper002_torsion_is_checked_too():
     assert error < 0.03 * effect
 
 
+def test_paper003_path_pendulum_backends_agree():
+    """Paper 003's rig: the head on its semicircle, the string length tied to its travel.
+    MuJoCo holds the string's acceleration over each of its steps (midpoint value), so it
+    agrees to a few thousandths of a degree rather than to integration error."""
+    options = {"initial_swing": (0.05, -0.03)}
+    env_id = "CraneGym/PathPendulum-v0"
+    analytic, obs_a, _ = rollout(env_id, "analytic", None, options, steps=490)
+    mujoco_, obs_m, _ = rollout(env_id, "mujoco", None, options, steps=490)
+    assert max(np.degrees(abs(s["alpha"])) for s in analytic) > 3.0
+    assert rms_swing_difference(env_id, analytic, mujoco_) < 0.01
+    np.testing.assert_allclose(obs_m[:, [0, 1, 6, 7]], obs_a[:, [0, 1, 6, 7]], atol=1e-5)
+
+
 def test_the_check_would_catch_a_two_percent_rope_error():
     """The 0.1 deg bound has teeth: a 2 % longer rope in the analytic model breaks it."""
     env_id, actuator, options = CASES[0]
@@ -158,7 +171,10 @@ def test_mujoco_free_swing_period():
     assert period == pytest.approx(2 * np.pi * np.sqrt(p.rope_length / p.gravity), rel=2e-4)
 
 
-@pytest.mark.parametrize("env_id", ["CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0"])
+@pytest.mark.parametrize(
+    "env_id",
+    ["CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0", "CraneGym/PathPendulum-v0"],
+)
 def test_mujoco_backend_passes_the_checker_and_is_deterministic(env_id):
     env = gym.make(env_id, backend="mujoco")
     check_env(env.unwrapped, skip_render_check=True)

@@ -39,11 +39,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crane_gym.envs.hoist_core import HoistTransferCore, SpatialHoistTransferCore, make_hoist_core
+from crane_gym.envs.path_core import PathTransferCore
 from crane_gym.envs.planar_core import PlanarTransferCore
 from crane_gym.envs.spatial_core import SpatialTransferCore
 from crane_gym.envs.transfer_core import TransferCore
 from crane_gym.errors import SimulationDivergedError
-from crane_gym.models import hoisting, planar, spatial
+from crane_gym.models import hoisting, path, planar, spatial
 from crane_gym.render.gl import select_gl_backend
 
 select_gl_backend()
@@ -239,6 +240,42 @@ def spatial_hoist_xml(params: Any, drive: str, timestep: float) -> str:
     </body>
   </worldbody>
   <actuator>{xact}{yact}{lact}</actuator>
+</mujoco>"""
+
+
+def path_xml(params: Any, timestep: float) -> str:
+    """MJCF of paper 003's rig: the head is the tip of an arm of radius ``R`` turning about
+    ``-z`` at ``(R, 0, 0)`` through the path angle ``zeta`` (so the tip runs through
+    ``(R (1 - cos zeta), R sin zeta)``), a counter-turning hinge at the tip keeps the
+    pendulum's frame fixed in the world, then the ``alpha``, ``beta`` hinges and the
+    string's slide as in :func:`spatial_hoist_xml`. ``zeta``, the counter hinge and the
+    string slide are stiff drives (:func:`drive_xml`, ``"acceleration"``)."""
+    p = params
+    r, m = p.radius, p.payload_mass
+    za, zact = drive_xml("zeta", "acceleration", m * r**2, 1.0)
+    ca, cact = drive_xml("counter", "acceleration", m * r**2, 1.0)
+    la, lact = drive_xml("l", "acceleration", m, 1.0)
+    l0 = p.base_length
+    i = POINT_INERTIA * m * p.min_length**2
+    return f"""<mujoco model="path_pendulum">
+  {_option(timestep, p.gravity)}
+  <worldbody>
+    <body name="arm" pos="{r:.17g} 0 0">
+      <joint name="zeta" type="hinge" axis="0 0 -1" {za}/>
+      <inertial pos="0 0 0" mass="{m:.17g}" diaginertia="1 1 1"/>
+      <body name="head" pos="{-r:.17g} 0 0">
+        <joint name="counter" type="hinge" axis="0 0 1" {ca}/>
+        <inertial pos="0 0 0" mass="{m:.17g}" diaginertia="1 1 1"/>
+        <body name="payload" pos="0 0 {-l0:.17g}">
+          <joint name="alpha" type="hinge" pos="0 0 {l0:.17g}" axis="0 1 0"/>
+          <joint name="beta" type="hinge" pos="0 0 {l0:.17g}" axis="-1 0 0"/>
+          <joint name="l" type="slide" axis="0 0 -1" {la}/>
+          <inertial pos="0 0 0" mass="{m:.17g}" diaginertia="{i:.6g} {i:.6g} {i:.6g}"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>{zact}{cact}{lact}</actuator>
 </mujoco>"""
 
 
@@ -447,6 +484,54 @@ class MujocoSpatialHoistCore(MujocoBackend, SpatialHoistTransferCore):
         return np.array([x, xd, y, yd, a, ad, b, bd, dl + self.params.rope_length, ld])
 
 
+class MujocoPathCore(MujocoBackend, PathTransferCore):
+    r""":class:`~crane_gym.envs.path_core.PathTransferCore` simulated by MuJoCo
+    (:func:`path_xml`); same arguments. ``qpos = [zeta, zeta, alpha, beta, l - l0]``.
+
+    The path acceleration is held over the period as in the analytic core; the string's
+    acceleration follows from the path (paper 003, eqs. 29-30), :math:`\ddot l =
+    \sigma R [(\sin\zeta + \cos\zeta)\ddot\zeta + (\cos\zeta - \sin\zeta)\dot\zeta^2]`,
+    and is set before each MuJoCo step from MuJoCo's ``zeta``, with a stiff correction
+    towards the path's ``l(zeta)``, ``l'(zeta, zeta')`` so that holding it over a step
+    does not drift.
+    """
+
+    def __init__(self, n: int, **kwargs: Any) -> None:
+        super().__init__(n, **kwargs)
+        self._setup_mujoco()
+        # Critically damped correction at 1/10 of the step rate.
+        self._gain = 0.1 / self.model.opt.timestep
+
+    def _xml(self, timestep: float) -> str:
+        return path_xml(self.params, timestep)
+
+    def _write(self, state: NDArray, data: Any) -> None:
+        z, zd = state[path.ZETA], state[path.ZETA_DOT]
+        l, ld, _ = path.string_length(z, zd, 0.0, self.params)
+        data.qpos[:] = (z, z, state[path.ALPHA], state[path.BETA], l - self.params.base_length)
+        data.qvel[:] = (zd, zd, state[path.ALPHA_DOT], state[path.BETA_DOT], ld)
+
+    def _read(self, data: Any) -> NDArray:
+        (z, _, a, b, _), (zd, _, ad, bd, _) = data.qpos, data.qvel
+        return np.array([z, zd, a, ad, b, bd])
+
+    def _ctrl(self, command: NDArray) -> NDArray:
+        self._zeta_ddot = float(np.atleast_1d(command)[0])
+        return np.array([self._zeta_ddot, self._zeta_ddot, 0.0])
+
+    def _advance(self, data: Any) -> None:
+        m, p, k = self.model, self.params, self._gain
+        h, zdd = m.opt.timestep, self._zeta_ddot
+        for _ in range(self._mujoco_steps):
+            z, zd = data.qpos[0], data.qvel[0]
+            l, ld, _ = path.string_length(z, zd, zdd, p)
+            # The string's acceleration at the step's midpoint: second order in the step.
+            _, _, ldd = path.string_length(z + 0.5 * h * zd + 0.125 * h * h * zdd, zd + 0.5 * h * zdd, zdd, p)
+            error = l - p.base_length - data.qpos[4]
+            data.ctrl[2] = ldd + k * k * error + 2.0 * k * (ld - data.qvel[4])
+            mujoco.mj_step(m, data)
+
+
 def make_mujoco_hoist_core(n: int, axes: int = 1, **kwargs: Any) -> TransferCore:
     """:func:`~crane_gym.envs.hoist_core.make_hoist_core` with MuJoCo as the physics."""
     if axes == 1:
@@ -463,6 +548,7 @@ MUJOCO_CORES: dict[Any, Any] = {
     HoistTransferCore: MujocoHoistCore,
     SpatialHoistTransferCore: MujocoSpatialHoistCore,
     make_hoist_core: make_mujoco_hoist_core,
+    PathTransferCore: MujocoPathCore,
 }
 
 
