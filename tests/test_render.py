@@ -90,12 +90,13 @@ def test_record_video(tmp_path):
     import imageio  # the "video" extra, part of the "test" extra too
 
     env = gym.make("CraneGym/Crane1D-v0", render_mode="rgb_array", width=320, height=192)
-    env = gym.wrappers.RecordVideo(env, str(tmp_path), episode_trigger=lambda i: True, disable_logger=True)
+    folder = tmp_path / "videos"
+    env = gym.wrappers.RecordVideo(env, str(folder), episode_trigger=lambda i: True, disable_logger=True)
     env.reset(seed=0, options={"distance": 0.5, "initial_swing": 0.1})
     for _ in range(30):
         env.step(np.array([0.5], dtype=np.float32))
     env.close()
-    videos = list(tmp_path.glob("*.mp4"))
+    videos = list(folder.glob("*.mp4"))
     assert len(videos) == 1
     reader = imageio.get_reader(videos[0])
     frames = [f for f in reader]
