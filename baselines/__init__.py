@@ -1,34 +1,36 @@
 """Classical crane controllers as policies with Stable-Baselines3's ``predict()``.
 
 ``baselines.make(name, env, **options)`` builds one from the env's parameters (or from
-``nominal=`` overrides, for model-mismatch studies).
+``nominal=`` overrides, for model-mismatch studies). Names that fit several cranes build
+the version for the env given: on ``CraneGym/Crane1D-v0`` (and its flexible-rope
+variant) the 1D controller, on ``CraneGym/Crane2D-v0`` and ``CraneGym/HoistCrane-v0`` the
+multi-axis one. A controller whose method does not cover the env raises ``ValueError``
+saying so.
 
-=================  ==================================================================
-name               controller
-=================  ==================================================================
-``uncontrolled``   paper 000, Fig. 7: a plain trapezoid to 2/3 of the top speed, then
-                   stop -- the payload swings freely
-``zv``             the same move at top speed, shaped by a zero-vibration shaper
-``lqr_digital_redesign``
-                   paper 001: continuous LQR, bilinear digital redesign (or the optimal
-                   discrete LQR) and a minimal-order observer from position and angle
-``zvd``, ``ei``    the top-speed trapezoid shaped by a ZVD or an EI (5 %) shaper
-``anti_swing``     paper 000: speed step, velocity-form anti-swing law, pre-programmed
-                   deceleration, stop-position control (``"velocity"`` actuator)
-``time_optimal``   the minimum-time swing-free move of the sampled linear model (an LP)
-``lqr``            saturated discrete LQR state feedback to the target, any 1D actuator
-``zv_hoisting``,   HoistCrane: the shaper's impulses on the accumulated swing phase of
-``zvd_hoisting``,  the changing rope length, with a simultaneous hoist trapezoid
-``ei_hoisting``
-``residual_vibration_input``
-                   paper 003: nominal quintic plus polynomial additional inputs from the
-                   linearization about the nominal response, iterated (PathPendulum,
-                   HoistCrane)
-``partial_state_feedback``
-                   paper 002: 5/10/5 s move on the torque-driven gantry (Crane2D,
-                   ``preset="paper002"``) with swing-only feedback through a torque
-                   ratio (Bass-Gura), a separate gain at constant speed
-=================  ==================================================================
+============================  ==================================================================
+name                          controller
+============================  ==================================================================
+``uncontrolled``              paper 000, Fig. 7: a plain trapezoid to 2/3 of the top speed, then
+                              stop -- the payload swings freely (all cranes)
+``zv``, ``zvd``, ``ei``       the top-speed trapezoid shaped by a ZV, ZVD or EI (5 %) shaper;
+                              while hoisting the impulses sit on the accumulated swing phase
+                              (:mod:`baselines.shaped_transfer`) (all cranes)
+``time_optimal``              the minimum-time swing-free move of the sampled linear model, an LP
+                              (1D)
+``lqr``                       saturated discrete LQR state feedback to the target; per axis and
+                              gain-scheduled on the rope length beyond 1D (all cranes)
+``anti_swing``                paper 000: speed step, velocity-form anti-swing law, pre-programmed
+                              deceleration, stop-position control (1D, ``"velocity"`` actuator)
+``lqr_digital_redesign``      paper 001: continuous LQR, bilinear digital redesign (or the optimal
+                              discrete LQR) and a minimal-order observer from position and angle
+                              (1D)
+``partial_state_feedback``    paper 002: 5/10/5 s move on the torque-driven gantry with swing-only
+                              feedback through a torque ratio (Bass-Gura), a separate gain at
+                              constant speed (Crane2D, ``preset="paper002"``)
+``residual_vibration_input``  paper 003: nominal quintic plus polynomial additional inputs from the
+                              linearization about the nominal response, iterated (PathPendulum,
+                              HoistCrane)
+============================  ==================================================================
 """
 
 from __future__ import annotations
@@ -37,54 +39,70 @@ from collections.abc import Callable
 from typing import Any
 
 from baselines.anti_swing import AntiSwingController
-from baselines.hoist_shaping import HoistShapedTransfer
+from baselines.axis_lqr import AxisLQR
 from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.open_loop import PlannedTransfer
 from baselines.partial_state_feedback import PartialStateFeedback
 from baselines.residual_vibration import ResidualVibrationInput
+from baselines.shaped_transfer import ShapedTransfer
 from baselines.time_optimal import TimeOptimalTransfer
+from crane_gym.envs.transfer_core import crane_kind
+
+#: Names of the crane families (:func:`crane_gym.envs.transfer_core.crane_kind`).
+CRANES = {"1d": "Crane1D", "2d": "Crane2D", "hoist": "HoistCrane", "path": "PathPendulum"}
 
 
-def _uncontrolled(env: Any, cruise_fraction: float = 2.0 / 3.0, **options: Any) -> PlannedTransfer:
-    speed = cruise_fraction * (env.unwrapped.params.max_speed)
-    return PlannedTransfer(env, shaper=None, cruise_speed=speed, **options)
+def _is_1d(env: Any) -> bool:
+    return crane_kind(env) == "1d"
 
 
-def _zv(env: Any, **options: Any) -> PlannedTransfer:
-    return PlannedTransfer(env, shaper="zv", **options)
+def _only(name: str, kinds: tuple[str, ...], factory: Callable[..., Any]) -> Callable[..., Any]:
+    """``factory`` for the crane families ``kinds``; a clear error for the others."""
 
-
-REGISTRY: dict[str, Callable[..., Any]] = {"uncontrolled": _uncontrolled, "zv": _zv}
-REGISTRY["lqr_digital_redesign"] = LQRDigitalRedesign
-
-
-def _zvd(env: Any, **options: Any) -> PlannedTransfer:
-    return PlannedTransfer(env, shaper="zvd", **options)
-
-
-def _ei(env: Any, **options: Any) -> PlannedTransfer:
-    return PlannedTransfer(env, shaper="ei", **options)
-
-
-REGISTRY["zvd"] = _zvd
-REGISTRY["ei"] = _ei
-REGISTRY["anti_swing"] = AntiSwingController
-REGISTRY["time_optimal"] = TimeOptimalTransfer
-REGISTRY["lqr"] = LQRController
-
-
-def _hoisting(shaper: str) -> Callable[..., Any]:
-    def build(env: Any, **options: Any) -> HoistShapedTransfer:
-        return HoistShapedTransfer(env, shaper=shaper, **options)
+    def build(env: Any, **options: Any) -> Any:
+        kind = crane_kind(env)
+        if kind not in kinds:
+            covered = ", ".join(CRANES[k] for k in kinds)
+            raise ValueError(f"controller {name!r} covers {covered} only, not {CRANES[kind]}")
+        return factory(env, **options)
 
     return build
 
 
-for _name in ("zv", "zvd", "ei"):
-    REGISTRY[f"{_name}_hoisting"] = _hoisting(_name)
-REGISTRY["residual_vibration_input"] = ResidualVibrationInput
-REGISTRY["partial_state_feedback"] = PartialStateFeedback
+def _shaped(shaper: str | None, cruise_fraction: float = 1.0) -> Callable[..., Any]:
+    """A trapezoid at ``cruise_fraction`` of the top speed shaped by ``shaper``, on any crane."""
+
+    def build(env: Any, **options: Any) -> Any:
+        if cruise_fraction != 1.0:
+            options.setdefault("cruise_speed", cruise_fraction * env.unwrapped.params.max_speed)
+        cls = PlannedTransfer if _is_1d(env) else ShapedTransfer
+        return cls(env, shaper=shaper, **options)
+
+    return build
+
+
+def _lqr(env: Any, **options: Any) -> Any:
+    return LQRController(env, **options) if _is_1d(env) else AxisLQR(env, **options)
+
+
+#: The cranes that carry a payload from A to B on trolley axes: every mover fits them.
+MOVERS = ("1d", "2d", "hoist")
+
+_FACTORIES: dict[str, tuple[tuple[str, ...], Callable[..., Any]]] = {
+    "uncontrolled": (MOVERS, _shaped(None, cruise_fraction=2.0 / 3.0)),
+    "zv": (MOVERS, _shaped("zv")),
+    "zvd": (MOVERS, _shaped("zvd")),
+    "ei": (MOVERS, _shaped("ei")),
+    "time_optimal": (("1d",), TimeOptimalTransfer),
+    "lqr": (MOVERS, _lqr),
+    "anti_swing": (("1d",), AntiSwingController),
+    "lqr_digital_redesign": (("1d",), LQRDigitalRedesign),
+    "partial_state_feedback": (("2d",), PartialStateFeedback),
+    "residual_vibration_input": (("hoist", "path"), ResidualVibrationInput),
+}
+#: Controller name -> ``factory(env, **options)``.
+REGISTRY: dict[str, Callable[..., Any]] = {n: _only(n, k, f) for n, (k, f) in _FACTORIES.items()}
 
 
 def make(name: str, env: Any, **options: Any) -> Any:
@@ -93,7 +111,8 @@ def make(name: str, env: Any, **options: Any) -> Any:
     Raises
     ------
     ValueError
-        For an unknown name (the message lists the known ones) or a bad option.
+        For an unknown name (the message lists the known ones), a bad option, or an env the
+        controller's method does not cover.
     """
     if name not in REGISTRY:
         raise ValueError(f"unknown controller {name!r}; allowed: {', '.join(REGISTRY)}")
@@ -103,4 +122,4 @@ def make(name: str, env: Any, **options: Any) -> Any:
         raise ValueError(f"bad options for controller {name!r}: {exc}") from None
 
 
-__all__ = ["REGISTRY", "PlannedTransfer", "make"]
+__all__ = ["REGISTRY", "PlannedTransfer", "ShapedTransfer", "make"]

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.lqr import cruise_error_limit, lqr_gain
+from crane_gym.envs.transfer_core import crane_kind
 from crane_gym.models.actuators import make_actuator
 
 #: Gain of the hoist's length loop [1/s].
@@ -43,18 +44,17 @@ class AxisLQR:
 
     def __init__(self, env: Any, nominal: dict[str, Any] | None = None, lengths: int = 12) -> None:
         base = env.unwrapped
-        core = getattr(base, "_core", None)
-        drive = getattr(base, "actuator", None)
-        if core is None or len(getattr(core, "observation_names", ())) not in (7, 9, 11):
+        kind = crane_kind(env)
+        if kind not in ("2d", "hoist"):
             raise ValueError(f"AxisLQR needs a Crane2D or HoistCrane env, got {base!r}")
-        name = getattr(drive, "name", drive)
+        name = getattr(base.actuator, "name", base.actuator)
         if name not in ("acceleration", "velocity"):
             raise ValueError(f"AxisLQR supports the acceleration and velocity drives, got {name!r}")
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.dt = base.dt
         self.drive = make_actuator(name)
-        self.hoisting = hasattr(core, "L_DOT")
-        self.axes = 2 if len(core.observation_names) in (9, 11) else 1
+        self.hoisting = kind == "hoist"
+        self.axes = base.action_space.shape[0] - self.hoisting
         p = self.design
         grid = (
             np.linspace(p.min_rope_length, p.max_rope_length, lengths) if self.hoisting else [p.rope_length]

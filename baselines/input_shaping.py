@@ -14,25 +14,19 @@ name     amplitudes (undamped)            swing phase         tolerance (V <= 5 
 ``ei``   ``[1+V, 2(1-V), 1+V] / 4``       ``[0, pi, 2 pi]``   about +-20 % (``V`` = 5 %)
 =======  ===============================  ==================  ================================
 
-Each shaper is stored by the *swing phase* of its impulses (radians of the damped swing,
-``phi(t) = integral of omega_d``), not by their times, so one definition serves a
-constant rope length (``t_i = phi_i / omega_d``, :func:`impulse_times` without a phase
-function) and a changing one: pass the accumulated phase ``phi(t)`` of the rope-length
-history and the times come from inverting it (:func:`impulse_times` with ``phase=``). Only
-the constant-length case is used by the 1D crane so far; :func:`swing_phase` builds
-``phi(t)`` from a rope-length history for the hoisting crane (the impulse amplitudes are
-then only approximately right: the swing's amplitude also changes with the length).
+Each shaper is stored by the *swing phase* of its impulses (radians of the damped swing),
+not by their times: with a constant rope length ``t_i = phi_i / omega_d``
+(:func:`impulse_times`); with a changing one :mod:`baselines.shaped_transfer` places them
+on the accumulated phase of the rope-length history.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 
 @dataclass(frozen=True)
@@ -120,79 +114,18 @@ def ei_shaper(zeta: float = 0.0, tolerance: float = 0.05) -> Shaper:
     return Shaper(weights / weights.sum(), np.array([0.0, math.pi, 2.0 * math.pi]))
 
 
-def impulse_times(
-    shaper: Shaper,
-    omega: float,
-    zeta: float = 0.0,
-    phase: Callable[[float], float] | None = None,
-    horizon: float = 1e3,
-) -> NDArray[np.float64]:
-    """Times of the shaper's impulses [s].
+def impulse_times(shaper: Shaper, omega: float, zeta: float = 0.0) -> NDArray[np.float64]:
+    """Times of the shaper's impulses on a constant rope length,
+    ``t_i = phi_i / (omega sqrt(1 - zeta^2))`` [s].
 
     Parameters
     ----------
     shaper : Shaper
     omega, zeta : float
-        Design natural frequency [rad/s] and damping ratio; with a constant rope length
-        ``t_i = phi_i / (omega sqrt(1 - zeta^2))``.
-    phase : callable, optional
-        Accumulated damped swing phase ``phi(t) = integral_0^t omega_d(s) ds`` of a changing
-        rope length, increasing, ``phi(0) = 0``; the times then solve ``phi(t_i) = phi_i``.
-    horizon : float
-        Latest time searched with ``phase`` [s].
+        Design natural frequency [rad/s] and damping ratio.
     """
     _check("impulse_times", omega, zeta)
-    if phase is None:
-        return shaper.phases / (omega * math.sqrt(1.0 - zeta**2))
-    times = [0.0]
-    for target in shaper.phases[1:]:
-        if not phase(horizon) > target:
-            raise ValueError(f"phase function never reaches {target!r} rad within {horizon} s")
-        times.append(brentq(lambda t, target=target: phase(t) - target, 0.0, horizon, xtol=1e-12))
-    return np.asarray(times)
-
-
-def swing_phase(
-    rope_length: Callable[[float], float],
-    gravity: float,
-    horizon: float,
-    zeta: float = 0.0,
-    step: float = 0.01,
-) -> Callable[[float], float]:
-    """Accumulated damped swing phase ``phi(t) = integral_0^t sqrt(1 - zeta^2) sqrt(g / l(s)) ds``
-    of a rope-length history, for :func:`impulse_times` (``phase=``).
-
-    Parameters
-    ----------
-    rope_length : callable
-        ``l(t)`` [m], positive over ``[0, horizon]``.
-    gravity : float
-        ``g`` [m/s^2].
-    horizon : float
-        Last time the phase is needed at [s]; beyond it the frequency is held at ``l(horizon)``.
-    zeta : float
-        Damping ratio, taken constant.
-    step : float
-        Integration grid [s] (trapezoidal rule; the phase is interpolated linearly between).
-    """
-    if not (math.isfinite(horizon) and horizon > 0 and step > 0 and gravity > 0 and 0 <= zeta < 1):
-        raise ValueError(
-            f"swing_phase needs horizon > 0, step > 0, gravity > 0 and 0 <= zeta < 1, got "
-            f"{horizon!r}, {step!r}, {gravity!r}, {zeta!r}"
-        )
-    t = np.linspace(0.0, horizon, max(2, math.ceil(horizon / step) + 1))
-    lengths = np.array([float(rope_length(x)) for x in t])
-    if not np.all(np.isfinite(lengths) & (lengths > 0)):
-        raise ValueError("rope_length must stay finite and > 0 over [0, horizon]")
-    w = math.sqrt(1.0 - zeta**2) * np.sqrt(gravity / lengths)
-    phi = np.concatenate(([0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(t))))
-
-    def phase(time: float) -> float:
-        if time <= horizon:
-            return float(np.interp(time, t, phi))
-        return float(phi[-1] + w[-1] * (time - horizon))
-
-    return phase
+    return shaper.phases / (omega * math.sqrt(1.0 - zeta**2))
 
 
 def _as_pair(shaper: Shaper, omega: float, zeta: float) -> tuple[NDArray, NDArray]:

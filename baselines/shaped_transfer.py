@@ -1,4 +1,5 @@
-r"""Input-shaped transfers while hoisting: the impulses placed on the accumulated swing phase.
+r"""Input-shaped transfers on the 2D and the hoisting crane, the impulses placed on the
+accumulated swing phase.
 
 With the rope length changing, a shaper timed for one frequency no longer cancels the
 swing. In the payload's horizontal offset from the trolley, :math:`q = l \theta`, the
@@ -31,11 +32,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.input_shaping import Shaper, ei_shaper, zv_shaper, zvd_shaper
+from baselines.input_shaping import SHAPER_DESIGNS, Shaper
 from baselines.profiles import AccelerationProfile, trapezoid
-
-#: Shaper name -> its impulse sequence on the swing phase (undamped).
-PHASE_SHAPERS = {"zv": zv_shaper, "zvd": zvd_shaper, "ei": ei_shaper}
+from crane_gym.envs.transfer_core import crane_kind
 
 
 def swing_frequency(
@@ -103,22 +102,24 @@ def phase_shaped(
     return AccelerationProfile(grid, values)
 
 
-class HoistPlannedTransfer:
+class ShapedTransfer:
     """A trolley move input-shaped on the swing phase while the hoist runs its own move, for
-    ``CraneGym/HoistCrane-v0`` (one or two axes), as a policy with SB3's ``predict``.
+    ``CraneGym/HoistCrane-v0`` (one or two axes) and ``CraneGym/Crane2D-v0`` (no hoist), as
+    a policy with SB3's ``predict``.
 
     At each episode start it reads the distance and the rope lengths from the first
     observation, plans the hoist as the fastest trapezoid from the starting to the target
     rope length (starting at once, concurrent with the trolley), and the trolley as a
     trapezoid along the line to the target, shaped on the accumulated swing phase of that
-    rope-length history (module docstring). Each period it commands the plan's mean
-    accelerations through the drive's inverse, plus a light trolley tracking term as
-    :class:`baselines.open_loop.PlannedTransfer` does.
+    rope-length history (module docstring; on a constant rope, the textbook convolution).
+    Each period it commands the plan's mean accelerations through the drive's inverse, plus
+    a light trolley tracking term as :class:`baselines.open_loop.PlannedTransfer` does.
 
     Parameters
     ----------
     env : gymnasium.Env
-        A ``CraneGym/HoistCrane-v0`` env.
+        A ``CraneGym/HoistCrane-v0`` or ``CraneGym/Crane2D-v0`` env (acceleration or velocity
+        drive).
     shaper : str, optional
         ``"zv"`` (default), ``"zvd"``, ``"ei"`` or ``None`` (unshaped).
     phase_aware : bool
@@ -143,15 +144,19 @@ class HoistPlannedTransfer:
         tracking_bandwidth: float | None = None,
     ) -> None:
         base = env.unwrapped
-        core = getattr(base, "_core", None)
-        if core is None or not hasattr(core, "L_DOT"):
-            raise ValueError(f"HoistPlannedTransfer needs a CraneGym/HoistCrane-v0 env, got {base!r}")
-        if shaper is not None and shaper not in PHASE_SHAPERS:
-            raise ValueError(f"unknown shaper {shaper!r}; allowed: None, {', '.join(PHASE_SHAPERS)}")
+        kind = crane_kind(env)
+        if kind not in ("2d", "hoist"):
+            raise ValueError(f"ShapedTransfer needs a CraneGym/HoistCrane-v0 or Crane2D-v0 env, got {base!r}")
+        drive = getattr(base.actuator, "name", base.actuator)
+        if drive not in ("acceleration", "velocity"):
+            raise ValueError(f"ShapedTransfer supports the acceleration and velocity drives, got {drive!r}")
+        if shaper is not None and shaper not in SHAPER_DESIGNS:
+            raise ValueError(f"unknown shaper {shaper!r}; allowed: None, {', '.join(SHAPER_DESIGNS)}")
         self.design = base.params.replace(**nominal) if nominal else base.params
-        self.drive = base.actuator
+        self.drive = drive
         self.dt = base.dt
-        self.axes = len(core.POSITION)
+        self.hoisting = kind == "hoist"
+        self.axes = base.action_space.shape[0] - self.hoisting
         self.shaper = shaper
         self.phase_aware = bool(phase_aware)
         self.cruise_speed = self.design.max_speed if cruise_speed is None else float(cruise_speed)
@@ -173,7 +178,7 @@ class HoistPlannedTransfer:
         hoist = trapezoid(target_length - initial_length, p.hoist_max_speed, p.hoist_max_accel)
         if self.shaper is None or distance == 0.0:
             return trapezoid(distance, self.cruise_speed, p.max_accel), hoist
-        shaper = PHASE_SHAPERS[self.shaper]()
+        shaper = SHAPER_DESIGNS[self.shaper]()
         speed, accel = self.cruise_speed, p.max_accel
         for _ in range(6):  # shrink the limits until the shaped move respects them
             move = trapezoid(distance, speed, accel)
@@ -198,7 +203,8 @@ class HoistPlannedTransfer:
     def _start(self, obs: NDArray) -> None:
         k = self.axes
         error = obs[:k]
-        length, length_error = obs[4 * k], obs[4 * k + 2]
+        length = obs[4 * k]
+        length_error = obs[4 * k + 2] if self.hoisting else 0.0
         distance = float(np.linalg.norm(error))
         self._direction = -error / distance if distance > 0 else np.zeros(k)
         move, hoist = self.plan(distance, float(length), float(length - length_error))
@@ -227,17 +233,18 @@ class HoistPlannedTransfer:
         correction = self.kp * (position - error) + self.kv * (velocity_ref - velocity)
         accel = self._direction * move.mean_accel(t0, t1) + correction
         speed_next = self._direction * move.velocity(t1) + correction * self.dt
-        hoist_accel = hoist.mean_accel(t0, t1)
-        hoist_speed = obs[4 * k + 1]
         if self.drive == "acceleration":
-            u = np.append(accel / p.max_accel, hoist_accel / p.hoist_max_accel)
+            u = accel / p.max_accel
+            if self.hoisting:
+                u = np.append(u, hoist.mean_accel(t0, t1) / p.hoist_max_accel)
         else:
-            u = np.append(
-                _servo_reference(velocity, speed_next, self.dt, p.servo_time_constant) / p.max_speed,
-                _servo_reference(hoist_speed, hoist.velocity(t1), self.dt, p.servo_time_constant)
-                / p.hoist_max_speed,
-            )
-        return np.clip(u.astype(np.float32), -1.0, 1.0), state
+            u = _servo_reference(velocity, speed_next, self.dt, p.servo_time_constant) / p.max_speed
+            if self.hoisting:
+                speed, wanted = obs[4 * k + 1], hoist.velocity(t1)
+                u = np.append(
+                    u, _servo_reference(speed, wanted, self.dt, p.servo_time_constant) / p.hoist_max_speed
+                )
+        return np.clip(np.asarray(u, dtype=np.float32), -1.0, 1.0), state
 
 
 def _servo_reference(speed: NDArray | float, speed_next: NDArray | float, dt: float, tau: float) -> NDArray:

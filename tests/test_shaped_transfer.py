@@ -1,4 +1,4 @@
-"""Input shaping while hoisting: impulses on the accumulated swing phase of the changing rope."""
+"""Input shaping on the 2D and the hoisting crane: impulses on the accumulated swing phase."""
 
 import math
 
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import crane_gym
-from baselines.hoist_transfer import HoistPlannedTransfer, swing_response
 from baselines.profiles import trapezoid
+from baselines.shaped_transfer import ShapedTransfer, swing_response
 
 ID = "CraneGym/HoistCrane-v0"
 LIFT = {"distance": 2.0, "initial_length": 2.5, "target_length": 1.0}
@@ -48,8 +48,8 @@ def test_swing_response_approaches_wkb_when_the_rope_changes_slowly():
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
 def test_phase_placed_zv_cancels_the_swing_that_hoisting_detunes(options, actuator):
     env = gym.make(ID, actuator=actuator)
-    aware, ep = _final_amplitude(HoistPlannedTransfer(env, "zv"), env, options)
-    naive, naive_ep = _final_amplitude(HoistPlannedTransfer(env, "zv", phase_aware=False), env, options)
+    aware, ep = _final_amplitude(ShapedTransfer(env, "zv"), env, options)
+    naive, naive_ep = _final_amplitude(ShapedTransfer(env, "zv", phase_aware=False), env, options)
     assert ep["success"] == 1 and ep["position_error"] < 0.01
     assert aware < 0.05, aware
     assert naive > 1.0, naive  # the textbook shaper, timed for the starting rope, is detuned
@@ -59,7 +59,7 @@ def test_phase_placed_zv_cancels_the_swing_that_hoisting_detunes(options, actuat
 @pytest.mark.parametrize("shaper", ["zvd", "ei"])
 def test_zvd_and_ei_on_the_phase_also_settle(shaper):
     env = gym.make(ID)
-    amp, ep = _final_amplitude(HoistPlannedTransfer(env, shaper), env, LIFT)
+    amp, ep = _final_amplitude(ShapedTransfer(env, shaper), env, LIFT)
     assert ep["success"] == 1
     assert amp < 0.5
 
@@ -67,14 +67,21 @@ def test_zvd_and_ei_on_the_phase_also_settle(shaper):
 def test_two_axes_plan_moves_along_the_line_to_the_target():
     env = gym.make(ID, axes=2)
     options = {"target": (1.5, 1.0), "initial_length": 2.5, "target_length": 1.0}
-    amp, ep = _final_amplitude(HoistPlannedTransfer(env, "zv"), env, options)
+    amp, ep = _final_amplitude(ShapedTransfer(env, "zv"), env, options)
+    assert ep["success"] == 1 and amp < 0.05
+
+
+@pytest.mark.parametrize("shaper", ["zv", "zvd"])
+def test_on_the_2d_crane_it_is_the_textbook_shaper_along_the_line_to_the_target(shaper):
+    env = gym.make("CraneGym/Crane2D-v0")
+    amp, ep = _final_amplitude(ShapedTransfer(env, shaper), env, {"target": (1.2, -1.0)})
     assert ep["success"] == 1 and amp < 0.05
 
 
 def test_the_plan_respects_the_limits_and_covers_the_distance():
     env = gym.make(ID)
     p = env.unwrapped.params
-    move, hoist = HoistPlannedTransfer(env, "zv").plan(2.0, 2.5, 1.0)
+    move, hoist = ShapedTransfer(env, "zv").plan(2.0, 2.5, 1.0)
     assert move.position(move.duration) == pytest.approx(2.0, abs=1e-12)
     assert abs(move.velocity(move.duration)) < 1e-6
     assert np.max(np.abs(move.values)) <= p.max_accel * (1 + 1e-9)
@@ -87,10 +94,12 @@ def test_the_plan_respects_the_limits_and_covers_the_distance():
 
 
 def test_bad_input():
-    with pytest.raises(ValueError, match="needs a CraneGym/HoistCrane-v0 env"):
-        HoistPlannedTransfer(gym.make("CraneGym/Crane1D-v0"))
+    with pytest.raises(ValueError, match="needs a CraneGym/HoistCrane-v0 or Crane2D-v0 env"):
+        ShapedTransfer(gym.make("CraneGym/Crane1D-v0"))
+    with pytest.raises(ValueError, match="acceleration and velocity drives, got 'torque'"):
+        ShapedTransfer(gym.make("CraneGym/Crane2D-v0", preset="paper002"))
     env = gym.make(ID)
     with pytest.raises(ValueError, match="unknown shaper 'zzv'; allowed: None, zv, zvd, ei"):
-        HoistPlannedTransfer(env, "zzv")
+        ShapedTransfer(env, "zzv")
     with pytest.raises(ValueError, match=r"cruise_speed must be in \(0, max_speed=0.3\]"):
-        HoistPlannedTransfer(env, cruise_speed=1.0)
+        ShapedTransfer(env, cruise_speed=1.0)

@@ -16,7 +16,6 @@ from baselines.input_shaping import (
     ei_shaper,
     impulse_times,
     residual_vibration,
-    swing_phase,
     zv_shaper,
     zvd_shaper,
 )
@@ -80,18 +79,12 @@ def test_insensitivity_matches_the_closed_forms():
     )
 
 
-def test_times_follow_the_damped_period_and_a_phase_function():
+def test_times_follow_the_damped_period():
     w, zeta = 2.0, 0.1
     _, t = SHAPERS["zvd"](w, zeta)
     wd = w * math.sqrt(1 - zeta**2)
     np.testing.assert_allclose(t, [0.0, math.pi / wd, 2 * math.pi / wd])
-    # A constant-frequency phase function gives the same times ...
-    np.testing.assert_allclose(impulse_times(zvd_shaper(zeta), w, zeta, phase=lambda s: wd * s), t, atol=1e-9)
-    # ... and a speeding-up swing phase phi = w t + c t^2 places them where phi hits pi, 2 pi.
-    c = 0.3
-    times = impulse_times(zvd_shaper(), w, phase=lambda s: w * s + c * s**2)
-    expected = [(-w + math.sqrt(w**2 + 4 * c * p)) / (2 * c) for p in (math.pi, 2 * math.pi)]
-    np.testing.assert_allclose(times[1:], expected, atol=1e-9)
+    np.testing.assert_allclose(impulse_times(zvd_shaper(zeta), w, zeta), t)
 
 
 def test_bad_shaper_input():
@@ -99,8 +92,8 @@ def test_bad_shaper_input():
         SHAPERS["zvd"](-1.0)
     with pytest.raises(ValueError, match="tolerance must be in"):
         ei(1.0, tolerance=1.5)
-    with pytest.raises(ValueError, match="never reaches"):
-        impulse_times(zv_shaper(), 1.0, phase=lambda s: 0.0 * s)
+    with pytest.raises(ValueError, match="impulse_times shaper needs omega > 0"):
+        impulse_times(zv_shaper(), 0.0)
 
 
 def _after_move(policy, env, distance):
@@ -156,21 +149,3 @@ def test_robust_shapers_beat_zv_under_rope_length_error(scale):
     assert residual["zv"] == pytest.approx(abs(math.cos(math.pi * r / 2)) * raw, rel=0.15)
     assert residual["zvd"] < residual["zv"] / 3
     assert residual["ei"] < residual["zv"] / 3
-
-
-def test_swing_phase_of_a_constant_hoist_speed():
-    # l = l0 + c t: phi = integral sqrt(g / l) = (2 sqrt(g) / c) (sqrt(l0 + c t) - sqrt(l0)).
-    g, l0, c = 9.81, 2.5, -0.2
-    phase = swing_phase(lambda t: l0 + c * t, g, horizon=8.0, step=0.001)
-    for t in (1.0, 4.0, 8.0):
-        assert phase(t) == pytest.approx(
-            2 * math.sqrt(g) / c * (math.sqrt(l0 + c * t) - math.sqrt(l0)), rel=1e-6
-        )
-    # Beyond the horizon the last frequency holds.
-    assert phase(9.0) - phase(8.0) == pytest.approx(math.sqrt(g / (l0 + 8 * c)), rel=1e-6)
-    # Reeling in raises the frequency, so ZVD's impulses come sooner than at constant length.
-    times = impulse_times(zvd_shaper(), math.sqrt(g / l0), phase=phase)
-    constant = impulse_times(zvd_shaper(), math.sqrt(g / l0))
-    assert np.all(times[1:] < constant[1:])
-    with pytest.raises(ValueError, match="rope_length must stay finite"):
-        swing_phase(lambda t: 1.0 - t, g, horizon=2.0)

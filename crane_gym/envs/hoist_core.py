@@ -46,6 +46,7 @@ class _HoistCore(TransferCore):
     SPEED: ClassVar[list[int]]
     task_cls: ClassVar[type[HoistTransferTask]]
     model_range = "swing amplitude below 90 deg and the rope length within its range"
+    kind = "hoist"
 
     def __init__(
         self,

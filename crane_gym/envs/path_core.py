@@ -53,6 +53,7 @@ class PathTransferCore(TransferCore):
     """
 
     state_names = path.STATE_NAMES
+    kind = "path"
     observation_names = OBSERVATION_NAMES
     action_dim = 1
     actuator = "acceleration"

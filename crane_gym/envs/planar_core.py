@@ -40,6 +40,7 @@ class PlanarTransferCore(TransferCore):
     """
 
     state_names = planar.STATE_NAMES
+    kind = "1d"
     observation_names = OBSERVATION_NAMES
     action_dim = 1
 

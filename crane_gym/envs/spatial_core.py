@@ -43,6 +43,7 @@ class SpatialTransferCore(TransferCore):
     """
 
     state_names = spatial.STATE_NAMES
+    kind = "2d"
     observation_names = OBSERVATION_NAMES
     action_dim = 2
     target_dim = 2

@@ -58,6 +58,23 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     return np.clip(a, -1.0, 1.0)
 
 
+def crane_kind(env: Any) -> str:
+    """Crane family of a crane-gym env (or wrapper of one): ``"1d"`` (Crane1D and its
+    flexible-rope variant), ``"2d"`` (Crane2D), ``"hoist"`` (HoistCrane, one or two axes) or
+    ``"path"`` (PathPendulum). Controllers use it to refuse cranes their method does not
+    cover.
+
+    Raises
+    ------
+    ValueError
+        When ``env`` is not a crane-gym env.
+    """
+    core = getattr(getattr(env, "unwrapped", None), "_core", None)
+    if not isinstance(core, TransferCore):
+        raise ValueError(f"expected a crane-gym env, got {env!r}")
+    return core.kind
+
+
 class TransferCore:
     """``n`` cranes doing rest-to-rest transfers; subclasses define the crane.
 
@@ -70,6 +87,9 @@ class TransferCore:
     state_names: ClassVar[tuple[str, ...]]
     observation_names: ClassVar[tuple[str, ...]]
     action_dim: ClassVar[int]
+    #: Which crane family this is, as :func:`crane_kind` reports it: ``"1d"``, ``"2d"``,
+    #: ``"hoist"`` or ``"path"``.
+    kind: ClassVar[str]
 
     def __init__(self, n: int, params: Any, dt: float, substeps: int | None, task: TransferTask) -> None:
         if substeps is None and isinstance(dt, (int, float)) and math.isfinite(dt):
