@@ -43,7 +43,6 @@ from crane_gym.envs.path_core import PathTransferCore
 from crane_gym.envs.planar_core import PlanarTransferCore
 from crane_gym.envs.spatial_core import SpatialTransferCore
 from crane_gym.envs.transfer_core import TransferCore
-from crane_gym.errors import SimulationDivergedError
 from crane_gym.models import hoisting, path, planar, spatial
 from crane_gym.render.gl import select_gl_backend
 
@@ -282,12 +281,10 @@ def path_xml(params: Any, timestep: float) -> str:
 class MujocoBackend(TransferCore):
     """Mixin that advances a transfer core's state with MuJoCo instead of RK4.
 
-    The shared :meth:`TransferCore.step` integrates ``_derivative`` over the period; here
-    :meth:`_command` runs MuJoCo over the whole period (``substeps`` MuJoCo steps) for
-    every crane first, and the "derivative" held over the period is the constant mean
-    rate ``(s_new - s) / dt``, which one step of the shared integrator turns back into
-    ``s_new`` exactly (to rounding). So the divergence checks, settling, reward and info
-    stay the shared core's.
+    The shared :meth:`TransferCore.step` advances the state through
+    :meth:`TransferCore._integrate`; here that runs MuJoCo over the whole period
+    (``substeps`` MuJoCo steps) for every crane, so the actuator mapping, divergence
+    checks, settling, reward and info stay the shared core's.
 
     Subclasses set :meth:`_xml`, :meth:`_write` and :meth:`_read`. The mapping between the
     core's state and MuJoCo's ``qpos``/``qvel`` is complete (no other MuJoCo state
@@ -300,17 +297,6 @@ class MujocoBackend(TransferCore):
         self.model = mujoco.MjModel.from_xml_string(self._xml(self.dt / self.substeps))
         self.data = mujoco.MjData(self.model)
         self._mujoco_steps = self.substeps
-
-    def step(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
-        # MuJoCo takes the sub-steps; the shared integrator needs one step of the held
-        # mean rate to reproduce MuJoCo's state, not ``substeps`` of them.
-        steps, self.substeps = self.substeps, 1
-        try:
-            return super().step(u)
-        except SimulationDivergedError as exc:
-            raise SimulationDivergedError(str(exc).replace("(now 1)", f"(now {steps})")) from None
-        finally:
-            self.substeps = steps
 
     def _xml(self, timestep: float) -> str:
         raise NotImplementedError
@@ -343,12 +329,8 @@ class MujocoBackend(TransferCore):
         """Run MuJoCo over one control period from ``data``."""
         mujoco.mj_step(self.model, data, nstep=self._mujoco_steps)
 
-    def _command(self, u: NDArray) -> NDArray:
-        command = super()._command(u)
-        return (self.simulate(self.state, command) - self.state) / self.dt
-
-    def _derivative(self, y: NDArray, command: Any) -> NDArray:
-        return command
+    def _integrate(self, command: Any) -> NDArray:
+        return self.simulate(self.state, command)
 
 
 class MujocoPlanarCore(MujocoBackend, PlanarTransferCore):

@@ -123,6 +123,11 @@ class TransferCore:
         """State derivative under the held command."""
         raise NotImplementedError
 
+    def _integrate(self, command: Any) -> NDArray:
+        """States after one control period under the held command: ``substeps`` RK4 steps
+        of :meth:`_derivative` (another simulator may replace this)."""
+        return rk4(lambda y: self._derivative(y, command), self.state, self.dt, self.substeps)
+
     def error_vector(self) -> NDArray:
         """Position minus target, shape (n, target_dim) [m]."""
         raise NotImplementedError
@@ -210,8 +215,7 @@ class TransferCore:
     def step(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
         """Advance all cranes by one control period under normalized actions ``u``
         (n, action_dim). Returns reward, terminated, truncated and per-crane info arrays."""
-        command = self._command(u)
-        new = rk4(lambda y: self._derivative(y, command), self.state, self.dt, self.substeps)
+        new = self._integrate(self._command(u))
         bad = ~np.all(np.isfinite(new), axis=1)
         bad[~bad] = self._out_of_model(new[~bad])
         if np.any(bad):
