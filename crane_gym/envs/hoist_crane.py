@@ -96,6 +96,13 @@ class HoistCraneEnv(TransferEnv):
     the shortest rope. ``state_dict()`` adds ``rope_length``, ``rope_length_dot``,
     ``target_rope_length`` and ``target_z``.
 
+    Every crane env also takes ``backend="analytic"`` (default: the equations above,
+    RK4) or ``"mujoco"`` (the same crane as an MJCF model built from the parameters and
+    simulated by MuJoCo, with the same spaces, reward and ``state_dict()``: an independent
+    check of the physics), and ``render_mode="rgb_array"`` (``"human"`` where a display
+    exists) with ``width``/``height`` of the frames (640 x 400), drawn by MuJoCo
+    (headless through EGL when there is no display).
+
     ## Vectorized environment
 
     ``gym.make_vec("CraneGym/HoistCrane-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
