@@ -114,8 +114,10 @@ def test_the_same_method_on_the_hoisting_crane():
 
 def test_bad_input_gives_clear_errors():
     env = gym.make("CraneGym/PathPendulum-v0")
-    with pytest.raises(ValueError, match="needs CraneGym/PathPendulum-v0 or CraneGym/HoistCrane-v0"):
+    with pytest.raises(ValueError, match="'residual_vibration_input' covers HoistCrane, PathPendulum only"):
         baselines.make("residual_vibration_input", gym.make("CraneGym/Crane1D-v0"))
+    with pytest.raises(ValueError, match="needs CraneGym/PathPendulum-v0 or CraneGym/HoistCrane-v0"):
+        rv.ResidualVibrationInput(gym.make("CraneGym/Crane1D-v0"))
     with pytest.raises(ValueError, match="iterations must be an integer"):
         rv.design(rv.path_plant(RIG), iterations=-1)
     with pytest.raises(ValueError, match="unknown jacobian 'exact'"):
