@@ -57,6 +57,9 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
+
+from baselines.policy import Policy
 
 #: The paper's gain unit, cm/s per degree, in m/s per radian.
 CM_S_PER_DEG = 0.01 * 180.0 / math.pi
@@ -88,7 +91,7 @@ def deceleration_area(linear_fraction: float = 0.2) -> float:
     return phi - phi**2 / (2.0 * c) + (1.0 - phi) ** 3 / (12.0 * c * (1.0 - c))
 
 
-class AntiSwingController:
+class AntiSwingController(Policy):
     """Paper 000's controller as a policy with SB3's ``predict`` (module docstring).
 
     Parameters
@@ -213,15 +216,7 @@ class AntiSwingController:
         lag = self.design.servo_time_constant * speed
         return (remaining - lag - 0.5 * v2 * self.dt) / (self._area * v2)
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation, dtype=float).reshape(-1)
-        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or self._k == 0:
             self._reset()
             self._sign = 1.0 if -obs[0] >= 0 else -1.0
@@ -263,4 +258,4 @@ class AntiSwingController:
         self._v, self._theta = v, theta
         self._k += 1
         self.log.append({"time": t, "phase": self._phase, "command": s * v})
-        return np.array([s * v / vmax], dtype=np.float32), state
+        return np.array([s * v / vmax], dtype=np.float32)

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.lqr import cruise_error_limit, lqr_gain
+from baselines.policy import Policy
 from crane_gym.envs.transfer_core import crane_kind
 from crane_gym.models.actuators import make_actuator
 
@@ -27,7 +28,7 @@ from crane_gym.models.actuators import make_actuator
 HOIST_GAIN = 1.5
 
 
-class AxisLQR:
+class AxisLQR(Policy):
     """Saturated discrete LQR on each trolley axis, gain-scheduled on the rope length, as a
     policy with SB3's ``predict``; for ``CraneGym/Crane2D-v0`` and ``CraneGym/HoistCrane-v0``
     (one or two axes).
@@ -87,14 +88,7 @@ class AxisLQR:
         lo, hi = sorted(((self.design.max_speed - free) / g, (-self.design.max_speed - free) / g))
         return float(np.clip(u, lo, hi)) / self.scale
 
-    def predict(
-        self,
-        observation: NDArray,
-        state: Any = None,
-        episode_start: NDArray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray, Any]:
-        obs = np.asarray(observation, dtype=float).reshape(-1)
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         k = self.axes
         length = obs[4 * k]
         u = []
@@ -109,4 +103,4 @@ class AxisLQR:
                 u.append((wanted - speed) / (p.hoist_max_accel * self.dt))
             else:
                 u.append(wanted / p.hoist_max_speed)
-        return np.clip(np.array(u, dtype=np.float32), -1.0, 1.0), state
+        return np.clip(np.array(u, dtype=np.float32), -1.0, 1.0)

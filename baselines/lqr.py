@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
 
+from baselines.policy import Policy
 from crane_gym.models import PlanarCraneParams
 from crane_gym.models.actuators import Actuator
 
@@ -83,7 +84,7 @@ def cruise_error_limit(K: NDArray, actuator: Actuator, params: PlanarCraneParams
     return abs((-u_cruise - K[0, 1] * v) / K[0, 0])
 
 
-class LQRController:
+class LQRController(Policy):
     """Saturated discrete LQR to the target, as a policy with SB3's ``predict``.
 
     Parameters
@@ -126,14 +127,7 @@ class LQRController:
         self.govern = bool(govern)
         self.error_limit = cruise_error_limit(self.gain, self.actuator, self.design) if govern else np.inf
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation, dtype=float).reshape(-1)
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         e = obs[:4].copy()
         e[0] = np.clip(e[0], -self.error_limit, self.error_limit)
         u = -(self.gain @ e)[0]
@@ -144,4 +138,4 @@ class LQRController:
             lo, hi = sorted(((self.design.max_speed - free) / g, (-self.design.max_speed - free) / g))
             u = float(np.clip(u, lo, hi))
         u /= self.scale
-        return np.clip(np.array([u], dtype=np.float32), -1.0, 1.0), state
+        return np.clip(np.array([u], dtype=np.float32), -1.0, 1.0)

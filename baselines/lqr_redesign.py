@@ -78,6 +78,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import cont2discrete, place_poles
 
+from baselines.policy import Policy
 from crane_gym.models import planar
 from crane_gym.models.actuators import make_actuator
 from crane_gym.models.parameters import PlanarCraneParams
@@ -250,7 +251,7 @@ def hold_steps(sample_time: float, dt: float) -> int:
     return int(k)
 
 
-class LQRDigitalRedesign:
+class LQRDigitalRedesign(Policy):
     """Paper 001's sampled-data LQR with a minimal-order observer, as a policy with SB3's
     ``predict()``; see the module docstring for the method and the conventions.
 
@@ -379,19 +380,11 @@ class LQRDigitalRedesign:
             realized = float(planar.trolley_acceleration_under_force(state, force, self.params))
         return action, realized
 
-    def predict(
-        self,
-        observation: NDArray,
-        state: Any = None,
-        episode_start: NDArray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray, Any]:
-        """Action for one env's ``observation`` (shape (5,) or (1, 5)); SB3's signature."""
-        obs = np.asarray(observation, dtype=float)
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
+        """Action for one Crane1D observation (5 entries)."""
         if obs.size != 5:
             raise ValueError(f"observation must be one Crane1D observation (5 entries), got {obs.shape}")
-        obs = obs.reshape(-1)
-        if (episode_start is not None and bool(np.asarray(episode_start).ravel()[0])) or self._m is None:
+        if starting or self._m is None:
             self.reset()
         if self._k % self.hold == 0:
             y = np.array([obs[0], obs[2]])
@@ -407,7 +400,7 @@ class LQRDigitalRedesign:
             self._m = obs_.A_hat @ self._m + obs_.B_hat @ y + obs_.J_hat[:, 0] * realized
             self._action = np.array([action], dtype=np.float32)
         self._k += 1
-        return self._action.copy(), state
+        return self._action.copy()
 
 
 __all__ = [

@@ -5,12 +5,14 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPERS
+from baselines.policy import Policy
 from baselines.profiles import AccelerationProfile, trapezoid
 
 
-class PlannedTransfer:
+class PlannedTransfer(Policy):
     """Plays a trapezoidal move, optionally input-shaped, planned at each episode start.
 
     The plan is a trolley acceleration profile from rest to rest over the distance read
@@ -69,15 +71,7 @@ class PlannedTransfer:
             profile = profile.shaped(*SHAPERS[self.shaper](self.design.omega))
         return profile
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation, dtype=float).reshape(-1)
-        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or self._plan is None:
             distance = -obs[0]
             self._plan = self.plan(distance)
@@ -94,4 +88,4 @@ class PlannedTransfer:
         v_next += correction * self.dt
         physical_state = np.array([x, v, obs[2], obs[3]])
         u = self.actuator.action_for(physical_state, accel, v_next, self.design, self.dt)
-        return np.clip(np.asarray(u, dtype=np.float32).reshape(1), -1.0, 1.0), state
+        return np.clip(np.asarray(u, dtype=np.float32).reshape(1), -1.0, 1.0)

@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from baselines.policy import Policy
 from crane_gym.models import gantry
 
 #: Swing states of :mod:`crane_gym.models.gantry` fed back, in order.
@@ -86,7 +87,7 @@ def damped_poles(A: ArrayLike, zeta: float) -> NDArray[np.complex128]:
     return np.concatenate([re + 1j * im, re - 1j * im])
 
 
-class PartialStateFeedback:
+class PartialStateFeedback(Policy):
     """Paper 002's controller as a policy with SB3's ``predict()`` (see the module docs).
 
     Parameters
@@ -204,15 +205,7 @@ class PartialStateFeedback:
             return -a
         return np.zeros(2)
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation, dtype=float).reshape(-1)
-        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or not self._started:
             # Positions are relative to the target: the move covers -error on each axis.
             self.speed = -obs[:2] / (self.accel_time + self.cruise_time)
@@ -239,4 +232,4 @@ class PartialStateFeedback:
                 )
         self.log.append({"time": t, "torque": torque.copy(), "q": self._q.copy()})
         u = np.clip(torque / self.torque_max, -1.0, 1.0)
-        return u.astype(np.float32), state
+        return u.astype(np.float32)

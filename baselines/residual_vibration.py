@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
+from baselines.policy import Policy
 from crane_gym.models import hoisting, path, planar
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(6)
@@ -404,7 +405,7 @@ def design(
     return Design(plant, hold, nominal, done, cond)
 
 
-class ResidualVibrationInput:
+class ResidualVibrationInput(Policy):
     """Paper 003's improved input played open loop, as a policy with SB3's ``predict``.
 
     On ``CraneGym/PathPendulum-v0`` the corrected input is the path acceleration; on
@@ -518,18 +519,11 @@ class ResidualVibrationInput:
         self.design, actions = self._designs[key]
         return actions
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or self._plan is None:
-            self._plan = self.plan(observation)
+            self._plan = self.plan(obs)
             self._k = 0
         dim = self._plan.shape[1]
         action = self._plan[self._k] if self._k < len(self._plan) else np.zeros(dim)
         self._k += 1
-        return np.asarray(action, dtype=np.float32), state
+        return np.asarray(action, dtype=np.float32)

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPER_DESIGNS, Shaper
+from baselines.policy import Policy
 from baselines.profiles import AccelerationProfile, trapezoid
 from crane_gym.envs.transfer_core import crane_kind
 
@@ -102,7 +103,7 @@ def phase_shaped(
     return AccelerationProfile(grid, values)
 
 
-class ShapedTransfer:
+class ShapedTransfer(Policy):
     """A trolley move input-shaped on the swing phase while the hoist runs its own move, for
     ``CraneGym/HoistCrane-v0`` (one or two axes) and ``CraneGym/Crane2D-v0`` (no hoist), as
     a policy with SB3's ``predict``.
@@ -211,15 +212,7 @@ class ShapedTransfer:
         self._plan = (move, hoist, error.copy())
         self._k = 0
 
-    def predict(
-        self,
-        observation: NDArray,
-        state: Any = None,
-        episode_start: NDArray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray, Any]:
-        obs = np.asarray(observation, dtype=float).reshape(-1)
-        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or self._plan is None:
             self._start(obs)
         move, hoist, start_error = self._plan
@@ -244,7 +237,7 @@ class ShapedTransfer:
                 u = np.append(
                     u, _servo_reference(speed, wanted, self.dt, p.servo_time_constant) / p.hoist_max_speed
                 )
-        return np.clip(np.asarray(u, dtype=np.float32), -1.0, 1.0), state
+        return np.clip(np.asarray(u, dtype=np.float32), -1.0, 1.0)
 
 
 def _servo_reference(speed: NDArray | float, speed_next: NDArray | float, dt: float, tau: float) -> NDArray:

@@ -35,6 +35,7 @@ from scipy.optimize import linprog
 from scipy.signal import cont2discrete
 
 from baselines.lqr import command_scale, lqr_gain
+from baselines.policy import Policy
 from baselines.profiles import AccelerationProfile, trapezoid
 from crane_gym.models import PlanarCraneParams
 from crane_gym.models.actuators import Actuator, make_actuator
@@ -218,7 +219,7 @@ def time_optimal_commands(
     return best
 
 
-class TimeOptimalTransfer:
+class TimeOptimalTransfer(Policy):
     """Plays the minimum-time move of the env's own actuator model
     (:func:`time_optimal_commands`, planned on the nominal model at the env's control
     period), with the discrete LQR (:func:`baselines.lqr.lqr_gain`) tracking the planned
@@ -256,15 +257,7 @@ class TimeOptimalTransfer:
         """Length of the present episode's move [s]."""
         return len(self._commands) * self.dt
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation, dtype=float).reshape(-1)
-        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or not self._started:
             distance = -float(obs[0])
             self._commands, states = self.plan(distance)
@@ -279,4 +272,4 @@ class TimeOptimalTransfer:
         else:
             u_ff, ref = 0.0, np.zeros(4)
         u = u_ff - float(self.gain[0] @ (obs[:4] - ref))
-        return np.clip(np.array([u / self.scale], dtype=np.float32), -1.0, 1.0), state
+        return np.clip(np.array([u / self.scale], dtype=np.float32), -1.0, 1.0)

@@ -1,0 +1,34 @@
+"""The policy interface every classical controller shares: Stable-Baselines3's ``predict``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+class Policy:
+    """A controller of one crane with SB3's ``predict``; subclasses implement :meth:`act`.
+
+    :func:`crane_gym.evaluate` (like SB3's own evaluation) calls ``predict`` with
+    ``episode_start`` true on an episode's first observation, which is when planning
+    controllers read the task from the observation and plan the move.
+    """
+
+    def predict(
+        self,
+        observation: NDArray,
+        state: Any = None,
+        episode_start: NDArray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray, Any]:
+        """Action for one env's ``observation``; ``state`` is passed through unchanged."""
+        obs = np.asarray(observation, dtype=float).reshape(-1)
+        starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+        return np.asarray(self.act(obs, starting), dtype=np.float32), state
+
+    def act(self, obs: NDArray, starting: bool) -> NDArray:
+        """Normalized action for the flat observation ``obs``; ``starting`` on an episode's
+        first step."""
+        raise NotImplementedError
