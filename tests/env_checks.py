@@ -18,10 +18,11 @@ def assert_checkers_pass(env: gym.Env) -> None:
 
 
 def assert_vector_env_equals_single_envs(
-    env_id: str, n: int = 3, steps: int = 100, seed: int = 7, **kwargs
-) -> None:
+    env_id: str, n: int = 3, steps: int = 100, seed: int = 7, action_scale: float = 1.0, **kwargs
+):
     """The native vector env of ``env_id`` gives exactly what ``n`` single envs give, sub-env
-    ``i`` seeded ``seed + i``, under the same random actions."""
+    ``i`` seeded ``seed + i``, under the same random actions (uniform within
+    ``+-action_scale``). Returns the vector env and the single envs for further checks."""
     venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
     vobs, _ = venv.reset(seed=seed)
     singles = [gym.make(env_id, **kwargs) for _ in range(n)]
@@ -30,9 +31,10 @@ def assert_vector_env_equals_single_envs(
     rng = np.random.default_rng(0)
     shape = venv.action_space.shape
     for _ in range(steps):
-        a = rng.uniform(-1, 1, shape).astype(np.float32)
+        a = rng.uniform(-action_scale, action_scale, shape).astype(np.float32)
         vobs, vrew, *_ = venv.step(a)
         for i, e in enumerate(singles):
             o, r, *_ = e.step(a[i])
             np.testing.assert_array_equal(vobs[i], o)
             assert vrew[i] == r
+    return venv, singles

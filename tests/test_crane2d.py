@@ -1,13 +1,11 @@
 import math
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import sympy as sp
-from gymnasium.utils.env_checker import check_env as gym_check_env
+from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from crane_gym.models import rk4, spatial
 
@@ -18,11 +16,7 @@ G = 9.81
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
 def test_checkers_pass_without_warnings(actuator):
     env = gym.make(ID2, actuator=actuator)
-    with warnings.catch_warnings(record=True) as records:
-        warnings.simplefilter("always")
-        gym_check_env(env.unwrapped)
-        sb3_check_env(env)
-    assert not records, [str(r.message) for r in records]
+    assert_checkers_pass(env)
 
 
 def test_lagrange_equations_from_sympy_match_the_model():
@@ -149,20 +143,7 @@ def test_agrees_with_a_tight_solve_ivp_reference_written_in_cartesian_coordinate
 
 
 def test_vector_env_equals_single_envs():
-    n = 3
-    venv = gym.make_vec(ID2, num_envs=n, vectorization_mode="vector_entry_point")
-    vobs, _ = venv.reset(seed=7)
-    singles = [gym.make(ID2) for _ in range(n)]
-    obs = [e.reset(seed=7 + i)[0] for i, e in enumerate(singles)]
-    np.testing.assert_array_equal(vobs, np.array(obs))
-    rng = np.random.default_rng(0)
-    for _ in range(100):
-        a = rng.uniform(-1, 1, (n, 2)).astype(np.float32)
-        vobs, vrew, *_ = venv.step(a)
-        for i, e in enumerate(singles):
-            o, r, *_ = e.step(a[i])
-            np.testing.assert_array_equal(vobs[i], o)
-            assert vrew[i] == r
+    assert_vector_env_equals_single_envs(ID2)
 
 
 def test_determinism_and_bad_options():

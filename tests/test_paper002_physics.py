@@ -6,15 +6,13 @@ horizontal offsets (an independent reference for ``solve_ivp``).
 """
 
 import math
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import sympy as sp
-from gymnasium.utils.env_checker import check_env as gym_check_env
+from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from crane_gym.envs.spatial_core import SpatialTransferCore
 from crane_gym.models import gantry, planar, rk4, spatial
@@ -120,11 +118,7 @@ def test_paper_parameters_and_groups():
 @pytest.mark.parametrize("actuator", ["torque", "acceleration", "velocity"])
 def test_checkers_pass_without_warnings(actuator):
     env = gym.make(ID2, preset="paper002", actuator=actuator)
-    with warnings.catch_warnings(record=True) as records:
-        warnings.simplefilter("always")
-        gym_check_env(env.unwrapped)
-        sb3_check_env(env)
-    assert not records, [str(r.message) for r in records]
+    assert_checkers_pass(env)
 
 
 def test_torque_is_the_default_and_state_dict_names_the_torsion():
@@ -389,18 +383,6 @@ def test_agrees_with_the_papers_spherical_equations_where_they_apply():
 
 
 def test_vector_env_equals_single_envs_and_is_deterministic():
-    n, kw = 2, {"preset": "paper002", "params": {"torsion_stiffness": 50.0}}
-    venv = gym.make_vec(ID2, num_envs=n, vectorization_mode="vector_entry_point", **kw)
-    vobs, _ = venv.reset(seed=3)
-    singles = [gym.make(ID2, **kw) for _ in range(n)]
-    obs = [e.reset(seed=3 + i)[0] for i, e in enumerate(singles)]
-    np.testing.assert_array_equal(vobs, np.array(obs))
-    rng = np.random.default_rng(1)
-    for _ in range(40):
-        a = rng.uniform(-1, 1, (n, 2)).astype(np.float32)
-        vobs, vrew, *_ = venv.step(a)
-        for i, e in enumerate(singles):
-            o, r, *_ = e.step(a[i])
-            np.testing.assert_array_equal(vobs[i], o)
-            assert vrew[i] == r
+    kw = {"preset": "paper002", "params": {"torsion_stiffness": 50.0}}
+    venv, singles = assert_vector_env_equals_single_envs(ID2, n=2, steps=40, seed=3, **kw)
     assert venv.state_dict(1)["torsion"] == singles[1].unwrapped.state_dict()["torsion"]

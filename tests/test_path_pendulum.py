@@ -1,12 +1,10 @@
 import math
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env as gym_check_env
+from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from crane_gym.models import path
 from crane_gym.reward import expected_return
@@ -26,11 +24,7 @@ def _quintic_action(env, k):
 @pytest.mark.parametrize("sign", [1, -1])
 def test_checkers_pass_without_warnings(sign):
     env = gym.make(ID, params={"length_sign": sign})
-    with warnings.catch_warnings(record=True) as records:
-        warnings.simplefilter("always")
-        gym_check_env(env.unwrapped)
-        sb3_check_env(env)
-    assert not records, [str(r.message) for r in records]
+    assert_checkers_pass(env)
 
 
 @pytest.mark.parametrize("sign", [1, -1])
@@ -201,22 +195,10 @@ def test_the_drive_stops_obeying_at_the_move_time_and_the_residual_swing_stays()
 
 
 def test_vector_env_equals_single_envs():
-    n = 3
     kw = {"params": {"length_sign": -1}, "task": {"move_time_range": (1.5, 3.0)}}
-    venv = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", **kw)
-    vobs, vinfo = venv.reset(seed=7)
-    singles = [gym.make(ID, **kw) for _ in range(n)]
-    obs = [e.reset(seed=7 + i)[0] for i, e in enumerate(singles)]
-    np.testing.assert_array_equal(vobs, np.array(obs))
-    assert len(set(vinfo["move_time"])) == n
-    rng = np.random.default_rng(0)
-    for _ in range(200):
-        a = rng.uniform(-0.3, 0.3, (n, 1)).astype(np.float32)
-        vobs, vrew, *_ = venv.step(a)
-        for i, e in enumerate(singles):
-            o, r, *_ = e.step(a[i])
-            np.testing.assert_array_equal(vobs[i], o)
-            assert vrew[i] == r
+    venv, _ = assert_vector_env_equals_single_envs(ID, steps=200, action_scale=0.3, **kw)
+    _, vinfo = venv.reset(seed=7)
+    assert len(set(vinfo["move_time"])) == 3
 
 
 def test_determinism_and_bad_input():
