@@ -22,6 +22,22 @@ def _json_dict(text: str) -> dict[str, Any]:
     return value
 
 
+def distance_options(env_id: str, env_kwargs: dict[str, Any], distances: Sequence[float]) -> list[dict]:
+    """Reset options of a transfer over each distance: ``distance`` on the 1D and the hoisting
+    crane (whose rope lengths are then drawn from the seed), ``target = (d, 0)`` on the 2D
+    crane; the path pendulum's path is fixed, so it takes none."""
+    import gymnasium as gym
+
+    from crane_gym.envs.transfer_core import crane_kind
+
+    kind = crane_kind(gym.make(env_id, **env_kwargs))
+    if kind == "2d":
+        return [{"target": (float(d), 0.0)} for d in distances]
+    if kind == "path":
+        return [{} for _ in distances]
+    return [{"distance": float(d)} for d in distances]
+
+
 def evaluate_policies(
     env_id: str,
     policies: Sequence[str],
@@ -37,7 +53,7 @@ def evaluate_policies(
     import baselines
     import crane_gym
 
-    options = [{"distance": float(d)} for d in distances]
+    options = distance_options(env_id, env_kwargs, distances)
     rows = {}
     for name in policies:
         env = gym.make(env_id, **env_kwargs)

@@ -107,6 +107,13 @@ def test_cli_prints_the_table_with_both_reference_policies(capsys):
     assert zv_cells[6] == "100%"
 
 
+@pytest.mark.parametrize("env_id", ["CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0"])
+def test_cli_evaluates_the_other_cranes_over_distances(env_id, capsys):
+    assert main(["evaluate", "--env", env_id, "--distances", "1.0", "--policies", "zv", "--no-progress"]) == 0
+    row = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("| zv "))
+    assert row.split("|")[7].strip() == "100%"
+
+
 def test_cli_writes_a_trajectory_plot(tmp_path, capsys):
     path = tmp_path / "plot.png"
     assert main(["evaluate", "--distances", "1.8", "--no-progress", "--plot", str(path)]) == 0
