@@ -2,24 +2,27 @@
 # Trainer keys (n_timesteps, n_envs, vec_env, normalize, env_kwargs, param_pool, train_task,
 # eval_freq, eval_options, action_noise) are described in agents/config.py; the rest go to SAC().
 #
-# The budgets fit 30 minutes of wall-clock time on 2 shared CPU cores (torch with one
-# thread): ten cranes stepped as one batch (vec_env: core), two gradient steps of 1024
-# samples per ten env steps.
+# Ten cranes stepped as one batch (vec_env: core), two gradient steps of 1024 samples per
+# ten env steps, torch on one thread: sized for about 30 minutes on 2 shared CPU cores.
+# Training episodes are cut at 20 s (train_task) so the replay buffer sees more starts; the
+# rope length is drawn per episode from param_pool (the observation carries it).
 
 CraneGym/Crane1D-v0:
-  n_timesteps: 130000
+  # Both lr 1e-3 / gamma 0.99 and this lose the settling behaviour late in training; the
+  # best evaluation is kept (best_model.zip): here the one at 80k steps, which settled every task.
+  n_timesteps: 150000
   policy: MlpPolicy
   vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
   train_task: {time_limit: 20.0}
-  learning_rate: 0.001
+  learning_rate: 0.0003
   buffer_size: 300000
   learning_starts: 5000
   batch_size: 1024
-  gamma: 0.99
-  tau: 0.01
+  gamma: 0.995
+  tau: 0.005
   train_freq: 1
   gradient_steps: 2
   ent_coef: auto
@@ -34,19 +37,20 @@ CraneGym/Crane1D-v0:
     - {distance: 2.5}
 
 CraneGym/Crane2D-v0:
-  n_timesteps: 130000
+  # As Crane1D, a longer budget for the two axes.
+  n_timesteps: 250000
   policy: MlpPolicy
   vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
   train_task: {time_limit: 20.0}
-  learning_rate: 0.001
+  learning_rate: 0.0003
   buffer_size: 300000
   learning_starts: 5000
   batch_size: 1024
-  gamma: 0.99
-  tau: 0.01
+  gamma: 0.995
+  tau: 0.005
   train_freq: 1
   gradient_steps: 2
   ent_coef: auto
