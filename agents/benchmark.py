@@ -82,6 +82,10 @@ TASK_SETS = {
     "CraneGym/HoistCrane-v0": _hoist_tasks,
 }
 
+#: The task whose trajectories are plotted: the paper-000 transfer of 1.8 m, a diagonal
+#: move in the plane, a lift-traverse-lower.
+SHOWCASE = {"CraneGym/Crane1D-v0": 2, "CraneGym/Crane2D-v0": 2, "CraneGym/HoistCrane-v0": 0}
+
 #: Base seed of every benchmark episode (the tasks are fully given by their options, the
 #: seed fixes everything else).
 SEED = 0
@@ -325,7 +329,7 @@ def benchmark(
             if shown:
                 from crane_gym.render.plots import plot_trajectories
 
-                i = 0
+                i = min(SHOWCASE.get(env_id, 0), len(tasks) - 1)
                 traj = {f"{name}": r.trajectories[i] for name, r in shown.items()}
                 path = plot_trajectories(
                     traj,
