@@ -64,6 +64,7 @@ CraneGym/Crane2D-v0:
     - {target: [0.5, -2.0]}
 
 CraneGym/HoistCrane-v0:
+  # The first settings tried (lr 1e-3, gamma 0.99), not re-tuned.
   n_timesteps: 130000
   policy: MlpPolicy
   vec_env: core
