@@ -129,7 +129,10 @@ def export(run_dir: str | Path, folder: str | Path | None = None, which: str = "
         raise ValueError(f"{run_dir} is not a run folder of {env_id} seed {config['seed']}")
     prefix = "best_" if which == "best" else ""
     stem = _stem(env_id, algo)
-    shutil.copyfile(run_dir / f"{prefix}model.zip", folder / f"{stem}.zip")
+    # Re-saved rather than copied: the same weights, without the run's log folder path.
+    model = algo_class(algo).load(run_dir / f"{prefix}model.zip", device="cpu")
+    model.tensorboard_log = None
+    model.save(folder / f"{stem}.zip")
     norm = run_dir / f"{prefix}vecnormalize.pkl"
     if norm.exists():
         shutil.copyfile(norm, folder / f"{stem}_vecnormalize.pkl")
