@@ -12,7 +12,7 @@ name                          controller
 ============================  ==================================================================
 ``uncontrolled``              paper 000, Fig. 7: a plain trapezoid to 2/3 of the top speed, then
                               stop -- the payload swings freely (all cranes)
-``zv``, ``zvd``, ``ei``       the top-speed trapezoid shaped by a ZV, ZVD or EI (5 %) shaper;
+``zv``, ``zvd``, ``ei``       the top-speed trapezoid shaped by a ZV, ZVD or EI (V = 1 %) shaper;
                               while hoisting the impulses sit on the accumulated swing phase
                               (:mod:`baselines.shaped_transfer`) (all cranes)
 ``time_optimal``              the minimum-time swing-free move of the sampled linear model, an LP

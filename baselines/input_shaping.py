@@ -11,8 +11,16 @@ name     amplitudes (undamped)            swing phase         tolerance (V <= 5 
 =======  ===============================  ==================  ================================
 ``zv``   ``[1, 1] / 2``                   ``[0, pi]``         about +-3.6 % frequency error
 ``zvd``  ``[1, 2, 1] / 4``                ``[0, pi, 2 pi]``   about +-14 %
-``ei``   ``[1+V, 2(1-V), 1+V] / 4``       ``[0, pi, 2 pi]``   about +-20 % (``V`` = 5 %)
+``ei``   ``[1+V, 2(1-V), 1+V] / 4``       ``[0, pi, 2 pi]``   about +-16 % (``V`` = 1 %),
+                                                              +-20 % (``V`` = 5 %)
 =======  ===============================  ==================  ================================
+
+The EI shaper leaves its tolerance ``V`` of the unshaped swing at the design frequency, by
+definition. Singer and Seering's classic choice is ``V = 5 %``; here the default is
+:data:`EI_TOLERANCE` = 1 %, so that on its design model EI too leaves an order of magnitude
+less than the envs' 0.5 deg settling band (the unshaped top-speed move on the paper-000 rig
+leaves about 7 deg, so 5 % would be 0.35 deg) while still tolerating more frequency error
+than ZVD. ``ei(..., tolerance=0.05)`` gives the classic one.
 
 Each shaper is stored by the *swing phase* of its impulses (radians of the damped swing),
 not by their times: with a constant rope length ``t_i = phi_i / omega_d``
@@ -92,7 +100,11 @@ def zvd_shaper(zeta: float = 0.0) -> Shaper:
     return Shaper(np.array([1.0, 2.0 * k, k**2]) / (1.0 + k) ** 2, np.array([0.0, math.pi, 2.0 * math.pi]))
 
 
-def ei_shaper(zeta: float = 0.0, tolerance: float = 0.05) -> Shaper:
+#: Default EI vibration tolerance (module docstring).
+EI_TOLERANCE = 0.01
+
+
+def ei_shaper(zeta: float = 0.0, tolerance: float = EI_TOLERANCE) -> Shaper:
     """Extra insensitive: three impulses at ``[0, pi, 2 pi]`` that leave the residual
     vibration equal to ``tolerance`` at the design frequency, as a local maximum, so that it
     stays below ``tolerance`` over a wide band around it (two zeros either side).
@@ -153,7 +165,7 @@ def zvd(omega: float, zeta: float = 0.0) -> tuple[NDArray, NDArray]:
     return _as_pair(zvd_shaper(zeta), omega, zeta)
 
 
-def ei(omega: float, zeta: float = 0.0, tolerance: float = 0.05) -> tuple[NDArray, NDArray]:
+def ei(omega: float, zeta: float = 0.0, tolerance: float = EI_TOLERANCE) -> tuple[NDArray, NDArray]:
     """EI shaper with vibration tolerance ``tolerance`` at ``[0, T_d / 2, T_d]`` (:func:`ei_shaper`)."""
     _check("ei", omega, zeta)
     return _as_pair(ei_shaper(zeta, tolerance), omega, zeta)

@@ -65,7 +65,7 @@ def test_insensitivity_matches_the_closed_forms():
     lo, hi = _band(zvd_shaper())
     assert lo == pytest.approx(2 * math.acos(math.sqrt(0.05)) / math.pi, abs=1e-9)
     assert hi == pytest.approx(2 - lo, abs=1e-9)
-    lo, hi = _band(ei_shaper())
+    lo, hi = _band(ei_shaper(tolerance=0.05))
     assert lo == pytest.approx(math.acos((0.1 - 0.95) / 1.05) / math.pi, abs=1e-9)
     assert hi == pytest.approx(2 - lo, abs=1e-9)
     # The textbook widths: ZV about +-3 % (below), ZVD about +-14 %, EI about +-20 %.
@@ -128,11 +128,22 @@ def test_ei_leaves_its_tolerance_times_the_unshaped_swing():
     # The unshaped top-speed trapezoid over 1.8 m leaves about 6.9 deg.
     _, raw = _after_move(PlannedTransfer(env), env, 1.8)
     assert raw == pytest.approx(6.92, abs=0.05)
-    _, residual = _after_move(baselines.make("ei", env), env, 1.8)
+    _, residual = _after_move(_Shaped(env, 0.05), env, 1.8)
     assert residual == pytest.approx(0.05 * raw, rel=0.03)
-    # With a 1 % tolerance the EI shaper, too, leaves under 0.1 deg on its design model.
-    _, residual = _after_move(_Shaped(env, 0.01), env, 1.8)
-    assert residual < 0.1
+    # The default 1 % tolerance leaves under 0.1 deg on the design model, as ZV and ZVD do.
+    for distance in (1.8, -2.2):
+        ep, residual = _after_move(baselines.make("ei", env), env, distance)
+        assert ep["success"] and residual < 0.1
+        if distance == 1.8:
+            assert residual == pytest.approx(0.01 * raw, rel=0.1)
+
+
+def test_default_ei_still_tolerates_more_frequency_error_than_zvd():
+    # V = 1 %: V(r) = 0.505 cos(pi r) + 0.495 reaches 5 % at r = 1 +- 0.157; ZVD at +-0.141.
+    ei_lo, ei_hi = _band(ei_shaper())
+    zvd_lo, zvd_hi = _band(zvd_shaper())
+    assert ei_lo == pytest.approx(math.acos((0.05 - 0.495) / 0.505) / math.pi, abs=1e-9)
+    assert ei_lo < zvd_lo and ei_hi > zvd_hi
 
 
 @pytest.mark.parametrize("scale", [0.8, 1.2])
