@@ -423,7 +423,8 @@ class ResidualVibrationInput(Policy):
         Parameter overrides for the design model (model-mismatch studies).
     move_time : float, optional
         HoistCrane: the move time [s]; default: 1.25 times the shortest quintic move
-        within the trolley's and hoist's speed and acceleration limits. (On the path rig it
+        within the trolley's and hoist's speed and acceleration limits, lengthened by 15 %
+        steps (at most 7) while the improved input would exceed them. (On the path rig it
         is read from the observation.)
     relinearize, jacobian :
         As for :func:`design`.
@@ -484,9 +485,25 @@ class ResidualVibrationInput(Policy):
         else:
             distance, l0 = -float(obs[0]), float(obs[4])
             lf = l0 - float(obs[6])
-            tf = self.move_time if self.move_time is not None else self._hoist_time(distance, lf - l0)
-            tf = self._whole_periods(tf)
-            key = (round(distance, 9), round(l0, 9), round(lf, 9), tf)
+            if self.move_time is not None:
+                return self._cached((distance, l0, lf, self._whole_periods(self.move_time)))
+            # Automatic move time: lengthen it until the designed input fits the drives.
+            tf = self._hoist_time(distance, lf - l0)
+            for attempt in range(8):
+                try:
+                    return self._cached((distance, l0, lf, self._whole_periods(tf)))
+                except ValueError:
+                    if attempt == 7:
+                        raise
+                    tf *= 1.15
+        return self._cached(key, plant)
+
+    def _cached(self, key: tuple, plant: TerminalPlant | None = None) -> NDArray:
+        """The actions of the design for ``key``, computed once; ``ValueError`` where the
+        design does not fit the drives' limits."""
+        key = tuple(round(k, 9) for k in key)
+        if plant is None:
+            distance, l0, lf, tf = key
             plant = hoist_plant(self.params, distance, l0, lf, tf)
         if key not in self._designs:
             d = design(plant, self.iterations, self.dt, self.relinearize, self.jacobian)
