@@ -105,18 +105,24 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], task: Task) -> gym.Env:
 
 
 def time_optimal_bound(env: gym.Env, task: Task) -> float | None:
-    """The minimum transport time of a swing-free transfer of the 1D crane at the env's
-    control period (:func:`baselines.time_optimal.time_optimal_bound`), or None where none
-    is known (other cranes, or the module not installed)."""
+    """The minimum transport time of a swing-free transfer at the env's control period
+    (:func:`baselines.time_optimal.time_optimal_bound`) on Crane1D; on Crane2D the larger of
+    the two axes' bounds (about the hanging payload the axes decouple and have their own
+    limits, so neither can finish sooner and the faster one can wait at rest); None where
+    no bound is known (other cranes and drives)."""
     try:
         from baselines.time_optimal import time_optimal_bound as bound
     except ImportError:
         return None
-    if env.spec is None or env.spec.id != "CraneGym/Crane1D-v0" or "distance" not in task.options:
-        return None
+    env_id = env.spec.id if env.spec is not None else None
     base = env.unwrapped
     try:
-        value = bound(base.params, float(task.options["distance"]), base.dt)
+        if env_id == "CraneGym/Crane1D-v0" and "distance" in task.options:
+            value = bound(base.params, float(task.options["distance"]), base.dt)
+        elif env_id == "CraneGym/Crane2D-v0" and "target" in task.options and base.actuator == "acceleration":
+            value = max(bound(base.params, float(d), base.dt) for d in task.options["target"])
+        else:
+            return None
     except (ValueError, NotImplementedError):
         return None
     return float(value) if math.isfinite(float(value)) else None

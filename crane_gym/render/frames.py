@@ -26,6 +26,7 @@ SHOTS: dict[str, tuple[str, dict[str, Any], dict[str, Any], tuple[float, ...], f
         (1.0, -1.0),
         2.0,
     ),
+    "pathpendulum": ("CraneGym/PathPendulum-v0", {}, {}, (0.06,), 1.0),
     "crane1dflexible": (
         "CraneGym/Crane1DFlexible-v0",
         {"rope": {"hook_mass_ratio": 0.5, "sling_fraction": 0.4}},
