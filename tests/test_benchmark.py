@@ -46,6 +46,11 @@ def test_bound_is_a_lower_bound_and_tables_use_it():
             assert r.episodes[0]["transport_time"] >= bounds[0] - 1e-9, r.name
     table = summary_table(results, bounds)
     assert "worst time / bound" in table
+    # On Crane2D too, no classical controller beats the slower axis's bound.
+    tasks = [Task("diagonal", {}, {"target": (1.2, 0.8)})]
+    _, results, bounds, _ = run_env("CraneGym/Crane2D-v0", tasks, baselines_only=True, progress=False)
+    assert bounds[0] is not None
+    assert all(r.episodes[0]["transport_time"] >= bounds[0] - 1e-9 for r in results)
 
 
 def test_task_sets_are_fixed_and_varied():
@@ -53,7 +58,12 @@ def test_task_sets_are_fixed_and_varied():
     assert tasks == task_set("CraneGym/Crane1D-v0")
     assert {t.params.get("rope_length") for t in tasks} >= {None, 1.3, 1.95}
     assert any("payload_mass" in t.params for t in tasks)
+    # Crane2D's bound is the slower axis's 1D bound; HoistCrane has none.
     env = gym.make("CraneGym/Crane2D-v0")
-    assert time_optimal_bound(env, task_set("CraneGym/Crane2D-v0")[0]) is None
+    task = Task("diagonal", {}, {"target": (1.8, -1.0)})
+    one_d = gym.make("CraneGym/Crane1D-v0")
+    assert time_optimal_bound(env, task) == time_optimal_bound(one_d, Task("x", {}, {"distance": 1.8}))
+    hoist = gym.make("CraneGym/HoistCrane-v0")
+    assert time_optimal_bound(hoist, task_set("CraneGym/HoistCrane-v0")[0]) is None
     with pytest.raises(ValueError, match="no benchmark task set"):
         task_set("CraneGym/Nope-v0")
