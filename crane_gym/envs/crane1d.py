@@ -92,12 +92,9 @@ class Crane1DEnv(TransferEnv):
     The unwrapped env exposes ``params``, ``dt``, ``substeps``, ``actuator``, ``task`` and
     ``state_dict()``, the physical state by name in SI units.
 
-    Every crane env also takes ``backend="analytic"`` (default: the equations above,
-    RK4) or ``"mujoco"`` (the same crane as an MJCF model built from the parameters and
-    simulated by MuJoCo, with the same spaces, reward and ``state_dict()``: an independent
-    check of the physics), and ``render_mode="rgb_array"`` (``"human"`` where a display
-    exists) with ``width``/``height`` of the frames (640 x 400), drawn by MuJoCo
-    (headless through EGL when there is no display).
+    ``backend`` (``"analytic"``, the default, or ``"mujoco"``: the same crane simulated by
+    MuJoCo), ``render_mode`` (``"rgb_array"``; ``"human"`` where a display exists),
+    ``width`` and ``height``: as every crane env (:class:`~crane_gym.envs.shell.TransferEnv`).
 
     ## Vectorized environment
 

@@ -46,8 +46,12 @@ def _make_core(core_cls: type[TransferCore], backend: str, n: int, kwargs: dict[
 class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
     """A single crane env; subclasses set ``core_cls`` and write the docstring.
 
-    ``backend`` picks the physics (:data:`BACKENDS`); ``render_mode`` ``"rgb_array"``
-    returns ``(height, width, 3)`` frames drawn by MuJoCo, ``"human"`` opens a window and
+    ``backend`` picks the physics (:data:`BACKENDS`): ``"analytic"`` (default) integrates
+    the crane's equations with RK4; ``"mujoco"`` simulates the same crane as an MJCF model
+    built from the parameters (:mod:`crane_gym.envs.mujoco_core`), with the same spaces,
+    reward and ``state_dict()`` -- an independent check of the physics. ``render_mode``
+    ``"rgb_array"`` returns ``(height, width, 3)`` frames (default 400 x 640) drawn by
+    MuJoCo, headless through EGL when there is no display; ``"human"`` opens a window and
     draws every step (:mod:`crane_gym.render.viewer`).
     """
 
