@@ -110,6 +110,41 @@ def planar_xml(params: Any, drive: str, timestep: float) -> str:
 </mujoco>"""
 
 
+def _two_axis_xml(
+    name: str,
+    p: Any,
+    timestep: float,
+    x: tuple[str, str],
+    y: tuple[str, str],
+    girder_mass: float,
+    payload: str,
+) -> str:
+    """MJCF of a girder slide ``y`` carrying a trolley slide ``x`` with the payload on the
+    ``alpha``, ``beta`` hinge pair (:func:`spatial_xml`); ``x`` and ``y`` are each axis's
+    joint attributes and actuator (:func:`drive_xml`), ``payload`` the payload body's
+    inertial element."""
+    (xa, xact), (ya, yact) = x, y
+    return f"""<mujoco model="{name}">
+  {_option(timestep, p.gravity)}
+  <worldbody>
+    <body name="girder">
+      <joint name="y" type="slide" axis="0 1 0" {ya}/>
+      <inertial pos="0 0 0" mass="{girder_mass:.17g}" diaginertia="1 1 1"/>
+      <body name="trolley">
+        <joint name="x" type="slide" axis="1 0 0" {xa}/>
+        <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+        <body name="payload">
+          <joint name="alpha" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
+          <joint name="beta" type="hinge" axis="-1 0 0" damping="{p.pivot_damping:.17g}"/>
+          {payload}
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>{xact}{yact}</actuator>
+</mujoco>"""
+
+
 def spatial_xml(params: Any, drive: str, timestep: float) -> str:
     """MJCF of the 2D crane: girder slide ``y`` carrying the trolley slide ``x``, and the
     swing as two hinges in series on the payload body -- ``alpha`` about ``+y``, then
@@ -118,25 +153,8 @@ def spatial_xml(params: Any, drive: str, timestep: float) -> str:
     p = params
     ya, yact = drive_xml("y", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
     xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
-    return f"""<mujoco model="crane2d">
-  {_option(timestep, p.gravity)}
-  <worldbody>
-    <body name="girder">
-      <joint name="y" type="slide" axis="0 1 0" {ya}/>
-      <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
-      <body name="trolley">
-        <joint name="x" type="slide" axis="1 0 0" {xa}/>
-        <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
-        <body name="payload">
-          <joint name="alpha" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
-          <joint name="beta" type="hinge" axis="-1 0 0" damping="{p.pivot_damping:.17g}"/>
-          {_payload(p.payload_mass, p.rope_length)}
-        </body>
-      </body>
-    </body>
-  </worldbody>
-  <actuator>{xact}{yact}</actuator>
-</mujoco>"""
+    payload = _payload(p.payload_mass, p.rope_length)
+    return _two_axis_xml("crane2d", p, timestep, (xa, xact), (ya, yact), p.trolley_mass, payload)
 
 
 def gantry_xml(params: Any, drive: str, timestep: float) -> str:
@@ -162,26 +180,9 @@ def gantry_xml(params: Any, drive: str, timestep: float) -> str:
     (xa, xact), (ya, yact) = axes
     it, ia = p.inertia_transverse, p.inertia_axial
     floor = POINT_INERTIA * p.payload_mass * p.rope_length**2  # MuJoCo needs inertia > 0
-    return f"""<mujoco model="gantry_crane">
-  {_option(timestep, p.gravity)}
-  <worldbody>
-    <body name="girder">
-      <joint name="y" type="slide" axis="0 1 0" {ya}/>
-      <inertial pos="0 0 0" mass="{p.girder_mass:.17g}" diaginertia="1 1 1"/>
-      <body name="trolley">
-        <joint name="x" type="slide" axis="1 0 0" {xa}/>
-        <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
-        <body name="payload">
-          <joint name="alpha" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
-          <joint name="beta" type="hinge" axis="-1 0 0" damping="{p.pivot_damping:.17g}"/>
-          <inertial pos="0 0 {-p.rope_length:.17g}" mass="{p.payload_mass:.17g}"
-                    diaginertia="{max(it, floor):.17g} {max(it, floor):.17g} {max(ia, floor):.17g}"/>
-        </body>
-      </body>
-    </body>
-  </worldbody>
-  <actuator>{xact}{yact}</actuator>
-</mujoco>"""
+    diag = f"{max(it, floor):.17g} {max(it, floor):.17g} {max(ia, floor):.17g}"
+    payload = f'<inertial pos="0 0 {-p.rope_length:.17g}" mass="{p.payload_mass:.17g}" diaginertia="{diag}"/>'
+    return _two_axis_xml("gantry_crane", p, timestep, (xa, xact), (ya, yact), p.girder_mass, payload)
 
 
 def hoist_xml(params: Any, drive: str, timestep: float) -> str:
