@@ -10,12 +10,14 @@
 CraneGym/Crane1D-v0:
   # Both lr 1e-3 / gamma 0.99 and this lose the settling behaviour late in training; the
   # best evaluation is kept (best_model.zip): here the one at 80k steps, which settled every task.
+  # Ten rope lengths, one per batched crane: with five (1.2 ... 2.0 m) the agent failed at
+  # lengths between them.
   n_timesteps: 150000
   policy: MlpPolicy
   vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
-  param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
+  param_pool: {rope_length: [1.2, 1.3, 1.4, 1.5, 1.628, 1.7, 1.8, 1.9, 2.0, 2.1]}
   train_task: {time_limit: 20.0}
   learning_rate: 0.0003
   buffer_size: 300000
