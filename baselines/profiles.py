@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,7 +30,9 @@ class AccelerationProfile:
         """Time of the last switch [s]."""
         return float(self.breaks[-1])
 
+    @cached_property
     def _cumulative(self) -> tuple[NDArray, NDArray]:
+        """Speed and position at every break, computed once: every policy step reads them."""
         dt = np.diff(self.breaks)
         v = np.concatenate(([0.0], np.cumsum(self.values * dt)))
         x = np.concatenate(([0.0], np.cumsum(v[:-1] * dt + 0.5 * self.values * dt**2)))
@@ -46,11 +49,20 @@ class AccelerationProfile:
     def integral(self, t: float) -> tuple[float, float]:
         """``(velocity, position)`` at ``t``."""
         t = min(max(t, 0.0), self.duration)
-        v, x = self._cumulative()
+        v, x = self._cumulative
         i = int(np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.values) - 1))
         tau = t - self.breaks[i]
         a = self.values[i]
         return v[i] + a * tau, x[i] + v[i] * tau + 0.5 * a * tau**2
+
+    def positions(self, t: NDArray) -> NDArray:
+        """:meth:`position` at each of the times ``t``, vectorized."""
+        v, x = self._cumulative
+        tc = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
+        i = np.clip(np.searchsorted(self.breaks, tc, side="right") - 1, 0, len(self.values) - 1)
+        tau = tc - self.breaks[i]
+        a = self.values[i]
+        return x[i] + v[i] * tau + 0.5 * a * tau**2
 
     def mean_accel(self, t0: float, t1: float) -> float:
         """Mean acceleration over ``[t0, t1]`` [m/s^2]."""

@@ -44,7 +44,7 @@ def swing_frequency(
     """``Omega = sqrt((g - l'') / l)`` [rad/s] on ``grid``'s cells for the rope length
     ``initial_length + hoist``."""
     mids = 0.5 * (grid[:-1] + grid[1:])
-    return np.sqrt((gravity - hoist.at(mids)) / (initial_length + _positions(hoist, mids)))
+    return np.sqrt((gravity - hoist.at(mids)) / (initial_length + hoist.positions(mids)))
 
 
 def swing_response(omega: NDArray, grid: NDArray) -> tuple[NDArray, NDArray]:
@@ -244,18 +244,6 @@ def _servo_reference(speed: NDArray | float, speed_next: NDArray | float, dt: fl
     """Reference that brings a first-order servo from ``speed`` to ``speed_next`` in ``dt``."""
     decay = math.exp(-dt / tau)
     return (np.asarray(speed_next) - np.asarray(speed) * decay) / (1.0 - decay)
-
-
-def _positions(profile: AccelerationProfile, t: NDArray) -> NDArray:
-    """``profile.position`` at the sorted times ``t``, vectorized."""
-    b, a = profile.breaks, profile.values
-    dt = np.diff(b)
-    v = np.concatenate(([0.0], np.cumsum(a * dt)))
-    x = np.concatenate(([0.0], np.cumsum(v[:-1] * dt + 0.5 * a * dt**2)))
-    tc = np.clip(t, 0.0, profile.duration)
-    i = np.clip(np.searchsorted(b, tc, side="right") - 1, 0, len(a) - 1)
-    tau = tc - b[i]
-    return x[i] + v[i] * tau + 0.5 * a[i] * tau**2
 
 
 def _rest_to_rest(profile: AccelerationProfile, distance: float) -> AccelerationProfile:
