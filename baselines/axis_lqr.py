@@ -20,8 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.lqr import cruise_error_limit, lqr_gain
-from baselines.policy import Policy
-from crane_gym.envs.transfer_core import crane_kind
+from baselines.policy import Policy, axis_layout
 from crane_gym.models.actuators import make_actuator
 
 #: Gain of the hoist's length loop [1/s].
@@ -45,17 +44,10 @@ class AxisLQR(Policy):
 
     def __init__(self, env: Any, nominal: dict[str, Any] | None = None, lengths: int = 12) -> None:
         base = env.unwrapped
-        kind = crane_kind(env)
-        if kind not in ("2d", "hoist"):
-            raise ValueError(f"AxisLQR needs a Crane2D or HoistCrane env, got {base!r}")
-        name = getattr(base.actuator, "name", base.actuator)
-        if name not in ("acceleration", "velocity"):
-            raise ValueError(f"AxisLQR supports the acceleration and velocity drives, got {name!r}")
+        name, self.hoisting, self.axes = axis_layout(env, "AxisLQR", "Crane2D or HoistCrane")
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.dt = base.dt
         self.drive = make_actuator(name)
-        self.hoisting = kind == "hoist"
-        self.axes = base.action_space.shape[0] - self.hoisting
         p = self.design
         grid = (
             np.linspace(p.min_rope_length, p.max_rope_length, lengths) if self.hoisting else [p.rope_length]

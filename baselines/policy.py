@@ -7,6 +7,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from crane_gym.envs.transfer_core import crane_kind
+
 
 class Policy:
     """A controller of one crane with SB3's ``predict``; subclasses implement :meth:`act`.
@@ -32,3 +34,18 @@ class Policy:
         """Normalized action for the flat observation ``obs``; ``starting`` on an episode's
         first step."""
         raise NotImplementedError
+
+
+def axis_layout(env: Any, who: str, cranes: str) -> tuple[str, bool, int]:
+    """Drive name, whether the crane hoists, and the number of trolley axes of a Crane2D or
+    HoistCrane env, for the multi-axis controllers; ``ValueError`` naming ``who`` and the
+    ``cranes`` it needs for any other env or drive."""
+    base = env.unwrapped
+    kind = crane_kind(env)
+    if kind not in ("2d", "hoist"):
+        raise ValueError(f"{who} needs a {cranes} env, got {base!r}")
+    drive = getattr(base.actuator, "name", base.actuator)
+    if drive not in ("acceleration", "velocity"):
+        raise ValueError(f"{who} supports the acceleration and velocity drives, got {drive!r}")
+    hoisting = kind == "hoist"
+    return drive, hoisting, base.action_space.shape[0] - hoisting

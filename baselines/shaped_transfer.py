@@ -33,9 +33,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPER_DESIGNS, Shaper
-from baselines.policy import Policy
+from baselines.policy import Policy, axis_layout
 from baselines.profiles import AccelerationProfile, trapezoid
-from crane_gym.envs.transfer_core import crane_kind
 
 
 def swing_frequency(
@@ -145,19 +144,13 @@ class ShapedTransfer(Policy):
         tracking_bandwidth: float | None = None,
     ) -> None:
         base = env.unwrapped
-        kind = crane_kind(env)
-        if kind not in ("2d", "hoist"):
-            raise ValueError(f"ShapedTransfer needs a CraneGym/HoistCrane-v0 or Crane2D-v0 env, got {base!r}")
-        drive = getattr(base.actuator, "name", base.actuator)
-        if drive not in ("acceleration", "velocity"):
-            raise ValueError(f"ShapedTransfer supports the acceleration and velocity drives, got {drive!r}")
+        cranes = "CraneGym/HoistCrane-v0 or Crane2D-v0"
+        drive, self.hoisting, self.axes = axis_layout(env, "ShapedTransfer", cranes)
         if shaper is not None and shaper not in SHAPER_DESIGNS:
             raise ValueError(f"unknown shaper {shaper!r}; allowed: None, {', '.join(SHAPER_DESIGNS)}")
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.drive = drive
         self.dt = base.dt
-        self.hoisting = kind == "hoist"
-        self.axes = base.action_space.shape[0] - self.hoisting
         self.shaper = shaper
         self.phase_aware = bool(phase_aware)
         self.cruise_speed = self.design.max_speed if cruise_speed is None else float(cruise_speed)
