@@ -246,15 +246,7 @@ class SpatialHoistTransferCore(_HoistCore):
 
     def observe(self) -> NDArray[np.float32]:
         """Observations, shape (n, 11), layout :data:`SPATIAL_OBSERVATION_NAMES`."""
-        cols = [
-            spatial.X_DOT,
-            spatial.Y_DOT,
-            spatial.ALPHA,
-            spatial.ALPHA_DOT,
-            spatial.BETA,
-            spatial.BETA_DOT,
-        ]
-        return self._observe_with([*cols, self.L, self.L_DOT])
+        return self._observe_with([*spatial_core.OBSERVED_STATES, self.L, self.L_DOT])
 
     def state_dict(self, i: int) -> dict[str, float]:
         """Physical state of crane ``i`` by name, SI units, ``z`` up from the pivot."""

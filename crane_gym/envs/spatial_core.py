@@ -24,6 +24,15 @@ OBSERVATION_NAMES = (
     "beta_dot",
     "rope_length",
 )
+#: State columns observed between the position error and the rope length.
+OBSERVED_STATES = [
+    spatial.X_DOT,
+    spatial.Y_DOT,
+    spatial.ALPHA,
+    spatial.ALPHA_DOT,
+    spatial.BETA,
+    spatial.BETA_DOT,
+]
 SPATIAL_ACTUATORS = ("acceleration", "velocity")
 #: Actuators of the gantry presets (:data:`crane_gym.models.gantry.GANTRY_PRESETS`).
 GANTRY_ACTUATORS = ("torque", "acceleration", "velocity")
@@ -149,16 +158,8 @@ class SpatialTransferCore(TransferCore):
 
     def observe(self) -> NDArray[np.float32]:
         """Observations, shape (n, 9), layout :data:`OBSERVATION_NAMES`."""
-        s = self.state
-        cols = [
-            spatial.X_DOT,
-            spatial.Y_DOT,
-            spatial.ALPHA,
-            spatial.ALPHA_DOT,
-            spatial.BETA,
-            spatial.BETA_DOT,
-        ]
-        return np.column_stack((self.error_vector(), s[:, cols], self.rope_length())).astype(np.float32)
+        s = self.state[:, OBSERVED_STATES]
+        return np.column_stack((self.error_vector(), s, self.rope_length())).astype(np.float32)
 
     def state_dict(self, i: int) -> dict[str, float]:
         """Physical state of crane ``i`` by name, SI units, ``z`` up from the pivot."""
