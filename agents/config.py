@@ -26,6 +26,9 @@ consumes itself:
     options dict per episode).
 ``action_noise``
     Off-policy exploration noise: ``{"type": "normal" | "ornstein_uhlenbeck", "sigma": s}``.
+``demonstrations``
+    SAC only: ``{controller, episodes, bc_steps, critic_steps}``, a classical controller's
+    transfers that seed the run (:mod:`agents.demonstrations`).
 
 ``policy_kwargs.activation_fn`` is given by name (``relu``, ``tanh``, ``elu``); nothing in a
 config file is evaluated.
@@ -54,6 +57,7 @@ TRAINER_KEYS = (
     "eval_freq",
     "eval_options",
     "action_noise",
+    "demonstrations",
 )
 
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")

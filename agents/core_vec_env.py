@@ -12,13 +12,14 @@ can see several rope lengths in one batch.
 from __future__ import annotations
 
 import importlib
-import itertools
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+from agents.wrappers import pool_combinations
 
 
 def core_class(env_id: str) -> type:
@@ -56,10 +57,7 @@ class CoreVecEnv(VecEnv):
         cls = core_class(env_id)
         kwargs = dict(env_kwargs)
         base = dict(kwargs.pop("params", None) or {})
-        combos = [{}]
-        if pool:
-            names = list(pool)
-            combos = [dict(zip(names, v)) for v in itertools.product(*(pool[n] for n in names))]
+        combos = pool_combinations(pool)
         if num_envs < 1 or num_envs % len(combos):
             raise ValueError(
                 f"num_envs must be a positive multiple of the pool's {len(combos)} "

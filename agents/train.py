@@ -25,7 +25,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import yaml
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
@@ -33,7 +33,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 import crane_gym
 from agents.config import TRAINER_KEYS, check_algo, policy_kwargs_objects, resolve_config
 from agents.core_vec_env import CoreVecEnv
-from agents.wrappers import ParameterPool
+from agents.demonstrations import DemonstrationCallback, check_demonstrations
+from agents.wrappers import ParameterPool, pool_combinations
 
 #: The crane metrics logged at every evaluation.
 LOGGED_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
@@ -82,10 +83,19 @@ class CraneEvalCallback(BaseCallback):
         Where ``best_model.zip`` (and ``best_vecnormalize.pkl``) go.
     seed : int
         Seed of the evaluation episodes.
+    evaluate_at_start : bool
+        Also evaluate when training starts (after the other callbacks' starts, e.g. a policy
+        seeded from demonstrations), so that the starting policy can be the best one.
     """
 
     def __init__(
-        self, eval_env: gym.Env, options: list[dict], eval_freq: int, run_dir: Path, seed: int = 0
+        self,
+        eval_env: gym.Env,
+        options: list[dict],
+        eval_freq: int,
+        run_dir: Path,
+        seed: int = 0,
+        evaluate_at_start: bool = False,
     ) -> None:
         super().__init__(verbose=0)
         if not isinstance(eval_freq, int) or eval_freq < 1:
@@ -95,7 +105,9 @@ class CraneEvalCallback(BaseCallback):
         self.eval_freq = eval_freq
         self.run_dir = run_dir
         self.seed = seed
+        self.evaluate_at_start = evaluate_at_start
         self.best_return = -np.inf
+        self.best_timesteps: int | None = None
         self.history: list[dict[str, float]] = []
         self._next = eval_freq
 
@@ -116,6 +128,7 @@ class CraneEvalCallback(BaseCallback):
         self.logger.dump(self.num_timesteps)
         if summary["return"] > self.best_return:
             self.best_return = summary["return"]
+            self.best_timesteps = int(self.num_timesteps)
             self.model.save(self.run_dir / "best_model.zip")
             norm = self._normalizer()
             if norm is not None:
@@ -123,6 +136,10 @@ class CraneEvalCallback(BaseCallback):
             summary["best"] = True
         self.history.append(summary)
         return summary
+
+    def _on_training_start(self) -> None:
+        if self.evaluate_at_start:
+            self.evaluate_now()
 
     def _on_step(self) -> bool:
         if self.num_timesteps >= self._next:
@@ -149,11 +166,17 @@ def _action_noise(spec: dict[str, Any] | None, n_actions: int):
     return cls(mean=np.zeros(n_actions), sigma=sigma * np.ones(n_actions))
 
 
-def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
-    """The (normalized) vector env of a resolved config."""
+def training_env_kwargs(config: dict[str, Any]) -> dict[str, Any]:
+    """``gym.make`` arguments of the training envs: ``env_kwargs`` with ``train_task`` merged in."""
     env_kwargs = dict(config["env_kwargs"])
     if config.get("train_task"):
         env_kwargs["task"] = {**(env_kwargs.get("task") or {}), **config["train_task"]}
+    return env_kwargs
+
+
+def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
+    """The (normalized) vector env of a resolved config."""
+    env_kwargs = training_env_kwargs(config)
     kind = config.get("vec_env", "dummy")
     if kind == "core":
         venv: VecEnv = CoreVecEnv(env_id, config["n_envs"], env_kwargs, config.get("param_pool"))
@@ -211,6 +234,9 @@ def train(
 
     algo = check_algo(algo)
     config = resolve_config(algo, env_id, n_timesteps, env_kwargs, hyperparams)
+    demo_spec = config.get("demonstrations")
+    if demo_spec is not None:
+        demo_spec = check_demonstrations(demo_spec, algo)
     run_dir = Path(log_folder) / algo / run_name(env_id, seed)
     run_dir.mkdir(parents=True, exist_ok=True)
     resolved = {"algo": algo, "env_id": env_id, "seed": seed, **config}
@@ -235,12 +261,23 @@ def train(
     eval_env = gym.make(env_id, **config["env_kwargs"])
     options = config.get("eval_options") or [{}] * 5
     callback = CraneEvalCallback(
-        eval_env, options, int(config.get("eval_freq", 10_000)), run_dir, seed=10_000 + seed
+        eval_env,
+        options,
+        int(config.get("eval_freq", 10_000)),
+        run_dir,
+        seed=10_000 + seed,
+        evaluate_at_start=demo_spec is not None,
     )
+    callbacks: list[BaseCallback] = [callback]
+    demo_callback = None
+    if demo_spec is not None:
+        members = pool_combinations(config.get("param_pool"))
+        demo_callback = DemonstrationCallback(demo_spec, env_id, training_env_kwargs(config), members, seed)
+        callbacks.insert(0, demo_callback)
     start = time.perf_counter()
     model.learn(
         total_timesteps=int(config["n_timesteps"]),
-        callback=callback,
+        callback=CallbackList(callbacks),
         progress_bar=progress,
         tb_log_name=algo,
     )
@@ -258,7 +295,9 @@ def train(
         "torch_threads": torch.get_num_threads(),
         "machine": platform.processor() or platform.machine(),
         "best_return": float(callback.best_return),
+        "best_timesteps": callback.best_timesteps,
         "final": final,
+        **({"demonstrations": demo_callback.record} if demo_callback is not None else {}),
         "evaluations": callback.history,
     }
     (run_dir / "training.json").write_text(json.dumps(info, indent=2))

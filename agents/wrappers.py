@@ -9,6 +9,17 @@ import gymnasium as gym
 import numpy as np
 
 
+def pool_combinations(pool: dict[str, list[float]] | None) -> list[dict[str, float]]:
+    """Every combination of a parameter pool's values, as parameter overrides (``[{}]`` for no
+    pool); ``ValueError`` unless each entry is a non-empty list."""
+    if not pool:
+        return [{}]
+    if not isinstance(pool, dict) or not all(isinstance(v, list) and v for v in pool.values()):
+        raise ValueError(f"param_pool must map parameter names to non-empty lists, got {pool!r}")
+    names = list(pool)
+    return [dict(zip(names, values)) for values in itertools.product(*(pool[n] for n in names))]
+
+
 class ParameterPool(gym.Env):
     """A crane env whose physical parameters change from episode to episode.
 
@@ -28,15 +39,11 @@ class ParameterPool(gym.Env):
     """
 
     def __init__(self, env_id: str, env_kwargs: dict[str, Any], pool: dict[str, list[float]]) -> None:
-        if not pool or not all(isinstance(v, list) and v for v in pool.values()):
+        if not pool:
             raise ValueError(f"param_pool must map parameter names to non-empty lists, got {pool!r}")
         base = dict(env_kwargs.get("params") or {})
-        names = list(pool)
-        self.members = []
-        for values in itertools.product(*(pool[n] for n in names)):
-            kwargs = dict(env_kwargs)
-            kwargs["params"] = {**base, **dict(zip(names, values))}
-            self.members.append(gym.make(env_id, **kwargs))
+        combos = pool_combinations(pool)
+        self.members = [gym.make(env_id, **{**env_kwargs, "params": {**base, **c}}) for c in combos]
         # The members' bounds differ with their parameters: expose the box that holds them all.
         high = np.max([np.asarray(m.observation_space.high) for m in self.members], axis=0)
         self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)
