@@ -24,9 +24,13 @@ SAC then trains online, on the demonstrations and its own experience alike. With
 ``keep_cloning``, every SAC update is followed by a behaviour-cloning step on a minibatch of
 demonstrations, applied only where the critic rates the demonstrated action above the
 actor's own (the Q-filter of Nair et al., 2018): the agent keeps what the controller does
-well and is free to improve on it elsewhere. The periodic crane-metric evaluation keeps
-the best model. The reward is the env's own
-throughout: the demonstrations only change where learning starts.
+well and is free to improve on it elsewhere (``q_filter: false`` clones everywhere, a plain
+behaviour-cloning regularizer). The periodic crane-metric evaluation keeps the best model,
+the starting clone included. The reward is the env's own throughout.
+
+What it did on the cranes (measured, README "The shipped agents, honestly"): the clone of
+the LQR settles every evaluation task, but SAC's online updates unlearn it within the
+first 10k steps, with or without the Q-filtered cloning; no shipped agent uses it.
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ DEMONSTRATION_KEYS = {
     "std": 0.1,
     "critic_steps": 2000,
     "keep_cloning": False,
+    "q_filter": True,
 }
 
 
@@ -73,8 +78,9 @@ def check_demonstrations(spec: Any, algo: str) -> dict[str, Any]:
         value = out[key]
         if not isinstance(value, (int, float)) or isinstance(value, bool) or not (low <= value <= high):
             raise ValueError(f"demonstrations.{key} must be a number in [{low:g}, {high:g}], got {value!r}")
-    if not isinstance(out["keep_cloning"], bool):
-        raise ValueError(f"demonstrations.keep_cloning must be true or false, got {out['keep_cloning']!r}")
+    for key in ("keep_cloning", "q_filter"):
+        if not isinstance(out[key], bool):
+            raise ValueError(f"demonstrations.{key} must be true or false, got {out[key]!r}")
     for key in ("episodes", "bc_steps", "critic_steps"):
         value = out[key]
         low = 1 if key == "episodes" else 0
@@ -249,11 +255,13 @@ def clone_behaviour(
     return float(loss.detach())
 
 
-def filtered_cloning_step(model: Any, observations: NDArray, actions: NDArray) -> float:
+def filtered_cloning_step(
+    model: Any, observations: NDArray, actions: NDArray, q_filter: bool = True
+) -> float:
     """One behaviour-cloning step of the actor on ``(observations, actions)`` (normalized as
-    the actor sees them), restricted to the samples where the critic's lesser Q-value of the
-    demonstrated action exceeds that of the actor's deterministic action (the Q-filter).
-    Returns the fraction of samples kept."""
+    the actor sees them); with ``q_filter``, restricted to the samples where the critic's
+    lesser Q-value of the demonstrated action exceeds that of the actor's deterministic
+    action. Returns the fraction of samples kept."""
     import torch
 
     obs_t = torch.as_tensor(observations, dtype=torch.float32, device=model.device)
@@ -263,7 +271,7 @@ def filtered_cloning_step(model: Any, observations: NDArray, actions: NDArray) -
     with torch.no_grad():
         q_demo = torch.min(torch.cat(model.critic(obs_t, act_t), dim=1), dim=1).values
         q_pi = torch.min(torch.cat(model.critic(obs_t, pi.detach()), dim=1), dim=1).values
-        keep = (q_demo > q_pi).float()
+        keep = (q_demo > q_pi).float() if q_filter else torch.ones_like(q_demo)
     loss = torch.mean(keep * torch.sum((pi - act_t) ** 2, dim=1))
     actor.optimizer.zero_grad()
     loss.backward()
@@ -340,9 +348,10 @@ class DemonstrationCallback(BaseCallback):
             env.training = False
             observations = env.normalize_obs(demos.observations)
         added = fill_replay_buffer(self.model, demos)
-        bc_loss = clone_behaviour(
-            self.model, observations, demos.actions, self.spec["bc_steps"], self.seed, float(self.spec["std"])
-        )
+        bc_loss = None
+        if self.spec["bc_steps"] > 0:
+            steps, std = self.spec["bc_steps"], float(self.spec["std"])
+            bc_loss = clone_behaviour(self.model, observations, demos.actions, steps, self.seed, std)
         warm_up_critic(self.model, self.spec["critic_steps"])
         self.record = {
             **self.spec,
@@ -353,7 +362,8 @@ class DemonstrationCallback(BaseCallback):
         }
         self._demos = demos
         self.logger.record("demonstrations/transitions", added)
-        self.logger.record("demonstrations/bc_mse", bc_loss)
+        if bc_loss is not None:
+            self.logger.record("demonstrations/bc_mse", bc_loss)
 
     def _on_rollout_end(self) -> None:
         if not self.spec["keep_cloning"] or self._demos is None:
@@ -367,7 +377,8 @@ class DemonstrationCallback(BaseCallback):
             obs = self._demos.observations[idx]
             if isinstance(env, VecNormalize) and env.norm_obs:
                 obs = env.normalize_obs(obs)
-            self._kept.append(filtered_cloning_step(self.model, obs, self._demos.actions[idx]))
+            kept = filtered_cloning_step(self.model, obs, self._demos.actions[idx], self.spec["q_filter"])
+            self._kept.append(kept)
         if len(self._kept) >= 1000:
             self.logger.record("demonstrations/q_filter_kept", float(np.mean(self._kept)))
             self._kept.clear()

@@ -25,6 +25,10 @@ from agents.train import NormalizedPolicy, algo_class, run_name
 PRETRAINED_DIR = Path(str(resources.files("agents").joinpath("pretrained")))
 
 
+#: What a shipped agent's json keeps of its run's ``training.json``.
+TRAINING_KEYS = ("timesteps", "train_seconds", "torch_threads", "machine", "best_timesteps", "demonstrations")
+
+
 def _stem(env_id: str, algo: str) -> str:
     return f"{env_id.split('/')[-1]}_{algo}"
 
@@ -142,7 +146,7 @@ def export(run_dir: str | Path, folder: str | Path | None = None, which: str = "
         "algo": algo,
         "model": which,
         "config": config,
-        "training": {k: training[k] for k in ("timesteps", "train_seconds", "torch_threads", "machine")},
+        "training": {k: training[k] for k in TRAINING_KEYS if k in training},
         "score": {"env_kwargs": config["env_kwargs"], "options": options, "seed": 0, "episodes": []},
     }
     (folder / f"{stem}.json").write_text(json.dumps(meta, indent=2))

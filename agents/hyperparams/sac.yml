@@ -39,8 +39,11 @@ CraneGym/Crane1D-v0:
     - {distance: 2.5}
 
 CraneGym/Crane2D-v0:
-  # As Crane1D, a longer budget for the two axes.
-  n_timesteps: 250000
+  # Seeded with the per-axis LQR's transfers (agents/demonstrations.py): 200 of them with
+  # noise of 0.3 in the executed actions, behaviour cloning, a critic warm-up, then SAC with
+  # Q-filtered cloning. Five critics (the minimum of five is the target): with two, SAC's
+  # online updates unlearned the clone within 10k steps on every crane we tried.
+  n_timesteps: 100000
   policy: MlpPolicy
   vec_env: core
   n_envs: 10
@@ -49,14 +52,14 @@ CraneGym/Crane2D-v0:
   train_task: {time_limit: 20.0}
   learning_rate: 0.0003
   buffer_size: 300000
-  learning_starts: 5000
+  learning_starts: 0
   batch_size: 1024
   gamma: 0.995
   tau: 0.005
   train_freq: 1
   gradient_steps: 2
-  ent_coef: auto
-  policy_kwargs: {net_arch: [64, 64]}
+  ent_coef: auto_0.01
+  policy_kwargs: {net_arch: [64, 64], n_critics: 5}
   eval_freq: 10000
   eval_options:
     - {target: [1.8, 0.0]}
@@ -64,28 +67,44 @@ CraneGym/Crane2D-v0:
     - {target: [1.2, 1.2]}
     - {target: [-1.0, 0.6]}
     - {target: [0.5, -2.0]}
+  demonstrations:
+    controller: lqr
+    episodes: 200
+    noise: 0.3
+    bc_steps: 5000
+    std: 0.05
+    critic_steps: 5000
+    keep_cloning: true
 
 CraneGym/HoistCrane-v0:
-  # The first settings tried (lr 1e-3, gamma 0.99), not re-tuned.
-  n_timesteps: 130000
+  # As Crane2D: seeded with the gain-scheduled LQR's transfers, five critics.
+  n_timesteps: 100000
   policy: MlpPolicy
   vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   train_task: {time_limit: 20.0}
-  learning_rate: 0.001
+  learning_rate: 0.0003
   buffer_size: 300000
-  learning_starts: 5000
+  learning_starts: 0
   batch_size: 1024
   gamma: 0.99
   tau: 0.01
   train_freq: 1
   gradient_steps: 2
-  ent_coef: auto
-  policy_kwargs: {net_arch: [64, 64]}
+  ent_coef: auto_0.01
+  policy_kwargs: {net_arch: [64, 64], n_critics: 5}
   eval_freq: 10000
   eval_options:
     - {distance: 1.8, initial_length: 2.0, target_length: 1.2}
     - {distance: 2.2, initial_length: 1.5, target_length: 2.2}
     - {distance: 1.0, initial_length: 2.5, target_length: 1.5}
     - {distance: -1.5, initial_length: 1.8, target_length: 1.0}
+  demonstrations:
+    controller: lqr
+    episodes: 200
+    noise: 0.3
+    bc_steps: 5000
+    std: 0.05
+    critic_steps: 5000
+    keep_cloning: true
