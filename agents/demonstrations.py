@@ -28,9 +28,10 @@ well and is free to improve on it elsewhere (``q_filter: false`` clones everywhe
 behaviour-cloning regularizer). The periodic crane-metric evaluation keeps the best model,
 the starting clone included. The reward is the env's own throughout.
 
-What it did on the cranes (measured, README "The shipped agents, honestly"): the clone of
-the LQR settles every evaluation task, but SAC's online updates unlearn it within the
-first 10k steps, with or without the Q-filtered cloning; no shipped agent uses it.
+On the cranes (README, "The shipped agents, honestly"): with SAC's two critics the online
+updates unlearned every clone within 10k steps, Q-filter or not; with five critics and
+demonstrations executed with noise of 0.3 (changed together, not separated) they improve
+on it (the shipped Crane2D and HoistCrane agents).
 """
 
 from __future__ import annotations
