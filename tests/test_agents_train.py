@@ -23,9 +23,18 @@ SMALL = {
 }
 
 
+def small(algo: str) -> dict:
+    """:data:`SMALL`, with the config's demonstrations (if any) cut to a couple of episodes."""
+    hp = dict(SMALL[algo])
+    demos = load_hyperparams(algo)["CraneGym/Crane1D-v0"].get("demonstrations")
+    if demos:
+        hp["demonstrations"] = {**demos, "episodes": 2, "bc_steps": 20, "critic_steps": 10}
+    return hp
+
+
 @pytest.mark.parametrize("algo", ALGOS)
 def test_train_cli_writes_model_config_and_logs(algo, tmp_path, capsys):
-    hp = {**SMALL[algo], "eval_options": [{"distance": 0.5}, {"distance": -1.0}]}
+    hp = {**small(algo), "eval_options": [{"distance": 0.5}, {"distance": -1.0}]}
     rc = main(
         [
             "train",
@@ -64,6 +73,10 @@ def test_train_cli_writes_model_config_and_logs(algo, tmp_path, capsys):
     # An evaluation ran during training and the crane metrics were logged.
     assert len(info["evaluations"]) >= 2
     assert set(info["final"]) >= {"transport_time", "residual_swing", "success", "return"}
+    # A config seeded with demonstrations ran the seeding and evaluated the clone first.
+    if "demonstrations" in config:
+        assert info["demonstrations"]["transitions"] > 0
+        assert info["evaluations"][0]["timesteps"] == 0
     events = list((run / "tb").rglob("events.out.tfevents.*"))
     assert events and events[0].stat().st_size > 0
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
