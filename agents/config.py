@@ -27,8 +27,8 @@ consumes itself:
 ``action_noise``
     Off-policy exploration noise: ``{"type": "normal" | "ornstein_uhlenbeck", "sigma": s}``.
 ``demonstrations``
-    SAC only: ``{controller, episodes, bc_steps, critic_steps}``, a classical controller's
-    transfers that seed the run (:mod:`agents.demonstrations`).
+    SAC only: a classical controller's transfers that seed the run; its keys and defaults
+    are :data:`agents.demonstrations.DEMONSTRATION_KEYS` (:mod:`agents.demonstrations`).
 
 ``policy_kwargs.activation_fn`` is given by name (``relu``, ``tanh``, ``elu``); nothing in a
 config file is evaluated.

@@ -171,9 +171,8 @@ def collect(
             start = False
             executed = action
             if noise > 0.0:
-                executed = np.clip(action + rng.normal(0.0, noise, action.shape), low, high).astype(
-                    np.float32
-                )
+                jitter = rng.normal(0.0, noise, action.shape)
+                executed = np.clip(action + jitter, low, high).astype(np.float32)
             next_obs, reward, terminated, truncated, _ = env.step(executed)
             for key, value in zip(rows, (obs, next_obs, action, executed, reward, terminated, truncated)):
                 rows[key].append(value)
@@ -269,10 +268,12 @@ def filtered_cloning_step(
     act_t = torch.as_tensor(actions, dtype=torch.float32, device=model.device)
     actor = model.actor
     pi = actor(obs_t, deterministic=True)
-    with torch.no_grad():
-        q_demo = torch.min(torch.cat(model.critic(obs_t, act_t), dim=1), dim=1).values
-        q_pi = torch.min(torch.cat(model.critic(obs_t, pi.detach()), dim=1), dim=1).values
-        keep = (q_demo > q_pi).float() if q_filter else torch.ones_like(q_demo)
+    keep = torch.ones(len(obs_t), device=model.device)
+    if q_filter:
+        with torch.no_grad():
+            q_demo = torch.min(torch.cat(model.critic(obs_t, act_t), dim=1), dim=1).values
+            q_pi = torch.min(torch.cat(model.critic(obs_t, pi.detach()), dim=1), dim=1).values
+            keep = (q_demo > q_pi).float()
     loss = torch.mean(keep * torch.sum((pi - act_t) ** 2, dim=1))
     actor.optimizer.zero_grad()
     loss.backward()
@@ -327,6 +328,7 @@ class DemonstrationCallback(BaseCallback):
         self.seed = seed
         self.record: dict[str, Any] = {}
         self._demos: Demonstrations | None = None
+        self._observations: NDArray | None = None  # the demonstrations as the actor sees them
         self._rng = np.random.default_rng(seed)
         self._kept: list[float] = []
 
@@ -361,7 +363,7 @@ class DemonstrationCallback(BaseCallback):
             "demo_mean_return": float(np.mean(demos.returns)),
             "bc_final_mse": bc_loss,
         }
-        self._demos = demos
+        self._demos, self._observations = demos, observations
         self.logger.record("demonstrations/transitions", added)
         if bc_loss is not None:
             self.logger.record("demonstrations/bc_mse", bc_loss)
@@ -371,14 +373,11 @@ class DemonstrationCallback(BaseCallback):
             return
         if self.model.num_timesteps <= self.model.learning_starts:
             return
-        env = self.model.get_env()
         steps = self.model.gradient_steps if self.model.gradient_steps > 0 else 1
         for _ in range(steps):
             idx = self._rng.integers(len(self._demos), size=self.model.batch_size)
-            obs = self._demos.observations[idx]
-            if isinstance(env, VecNormalize) and env.norm_obs:
-                obs = env.normalize_obs(obs)
-            kept = filtered_cloning_step(self.model, obs, self._demos.actions[idx], self.spec["q_filter"])
+            obs, actions = self._observations[idx], self._demos.actions[idx]
+            kept = filtered_cloning_step(self.model, obs, actions, self.spec["q_filter"])
             self._kept.append(kept)
         if len(self._kept) >= 1000:
             self.logger.record("demonstrations/q_filter_kept", float(np.mean(self._kept)))
