@@ -41,7 +41,7 @@ Choices where the paper leaves details open (written down here, used throughout)
   (through the servo's lag the swing peaks later than ``T/4``, about 0.8 s here, which may
   be what the paper's 0.9 s reflects).
 
-What the simulation shows (``crane_gym.reproduce.paper000``): eq. 10's line starts with a
+What the simulation shows (``crane_lab.reproduce.paper000``): eq. 10's line starts with a
 step in the acceleration, ``-v(T2)/(0.6 D)``, which no choice of ``D`` cancels; it leaves
 about ``a/g`` of swing, 0.5-0.6 deg on the paper's rig, above the env's 0.5 deg settling
 tolerance. The paper reports none; its sensor, with its hysteresis near zero, may not have

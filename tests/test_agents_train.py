@@ -13,7 +13,7 @@ import yaml
 from agents.config import ALGOS, load_hyperparams, resolve_config
 from agents.core_vec_env import CoreVecEnv
 from agents.train import algo_class
-from crane_gym.cli import main
+from crane_lab.cli import main
 
 #: Just enough for every algorithm to take gradient steps within a few hundred env steps.
 SMALL = {

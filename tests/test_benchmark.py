@@ -9,8 +9,8 @@ import gymnasium as gym
 import pytest
 
 import baselines
-from agents.benchmark import Task, run_env, summary_table, task_set, time_optimal_bound
-from crane_gym.cli import main
+from crane_lab.benchmark import Task, run_env, summary_table, task_set, time_optimal_bound
+from crane_lab.cli import main
 
 PNG = b"\x89PNG"
 

@@ -6,9 +6,9 @@ import pytest
 
 import baselines
 import crane_gym
-from crane_gym.cli import main
 from crane_gym.metrics import METRIC_NAMES, episode_metrics
 from crane_gym.tasks import TransferTask
+from crane_lab.cli import main
 
 ENV_ID = "CraneGym/Crane1D-v0"
 

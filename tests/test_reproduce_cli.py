@@ -5,9 +5,9 @@ import types
 
 import pytest
 
-from crane_gym import reproduce
-from crane_gym.cli import main
-from crane_gym.reproduce.report import Report, Row
+from crane_lab import reproduce
+from crane_lab.cli import main
+from crane_lab.reproduce.report import Report, Row
 
 
 @pytest.fixture

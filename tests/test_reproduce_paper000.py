@@ -1,12 +1,12 @@
 """Paper 000's reproduction: its reported numbers pinned, with the reasons for the differences
-in crane_gym.reproduce.paper000."""
+in crane_lab.reproduce.paper000."""
 
 import math
 
 import pytest
 
 from crane_gym.models import make_params
-from crane_gym.reproduce import PAPERS, paper000
+from crane_lab.reproduce import PAPERS, paper000
 
 P = make_params("paper000")
 

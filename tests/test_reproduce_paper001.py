@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.signal import StateSpace, step
 
-from crane_gym.reproduce import PAPERS, paper001
-from crane_gym.reproduce.report import Report
+from crane_lab.reproduce import PAPERS, paper001
+from crane_lab.reproduce.report import Report
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def linear_step() -> tuple[float, float]:
 
 
 def test_registered():
-    assert PAPERS["paper001"] == "crane_gym.reproduce.paper001"
+    assert PAPERS["paper001"] == "crane_lab.reproduce.paper001"
 
 
 def test_design_numbers(report):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from crane_gym.reproduce import PAPERS, paper002
+from crane_lab.reproduce import PAPERS, paper002
 
 
 @pytest.fixture(scope="module")
@@ -16,7 +16,7 @@ def runs():
 
 
 def test_registered():
-    assert PAPERS["paper002"] == "crane_gym.reproduce.paper002"
+    assert PAPERS["paper002"] == "crane_lab.reproduce.paper002"
 
 
 def test_open_loop_transfer(runs):

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from crane_gym.reproduce import PAPERS, paper003
-from crane_gym.reproduce.report import Report
+from crane_lab.reproduce import PAPERS, paper003
+from crane_lab.reproduce.report import Report
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +22,7 @@ def values(report: Report, text: str) -> np.ndarray:
 
 
 def test_registered():
-    assert PAPERS["paper003"] == "crane_gym.reproduce.paper003"
+    assert PAPERS["paper003"] == "crane_lab.reproduce.paper003"
 
 
 def test_the_paper_method_reduces_the_residual_vibration_with_each_iteration(report):

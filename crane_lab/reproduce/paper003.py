@@ -42,7 +42,7 @@ from scipy.integrate import solve_ivp
 
 from baselines import residual_vibration as rv
 from crane_gym.models import hoisting, path
-from crane_gym.reproduce.report import Report, Row
+from crane_lab.reproduce.report import Report, Row
 
 TITLE = "Input design to reduce residual vibration for a nonlinear time-varying system"
 MOVE_TIME = 2.0

@@ -12,7 +12,7 @@ import importlib.util
 from collections.abc import Sequence
 from pathlib import Path
 
-from crane_gym.reproduce.report import Report, Row
+from crane_lab.reproduce.report import Report, Row
 
 #: Paper id -> module holding its ``run``.
 PAPERS: dict[str, str] = {}
@@ -43,7 +43,7 @@ def reproduce(
 
 
 for _paper in ("paper000", "paper001", "paper002", "paper003"):
-    if importlib.util.find_spec(f"crane_gym.reproduce.{_paper}") is not None:
-        register(_paper, f"crane_gym.reproduce.{_paper}")
+    if importlib.util.find_spec(f"crane_lab.reproduce.{_paper}") is not None:
+        register(_paper, f"crane_lab.reproduce.{_paper}")
 
 __all__ = ["PAPERS", "Report", "Row", "register", "reproduce"]

@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 
 from crane_gym.models import gantry, rk4
-from crane_gym.reproduce.report import Report, Row
+from crane_lab.reproduce.report import Report, Row
 
 ENV_ID = "CraneGym/Crane2D-v0"
 #: The paper's move: 0.525 m/s on both axes, 5 s up, 10 s cruise, 5 s down.

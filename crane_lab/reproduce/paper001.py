@@ -48,7 +48,7 @@ from baselines.lqr_redesign import (
 )
 from crane_gym.evaluation import evaluate
 from crane_gym.models import make_params
-from crane_gym.reproduce.report import Report, Row
+from crane_lab.reproduce.report import Report, Row
 
 TITLE = "Control of crane systems by a digital redesign method (LQR, bilinear redesign, observer)"
 SAMPLE_TIMES = (0.003, 0.005, 0.007, 0.010)

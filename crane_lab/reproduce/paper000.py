@@ -42,7 +42,7 @@ from baselines.time_optimal import time_optimal_bound
 from crane_gym.errors import SimulationDivergedError
 from crane_gym.evaluation import evaluate
 from crane_gym.models import make_params
-from crane_gym.reproduce.report import Report, Row
+from crane_lab.reproduce.report import Report, Row
 
 TITLE = "Control algorithm design for an anti-swing crane (velocity-form damping, profile, stop control)"
 ENV_ID = "CraneGym/Crane1D-v0"

@@ -117,7 +117,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from crane_gym.reproduce import reproduce
+    from crane_lab.reproduce import reproduce
 
     reports = reproduce(args.papers or None, args.out, progress=not args.no_progress)
     text = "\n".join(r.to_markdown() for r in reports)
@@ -149,7 +149,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_benchmark(args: argparse.Namespace) -> int:
-    from agents.benchmark import benchmark
+    from crane_lab.benchmark import benchmark
 
     text = benchmark(
         args.envs or None,
