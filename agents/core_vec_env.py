@@ -3,7 +3,8 @@
 Gymnasium's vector envs and SB3's ``VecEnv`` disagree on autoreset: the crane vector env
 resets a finished sub-env on the *next* step, SB3 expects the reset observation in the
 *same* step with the final one in ``info["terminal_observation"]``. This adapter drives the
-same :class:`~crane_gym.envs.transfer_core.TransferCore` the Gymnasium envs wrap, so the
+same :class:`~crane_gym.envs.transfer_core.TransferCore` the Gymnasium envs wrap (built by
+:func:`crane_gym.envs.factories.make_core`, the public factory), so the
 physics, task, reward and termination are the env's own, and resets a finished crane at
 once. It also accepts a parameter pool (one core per parameter combination), so training
 can see several rope lengths in one batch.
@@ -11,7 +12,6 @@ can see several rope lengths in one batch.
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
 import gymnasium as gym
@@ -20,19 +20,7 @@ from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from agents.wrappers import pool_combinations
-
-
-def core_class(env_id: str) -> type:
-    """The transfer-core class behind a registered crane env id."""
-    entry = gym.spec(env_id).entry_point
-    if not isinstance(entry, str) or ":" not in entry:
-        raise ValueError(f"{env_id!r} has no string entry point to find its core from")
-    module, name = entry.split(":")
-    env_cls = getattr(importlib.import_module(module), name)
-    core = getattr(env_cls, "core_cls", None)
-    if core is None:
-        raise ValueError(f"{env_id!r} is not a crane transfer env (no core_cls)")
-    return core
+from crane_gym.envs.factories import make_core
 
 
 class CoreVecEnv(VecEnv):
@@ -54,7 +42,6 @@ class CoreVecEnv(VecEnv):
     def __init__(
         self, env_id: str, num_envs: int, env_kwargs: dict[str, Any], pool: dict[str, list] | None = None
     ) -> None:
-        cls = core_class(env_id)
         kwargs = dict(env_kwargs)
         base = dict(kwargs.pop("params", None) or {})
         combos = pool_combinations(pool)
@@ -64,7 +51,7 @@ class CoreVecEnv(VecEnv):
                 f"combinations, got {num_envs}"
             )
         per = num_envs // len(combos)
-        self.cores = [cls(per, params={**base, **c}, **kwargs) for c in combos]
+        self.cores = [make_core(env_id, per, params={**base, **c}, **kwargs) for c in combos]
         self.per = per
         highs = [core.observation_bounds().astype(np.float32) for core in self.cores]
         high = np.max(highs, axis=0)

@@ -149,10 +149,9 @@ class AntiSwingController(Policy):
         nominal: dict[str, Any] | None = None,
     ) -> None:
         base = env.unwrapped
-        if base.actuator.name != "velocity":
+        if base.actuator != "velocity":
             raise ValueError(
-                "anti_swing commands the trolley speed and needs actuator='velocity', "
-                f"got {base.actuator.name!r}"
+                f"anti_swing commands the trolley speed and needs actuator='velocity', got {base.actuator!r}"
             )
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.dt = float(base.dt)

@@ -1,9 +1,9 @@
 """LQR state feedback per axis for the 2D crane and the hoisting crane.
 
 About the hanging payload the two-axis crane decouples into two planar cranes
-(:func:`crane_gym.envs.spatial_core.linearize`), and while hoisting the trolley's swing
+(:meth:`crane_gym.models.spatial.SpatialPlant.linearize`), and while hoisting the trolley's swing
 model is the planar one at the present rope length
-(:func:`crane_gym.envs.hoist_core.linearize`, at zero hoist speed). So each axis gets the
+(:meth:`crane_gym.models.hoisting.HoistPlant.linearize`, at zero hoist speed). So each axis gets the
 1D crane's saturated discrete LQR (:mod:`baselines.lqr`: Bryson weights, exact
 discretization, the cruise-speed governor), and on the hoisting crane its gain is
 scheduled on the rope length: designed on a grid of lengths over the rope range and
@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from baselines.lqr import cruise_error_limit, lqr_gain
 from baselines.policy import Policy, axis_layout
-from crane_gym.models.actuators import make_actuator
+from crane_gym.models.drives import trolley_drive
 
 #: Gain of the hoist's length loop [1/s].
 HOIST_GAIN = 1.5
@@ -47,8 +47,8 @@ class AxisLQR(Policy):
         name, self.hoisting, self.axes = axis_layout(env, "AxisLQR", "Crane2D or HoistCrane")
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.dt = base.dt
-        self.drive = make_actuator(name)
         p = self.design
+        self.drive = trolley_drive(name, p)
         grid = (
             np.linspace(p.min_rope_length, p.max_rope_length, lengths) if self.hoisting else [p.rope_length]
         )
@@ -60,7 +60,7 @@ class AxisLQR(Policy):
         self.error_limits = np.array(
             [cruise_error_limit(k[0], self.drive, d) for k, d in zip(gains, designs)]
         )
-        self.scale = p.max_accel if name == "acceleration" else p.max_speed
+        self.scale = self.drive.scale
 
     def _interp(self, table: NDArray, length: float) -> NDArray:
         if len(self.lengths) == 1:

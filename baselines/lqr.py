@@ -1,7 +1,7 @@
 """Discrete LQR state feedback to the target: the feedback baseline for every 1D actuator.
 
 The design model is the actuator's own linearization about the hanging rest state
-(:meth:`crane_gym.models.Actuator.linearize`, state ``[x, x', theta, theta']``, input in the
+(:meth:`crane_gym.models.planar.PlanarPlant.linearize`, state ``[x, x', theta, theta']``, input in the
 physical command's units: acceleration, servo speed reference or force; the velocity
 servo's state is the trolley speed itself, so all three are 4-state models), discretized
 exactly at the env's control period with a zero-order hold
@@ -34,20 +34,14 @@ from scipy.signal import cont2discrete
 
 from baselines.policy import Policy
 from crane_gym.models import PlanarCraneParams
-from crane_gym.models.actuators import Actuator
-
-
-def command_scale(actuator: Actuator, params: PlanarCraneParams) -> float:
-    """Physical command at action 1: ``max_accel`` [m/s^2], ``max_speed`` [m/s] or ``max_force`` [N]."""
-    return {"acceleration": params.max_accel, "velocity": params.max_speed, "force": params.max_force}[
-        actuator.name
-    ]
+from crane_gym.models.drives import Drive
+from crane_gym.models.planar import PlanarPlant
 
 
 def lqr_gain(
-    actuator: Actuator, params: PlanarCraneParams, dt: float, Q: NDArray | None = None, R: float | None = None
+    drive: Drive, params: PlanarCraneParams, dt: float, Q: NDArray | None = None, R: float | None = None
 ) -> tuple[NDArray, NDArray, NDArray]:
-    """Discrete LQR gain of ``actuator`` on ``params`` at period ``dt``.
+    """Discrete LQR gain of the 1D crane ``params`` with ``drive`` at period ``dt``.
 
     Returns
     -------
@@ -58,7 +52,7 @@ def lqr_gain(
     """
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
-    A, B = actuator.linearize(params)
+    A, B = PlanarPlant(params).linearize((drive,))
     Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
     if Q is None:
         th = np.radians(1.0)
@@ -66,7 +60,7 @@ def lqr_gain(
     Q = np.asarray(Q, dtype=float)
     if Q.shape != (4, 4) or not np.all(np.isfinite(Q)) or np.any(np.linalg.eigvalsh((Q + Q.T) / 2) < -1e-12):
         raise ValueError(f"Q must be a finite positive semi-definite 4x4 matrix, got {Q!r}")
-    R_arr = np.array([[1.0 / command_scale(actuator, params) ** 2 if R is None else float(R)]])
+    R_arr = np.array([[1.0 / drive.scale**2 if R is None else float(R)]])
     if not (np.isfinite(R_arr[0, 0]) and R_arr[0, 0] > 0):
         raise ValueError(f"R must be a finite number > 0, got {R!r}")
     P = solve_discrete_are(Phi, Gamma, Q, R_arr)
@@ -74,10 +68,10 @@ def lqr_gain(
     return K, Phi, Gamma
 
 
-def cruise_error_limit(K: NDArray, actuator: Actuator, params: PlanarCraneParams) -> float:
+def cruise_error_limit(K: NDArray, drive: Drive, params: PlanarCraneParams) -> float:
     """Position error [m] at which ``u = -K e`` holds the trolley at ``max_speed`` with the rope
     hanging straight (steady cruise of the linear model)."""
-    A, B = actuator.linearize(params)
+    A, B = PlanarPlant(params).linearize((drive,))
     v = params.max_speed
     # The speed row at theta = theta' = 0: A[1, 1] v + B[1] u = 0.
     u_cruise = -A[1, 1] * v / B[1, 0]
@@ -119,13 +113,13 @@ class LQRController(Policy):
     ) -> None:
         base = env.unwrapped
         self.design = base.params.replace(**nominal) if nominal else base.params
-        self.actuator = base.actuator
+        self.drive = PlanarPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
-        self.gain, self._Phi, self._Gamma = lqr_gain(self.actuator, self.design, self.dt, Q, R)
+        self.gain, self._Phi, self._Gamma = lqr_gain(self.drive, self.design, self.dt, Q, R)
         self.closed_loop_poles = np.linalg.eigvals(self._Phi - self._Gamma @ self.gain)
-        self.scale = command_scale(self.actuator, self.design)
+        self.scale = self.drive.scale
         self.govern = bool(govern)
-        self.error_limit = cruise_error_limit(self.gain, self.actuator, self.design) if govern else np.inf
+        self.error_limit = cruise_error_limit(self.gain, self.drive, self.design) if govern else np.inf
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
         e = obs[:4].copy()

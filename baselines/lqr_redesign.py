@@ -7,7 +7,7 @@ acceleration::
     A = [[0, 0, 1, 0], [0, 0, 0, 1], [0, 0, 0, 0], [0, -g/l, 0, 0]],   B = [0, 0, 1, 1/l]^T,
 
 measured output ``y = [r, theta]``. It is the project's ``"acceleration"`` linearization
-(:meth:`crane_gym.models.Actuator.linearize`) with the states reordered; ``theta > 0`` when
+(:meth:`crane_gym.models.planar.PlanarPlant.linearize`) with the states reordered; ``theta > 0`` when
 the payload lags, as in the env. The trolley mass ``M``, payload mass ``m`` and friction
 ``D`` of the force-driven rig (eqs. 32-33) do not enter it: eq. 34 is not the linearization
 of eq. 32 (that would have ``-m g / M`` and ``-D / M`` in the third row and ``1 / M`` in
@@ -78,9 +78,8 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import cont2discrete, place_poles
 
-from baselines.policy import Policy
+from baselines.policy import Policy, planar_action_for
 from crane_gym.models import planar
-from crane_gym.models.actuators import make_actuator
 from crane_gym.models.parameters import PlanarCraneParams
 
 #: Paper 001's state order; ``PROJECT_TO_PAPER`` reorders the project's ``[x, x', th, th']``.
@@ -94,7 +93,6 @@ PAPER_OBSERVER_POLES = (-10.0, -10.0)
 DESIGNS = ("redesign", "discrete")
 CONVENTIONS = ("paper", "consistent")
 DESIGN_MODELS = ("paper", "actuator")
-_COMMAND_SCALE = {"acceleration": "max_accel", "velocity": "max_speed", "force": "max_force"}
 
 
 def paper_model(params: PlanarCraneParams) -> tuple[NDArray, NDArray]:
@@ -105,7 +103,8 @@ def paper_model(params: PlanarCraneParams) -> tuple[NDArray, NDArray]:
 
 def actuator_model(params: PlanarCraneParams, actuator: str) -> tuple[NDArray, NDArray]:
     """The linearization of ``actuator`` about rest, in the order :data:`STATE_ORDER`."""
-    A, B = make_actuator(actuator).linearize(params)
+    plant = planar.PlanarPlant(params)
+    A, B = plant.linearize(plant.make_drives(actuator))
     p = PROJECT_TO_PAPER
     return A[np.ix_(p, p)], B[p]
 
@@ -275,7 +274,7 @@ class LQRDigitalRedesign(Policy):
         Sign of eq. 25c, see :func:`bilinear_redesign`.
     design_model : {"paper", "actuator"}
         ``"paper"``: eq. 34 (trolley acceleration as input), realized on the env's actuator
-        through its inverse (:meth:`crane_gym.models.Actuator.action_for`) with the nominal
+        through its inverse (:func:`baselines.policy.planar_action_for`) with the nominal
         parameters; ``"actuator"``: the env actuator's own linearization, input in its
         physical unit.
     Q, R : optional
@@ -318,7 +317,8 @@ class LQRDigitalRedesign(Policy):
         if reference is not None and not callable(reference):
             raise ValueError(f"reference must be a callable t -> offset [m] or None, got {reference!r}")
         self.params: PlanarCraneParams = base.params.replace(**nominal) if nominal else base.params
-        self.actuator = base.actuator
+        self.plant = planar.PlanarPlant(self.params)
+        self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = float(base.dt)
         self.sample_time = self.dt if sample_time is None else float(sample_time)
         self.hold = hold_steps(self.sample_time, self.dt)
@@ -336,7 +336,7 @@ class LQRDigitalRedesign(Policy):
         if design_model == "paper":
             self.A, self.B = paper_model(self.params)
         else:
-            self.A, self.B = actuator_model(self.params, self.actuator.name)
+            self.A, self.B = actuator_model(self.params, self.drive.name)
         F = continuous_lqr(self.A, self.B, Q, R)
         if design == "redesign":
             K = bilinear_redesign(self.A, self.B, F, self.sample_time, redesign_convention)
@@ -345,7 +345,7 @@ class LQRDigitalRedesign(Policy):
         self.continuous_gain = F.ravel()
         self.discrete_gain = K.ravel()
         self.observer = minimal_order_observer(self.A, self.B, observer_poles).discretized(self.sample_time)
-        self._scale = float(getattr(self.params, _COMMAND_SCALE[self.actuator.name]))
+        self._scale = float(self.drive.scale)
         self._m: NDArray | None = None
         self._k = 0
         self._action = np.zeros(1, dtype=np.float32)
@@ -368,11 +368,11 @@ class LQRDigitalRedesign(Policy):
             return action, action * self._scale
         state = x_hat[np.argsort(PROJECT_TO_PAPER)]  # project order [x, x', th, th']
         T = self.sample_time
-        raw = self.actuator.action_for(state, u, state[planar.X_DOT] + u * T, self.params, T)
+        raw = planar_action_for(self.drive, self.plant, state, u, state[planar.X_DOT] + u * T, T)
         action = float(np.clip(np.asarray(raw, float).reshape(-1)[0], -1.0, 1.0))
-        if self.actuator.name == "acceleration":
+        if self.drive.name == "acceleration":
             realized = action * self.params.max_accel
-        elif self.actuator.name == "velocity":
+        elif self.drive.name == "velocity":
             tau = self.params.servo_time_constant
             realized = (action * self.params.max_speed - state[planar.X_DOT]) * (1 - math.exp(-T / tau)) / T
         else:

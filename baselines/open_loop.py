@@ -8,8 +8,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPERS
-from baselines.policy import Policy
+from baselines.policy import Policy, planar_action_for
 from baselines.profiles import AccelerationProfile, trapezoid
+from crane_gym.models.planar import PlanarPlant
 
 
 class PlannedTransfer(Policy):
@@ -18,7 +19,7 @@ class PlannedTransfer(Policy):
     The plan is a trolley acceleration profile from rest to rest over the distance read
     from the first observation. Each control period the policy commands the planned mean
     acceleration and end-of-period speed through the actuator's inverse
-    (:meth:`crane_gym.models.Actuator.action_for`), plus a light trolley tracking term
+    (:func:`baselines.policy.planar_action_for`), plus a light trolley tracking term
     ``k_p (x_ref - x) + k_v (v_ref - v)`` (``k_p = w^2``, ``k_v = 2 w``) that absorbs what the
     inverse cannot foresee; on the acceleration drive it is zero.
 
@@ -48,7 +49,8 @@ class PlannedTransfer(Policy):
     ) -> None:
         base = env.unwrapped
         self.design = base.params.replace(**nominal) if nominal else base.params
-        self.actuator = base.actuator
+        self.plant = PlanarPlant(self.design)
+        self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = base.dt
         self.cruise_speed = self.design.max_speed if cruise_speed is None else float(cruise_speed)
         if not (0 < self.cruise_speed <= self.design.max_speed):
@@ -87,5 +89,5 @@ class PlannedTransfer(Policy):
         accel += correction
         v_next += correction * self.dt
         physical_state = np.array([x, v, obs[2], obs[3]])
-        u = self.actuator.action_for(physical_state, accel, v_next, self.design, self.dt)
+        u = planar_action_for(self.drive, self.plant, physical_state, accel, v_next, self.dt)
         return np.clip(np.asarray(u, dtype=np.float32).reshape(1), -1.0, 1.0)

@@ -8,6 +8,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crane_gym.envs.transfer_core import crane_kind
+from crane_gym.models.drives import Drive
+from crane_gym.models.planar import X_DOT, PlanarPlant
 
 
 class Policy:
@@ -44,8 +46,38 @@ def axis_layout(env: Any, who: str, cranes: str) -> tuple[str, bool, int]:
     kind = crane_kind(env)
     if kind not in ("2d", "hoist"):
         raise ValueError(f"{who} needs a {cranes} env, got {base!r}")
-    drive = getattr(base.actuator, "name", base.actuator)
+    drive = base.actuator
     if drive not in ("acceleration", "velocity"):
         raise ValueError(f"{who} supports the acceleration and velocity drives, got {drive!r}")
     hoisting = kind == "hoist"
     return drive, hoisting, base.action_space.shape[0] - hoisting
+
+
+def planar_action_for(
+    drive: Drive, plant: PlanarPlant, state: NDArray, accel: Any, speed_next: Any, dt: float
+) -> NDArray:
+    """Normalized action (not clipped) that realizes a planned trolley motion over one period
+    on a 1D crane: ``accel`` the planned mean acceleration, ``speed_next`` the speed at the
+    period's end. A kinematic drive's own inverse
+    (:meth:`~crane_gym.models.drives.Drive.action_for`); for the force drive the force that
+    gives ``accel`` in the present ``state`` (the plant's inverse dynamics,
+    :meth:`~crane_gym.models.planar.PlanarPlant.force_for`)."""
+    if drive.kind == "force":
+        return plant.force_for(state, accel) / drive.scale
+    return drive.action_for(state[..., X_DOT], accel, speed_next, dt)
+
+
+def observation_index(env: Any, *names: str) -> list[int]:
+    """Indices of the named entries of the env's observation
+    (``env.unwrapped.observation_names``), so controllers read observations by name.
+
+    Raises
+    ------
+    ValueError
+        For a name the env does not observe.
+    """
+    layout = tuple(env.unwrapped.observation_names)
+    missing = [n for n in names if n not in layout]
+    if missing:
+        raise ValueError(f"the env does not observe {missing}; it observes {list(layout)}")
+    return [layout.index(n) for n in names]

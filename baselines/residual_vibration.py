@@ -40,8 +40,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from baselines.policy import Policy
+from baselines.policy import Policy, observation_index
+from crane_gym.envs.transfer_core import crane_kind
 from crane_gym.models import hoisting, path, planar
+from crane_gym.models.plant import Plant
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(6)
 RTOL, ATOL = 1e-10, 1e-12
@@ -440,20 +442,22 @@ class ResidualVibrationInput(Policy):
         jacobian: str = "analytic",
     ) -> None:
         base = env.unwrapped
-        core = getattr(base, "_core", None)
-        kind = type(core).__name__
-        if kind not in ("PathTransferCore", "HoistTransferCore"):
+        kind = crane_kind(env) if isinstance(getattr(base, "plant", None), Plant) else None
+        # The one-axis hoisting crane only: trolley and hoist.
+        if kind not in ("path", "hoist") or (kind == "hoist" and base.plant.axes != ("x", "l")):
             raise ValueError(
                 f"residual_vibration_input needs CraneGym/PathPendulum-v0 or CraneGym/HoistCrane-v0, "
-                f"got {type(base).__name__}"
+                f"got {base}"
             )
-        if kind == "HoistTransferCore" and base.actuator != "acceleration":
+        if kind == "hoist" and base.actuator != "acceleration":
             raise ValueError(
                 f"residual_vibration_input needs the 'acceleration' drives, got {base.actuator!r}"
             )
         if move_time is not None:
             _check_time(move_time)
-        self.kind = "path" if kind == "PathTransferCore" else "hoist"
+        self.kind = kind
+        names = ("time_left",) if kind == "path" else ("position_error", "rope_length", "length_error")
+        self._obs = observation_index(env, *names)
         self.params = base.params.replace(**nominal) if nominal else base.params
         self.dt = base.dt
         self.iterations, self.relinearize, self.jacobian = iterations, relinearize, jacobian
@@ -480,11 +484,12 @@ class ResidualVibrationInput(Policy):
         obs = np.asarray(observation, dtype=float).reshape(-1)
         if self.kind == "path":
             # The drive obeys whole control periods until t_f: the move spans all of them.
-            key = (self._whole_periods(float(obs[-1])),)
+            key = (self._whole_periods(float(obs[self._obs[0]])),)
             plant = path_plant(self.params, key[0])
         else:
-            distance, l0 = -float(obs[0]), float(obs[4])
-            lf = l0 - float(obs[6])
+            error, length, length_error = (float(obs[i]) for i in self._obs)
+            distance, l0 = -error, length
+            lf = l0 - length_error
             if self.move_time is not None:
                 return self._cached((distance, l0, lf, self._whole_periods(self.move_time)))
             # Automatic move time: lengthen it until the designed input fits the drives.

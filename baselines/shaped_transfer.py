@@ -150,6 +150,8 @@ class ShapedTransfer(Policy):
             raise ValueError(f"unknown shaper {shaper!r}; allowed: None, {', '.join(SHAPER_DESIGNS)}")
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.drive = drive
+        # The design model's drives: every axis's inverse comes from them.
+        self.drives = type(base.plant)(self.design).make_drives(drive)
         self.dt = base.dt
         self.shaper = shaper
         self.phase_aware = bool(phase_aware)
@@ -211,7 +213,7 @@ class ShapedTransfer(Policy):
         move, hoist, start_error = self._plan
         t0, t1 = self._k * self.dt, (self._k + 1) * self.dt
         self._k += 1
-        k, p = self.axes, self.design
+        k = self.axes
         v_ref, x_ref = move.integral(t0)
         position = start_error + self._direction * x_ref  # relative to the target
         velocity_ref = self._direction * v_ref
@@ -219,24 +221,14 @@ class ShapedTransfer(Policy):
         correction = self.kp * (position - error) + self.kv * (velocity_ref - velocity)
         accel = self._direction * move.mean_accel(t0, t1) + correction
         speed_next = self._direction * move.velocity(t1) + correction * self.dt
-        if self.drive == "acceleration":
-            u = accel / p.max_accel
-            if self.hoisting:
-                u = np.append(u, hoist.mean_accel(t0, t1) / p.hoist_max_accel)
-        else:
-            u = _servo_reference(velocity, speed_next, self.dt, p.servo_time_constant) / p.max_speed
-            if self.hoisting:
-                speed, wanted = obs[4 * k + 1], hoist.velocity(t1)
-                u = np.append(
-                    u, _servo_reference(speed, wanted, self.dt, p.servo_time_constant) / p.hoist_max_speed
-                )
+        u = self.drives[0].action_for(velocity, accel, speed_next, self.dt)
+        if self.hoisting:
+            hoist_drive = self.drives[-1]
+            speed = obs[4 * k + 1]
+            u = np.append(
+                u, hoist_drive.action_for(speed, hoist.mean_accel(t0, t1), hoist.velocity(t1), self.dt)
+            )
         return np.clip(np.asarray(u, dtype=np.float32), -1.0, 1.0)
-
-
-def _servo_reference(speed: NDArray | float, speed_next: NDArray | float, dt: float, tau: float) -> NDArray:
-    """Reference that brings a first-order servo from ``speed`` to ``speed_next`` in ``dt``."""
-    decay = math.exp(-dt / tau)
-    return (np.asarray(speed_next) - np.asarray(speed) * decay) / (1.0 - decay)
 
 
 def _rest_to_rest(profile: AccelerationProfile, distance: float) -> AccelerationProfile:

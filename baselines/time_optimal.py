@@ -1,8 +1,8 @@
 """Minimum-time swing-free rest-to-rest transfer: a linear program on the sampled linear crane.
 
 The trolley acceleration is held constant over each control period (zero-order hold), the
-planar crane is linearized about the hanging rest state (the ``"acceleration"`` actuator's
-:meth:`~crane_gym.models.Actuator.linearize`, state ``[x, x', theta, theta']``) and
+planar crane is linearized about the hanging rest state (the ``"acceleration"`` drive's
+:meth:`~crane_gym.models.planar.PlanarPlant.linearize`, state ``[x, x', theta, theta']``) and
 discretized exactly at the period ``dt`` (:func:`scipy.signal.cont2discrete`, ``zoh``). For
 ``N`` periods the question "is there a move of ``N`` steps?" is the linear feasibility
 problem
@@ -34,17 +34,18 @@ from numpy.typing import NDArray
 from scipy.optimize import linprog
 from scipy.signal import cont2discrete
 
-from baselines.lqr import command_scale, lqr_gain
+from baselines.lqr import lqr_gain
 from baselines.policy import Policy
 from baselines.profiles import AccelerationProfile, trapezoid
 from crane_gym.models import PlanarCraneParams
-from crane_gym.models.actuators import Actuator, make_actuator
+from crane_gym.models.drives import AccelerationDrive, Drive
+from crane_gym.models.planar import PlanarPlant
 
 
 def discrete_crane(params: PlanarCraneParams, dt: float) -> tuple[NDArray, NDArray]:
     """Exact zero-order-hold discretization ``(Phi, Gamma)`` of the linear crane with the
     trolley acceleration as input, state ``[x, x', theta, theta']``."""
-    A, B = make_actuator("acceleration").linearize(params)
+    A, B = PlanarPlant(params).linearize((AccelerationDrive(params.max_accel, params.max_speed),))
     Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
     return Phi, Gamma
 
@@ -76,7 +77,7 @@ def _solve(params: PlanarCraneParams, distance: float, dt: float, n: int) -> NDA
 
 def _check(params: Any, distance: float, dt: float) -> None:
     if not isinstance(params, PlanarCraneParams):
-        raise ValueError(f"params must be a PlanarCraneParams, got {type(params).__name__}")
+        raise ValueError(f"params must be a PlanarCraneParams, got {params!r}")
     if not (isinstance(distance, (int, float, np.floating)) and math.isfinite(distance)):
         raise ValueError(f"distance must be a finite number [m], got {distance!r}")
     if not (isinstance(dt, (int, float, np.floating)) and math.isfinite(dt) and 0 < dt <= 1.0):
@@ -135,16 +136,16 @@ def time_optimal_bound(params: PlanarCraneParams, distance: float, dt: float) ->
     return time_optimal_plan(params, distance, dt).duration
 
 
-def discrete_actuator(actuator: Actuator, params: PlanarCraneParams, dt: float) -> tuple[NDArray, NDArray]:
-    """Exact zero-order-hold discretization ``(Phi, Gamma)`` of ``actuator``'s linearization,
-    the input in the physical command's units."""
-    A, B = actuator.linearize(params)
+def discrete_actuator(drive: Drive, params: PlanarCraneParams, dt: float) -> tuple[NDArray, NDArray]:
+    """Exact zero-order-hold discretization ``(Phi, Gamma)`` of the 1D crane's linearization
+    with ``drive``, the input in the physical command's units."""
+    A, B = PlanarPlant(params).linearize((drive,))
     Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
     return Phi, Gamma
 
 
 def _solve_commands(
-    actuator: Actuator, params: PlanarCraneParams, distance: float, dt: float, n: int
+    drive: Drive, params: PlanarCraneParams, distance: float, dt: float, n: int
 ) -> tuple[NDArray, NDArray] | None:
     """Held commands and sampled states of a swing-free ``n``-step move on the actuator's
     own linear model, or ``None``: the LP of the module docstring with the command box
@@ -152,9 +153,9 @@ def _solve_commands(
     ``A[1] s_k + B[1] u_k`` bounded by ``max_accel`` at each period's start (on the velocity
     servo the acceleration only decays within a period; on the acceleration drive it is
     the command itself)."""
-    A, B = actuator.linearize(params)
-    Phi, Gamma = discrete_actuator(actuator, params, dt)
-    scale = command_scale(actuator, params)
+    A, B = PlanarPlant(params).linearize((drive,))
+    Phi, Gamma = discrete_actuator(drive, params, dt)
+    scale = drive.scale
     # States s_1..s_n as linear maps of the normalized commands w (u = scale w), s_0 = 0.
     S = np.zeros((n + 1, 4, n))
     for k in range(n):
@@ -182,7 +183,7 @@ def _solve_commands(
 
 
 def time_optimal_commands(
-    actuator: Actuator, params: PlanarCraneParams, distance: float, dt: float
+    drive: Drive, params: PlanarCraneParams, distance: float, dt: float
 ) -> tuple[NDArray, NDArray]:
     """The minimum-time swing-free move on ``actuator``'s own sampled linear model.
 
@@ -203,15 +204,15 @@ def time_optimal_commands(
         return np.zeros(0), np.zeros((1, 4))
     lo = max(1, math.floor(time_optimal_bound(params, distance, dt) / dt) - 1)
     hi = lo + 8
-    best = _solve_commands(actuator, params, distance, dt, hi)
+    best = _solve_commands(drive, params, distance, dt, hi)
     while best is None:
         lo, hi = hi, 2 * hi
         if hi * dt > 1e4:
             raise ValueError(f"no swing-free move of {distance!r} m found within {hi * dt:.0f} s")
-        best = _solve_commands(actuator, params, distance, dt, hi)
+        best = _solve_commands(drive, params, distance, dt, hi)
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        sol = _solve_commands(actuator, params, distance, dt, mid)
+        sol = _solve_commands(drive, params, distance, dt, mid)
         if sol is None:
             lo = mid
         else:
@@ -235,10 +236,10 @@ class TimeOptimalTransfer(Policy):
     def __init__(self, env: Any, nominal: dict[str, Any] | None = None) -> None:
         base = env.unwrapped
         self.design = base.params.replace(**nominal) if nominal else base.params
-        self.actuator = base.actuator
+        self.drive = PlanarPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
-        self.scale = command_scale(self.actuator, self.design)
-        self.gain, *_ = lqr_gain(self.actuator, self.design, self.dt)
+        self.scale = self.drive.scale
+        self.gain, *_ = lqr_gain(self.drive, self.design, self.dt)
         self._plans: dict[float, tuple[NDArray, NDArray]] = {}
         self._commands = np.zeros(0)
         self._states = np.zeros((1, 4))
@@ -249,7 +250,7 @@ class TimeOptimalTransfer(Policy):
         """Commands and sampled states of the move over ``distance`` [m] (cached)."""
         key = float(distance)
         if key not in self._plans:
-            self._plans[key] = time_optimal_commands(self.actuator, self.design, key, self.dt)
+            self._plans[key] = time_optimal_commands(self.drive, self.design, key, self.dt)
         return self._plans[key]
 
     @property

@@ -59,7 +59,7 @@ def main() -> None:
                 continue
             env, policy = built
             ev = crane_gym.evaluate(policy, env, n_episodes=len(options), seed=0, options=options)
-            rows[f"{name} ({env.unwrapped.actuator.name})"] = ev.summary
+            rows[f"{name} ({env.unwrapped.actuator})"] = ev.summary
         print(format_table(rows))
         if skipped:
             print(f"\nnot 1D controllers, skipped: {', '.join(skipped)}")

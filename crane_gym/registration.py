@@ -1,30 +1,46 @@
-"""Registration of the crane environments with Gymnasium (idempotent)."""
+"""Registration of the crane environments with Gymnasium (idempotent).
+
+:data:`ENVS` is the one table of the crane envs: the env and vector-env classes Gymnasium
+builds, and the factory of the batched core behind them
+(:func:`crane_gym.envs.factories.make_core`).
+"""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import gymnasium as gym
 
-ENV_IDS = (
-    "CraneGym/Crane1D-v0",
-    "CraneGym/Crane2D-v0",
-    "CraneGym/HoistCrane-v0",
-    "CraneGym/PathPendulum-v0",
-    "CraneGym/Crane1DFlexible-v0",
-)
+
+class EnvEntry(NamedTuple):
+    """Where a crane env lives: its module under :mod:`crane_gym.envs`, its class name stem
+    (``<stem>Env``, ``<stem>VectorEnv``) and its core factory (``module:function``)."""
+
+    module: str
+    stem: str
+    factory: str
+
+
+ENVS: dict[str, EnvEntry] = {
+    "CraneGym/Crane1D-v0": EnvEntry("crane1d", "Crane1D", "crane_gym.envs.factories:crane1d"),
+    "CraneGym/Crane2D-v0": EnvEntry("crane2d", "Crane2D", "crane_gym.envs.factories:crane2d"),
+    "CraneGym/HoistCrane-v0": EnvEntry("hoist_crane", "HoistCrane", "crane_gym.envs.factories:hoist_crane"),
+    "CraneGym/PathPendulum-v0": EnvEntry(
+        "path_pendulum", "PathPendulum", "crane_gym.envs.factories:path_pendulum"
+    ),
+    "CraneGym/Crane1DFlexible-v0": EnvEntry(
+        "flexible", "Crane1DFlexible", "crane_gym.envs.factories:crane1d_flexible"
+    ),
+}
+ENV_IDS = tuple(ENVS)
 
 
 def register_envs() -> None:
     """Register every crane env id; calling it again changes nothing."""
-    for env_id, module, name in (
-        ("CraneGym/Crane1D-v0", "crane1d", "Crane1D"),
-        ("CraneGym/Crane2D-v0", "crane2d", "Crane2D"),
-        ("CraneGym/HoistCrane-v0", "hoist_crane", "HoistCrane"),
-        ("CraneGym/Crane1DFlexible-v0", "flexible", "Crane1DFlexible"),
-        ("CraneGym/PathPendulum-v0", "path_pendulum", "PathPendulum"),
-    ):
+    for env_id, entry in ENVS.items():
         if env_id not in gym.registry:
             gym.register(
                 id=env_id,
-                entry_point=f"crane_gym.envs.{module}:{name}Env",
-                vector_entry_point=f"crane_gym.envs.{module}:{name}VectorEnv",
+                entry_point=f"crane_gym.envs.{entry.module}:{entry.stem}Env",
+                vector_entry_point=f"crane_gym.envs.{entry.module}:{entry.stem}VectorEnv",
             )

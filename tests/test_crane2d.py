@@ -168,13 +168,13 @@ def test_determinism_and_bad_options():
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
 @pytest.mark.parametrize("overrides", [{}, {"pivot_damping": 5.0, "rope_length": 2.5}])
 def test_linearization_equals_finite_differences(actuator, overrides):
-    from crane_gym.envs.spatial_core import SpatialTransferCore, linearize
+    from crane_gym.envs.factories import crane2d
 
-    core = SpatialTransferCore(1, params=overrides, actuator=actuator)
-    A, B = linearize(core.params, actuator)
+    core = crane2d(1, params=overrides, actuator=actuator)
+    A, B = core.plant.linearize(core.drives)
 
     def f(state, command):
-        return core._derivative(state[None, :], command[None, :])[0]
+        return core.derivative(state[None, :], command[None, :])[0]
 
     x0, u0, h = np.zeros(8), np.zeros(2), 1e-6
     A_fd = np.column_stack([(f(x0 + h * e, u0) - f(x0 - h * e, u0)) / (2 * h) for e in np.eye(8)])

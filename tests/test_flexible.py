@@ -12,7 +12,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import baselines
 import crane_gym
-from crane_gym.envs.flexible import FlexibleTransferCore
+from crane_gym.envs.factories import crane1d_flexible
 from crane_gym.models import planar
 from crane_gym.models.parameters import make_params
 
@@ -65,20 +65,20 @@ def test_a_heavy_hook_moves_the_first_mode_away_from_the_rigid_period():
 
 
 def test_swing_energy_is_conserved_and_the_amplitude_is_the_rigid_one_in_the_limit():
-    core = FlexibleTransferCore(1, substeps=1, rope={"hook_mass_ratio": 1e-6, "rope_mass_ratio": 1e-6})
+    core = crane1d_flexible(1, substeps=1, rope={"hook_mass_ratio": 1e-6, "rope_mass_ratio": 1e-6})
     core.reset_one(
         0, np.random.default_rng(0), {"distance": 1.0, "initial_swing": 0.3, "initial_swing_rate": 0.2}
     )
     rigid = planar.swing_amplitude(0.3, 0.2, P.rope_length, P.gravity)
     assert core.swing_amplitude()[0] == pytest.approx(rigid, rel=1e-5)
-    core = FlexibleTransferCore(1)  # the default hook, sling and rope
+    core = crane1d_flexible(1)  # the default hook, sling and rope
     core.reset_one(
         0, np.random.default_rng(0), {"distance": 1.0, "initial_swing": 0.3, "initial_swing_rate": 0.2}
     )
-    start = core.measure(core.state)[0, 4]
+    start = core.plant.measure(core.state)[0, 4]
     for _ in range(400):  # 20 s, the trolley held
         core.step(np.zeros((1, 1)))
-    assert core.measure(core.state)[0, 4] == pytest.approx(start, rel=1e-6)
+    assert core.plant.measure(core.state)[0, 4] == pytest.approx(start, rel=1e-6)
 
 
 def test_light_hook_plant_is_the_rigid_crane():

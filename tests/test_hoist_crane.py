@@ -8,7 +8,7 @@ import pytest
 from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
 
-from crane_gym.envs.hoist_core import HoistTransferCore, linearize
+from crane_gym.envs.factories import hoist_crane
 from crane_gym.models import hoisting, spatial
 
 ID, ID1 = "CraneGym/HoistCrane-v0", "CraneGym/Crane1D-v0"
@@ -41,7 +41,7 @@ def test_hoist_held_equals_the_1d_crane(actuator):
 def _run(env, actions):
     """Step ``env`` under ``actions``; return the states before each step and the held
     accelerations (exact for the acceleration drive: the speed change over the period)."""
-    core = env.unwrapped._core
+    core = env.unwrapped.core
     states, accels = [core.state[0].copy()], []
     for u in actions:
         before = core.state[0].copy()
@@ -130,7 +130,7 @@ def test_slow_reeling_in_grows_the_swing_as_the_adiabatic_invariant_says():
         seed=0,
         options={"distance": 0.0, "initial_length": 2.5, "target_length": 1.0, "initial_swing": amp0},
     )
-    core = env.unwrapped._core
+    core = env.unwrapped.core
     speed = -0.05 / env.unwrapped.params.hoist_max_speed  # 5 cm/s: 30 s for 1.5 m
     amps = []
     while core.state[0, hoisting.L] > 1.0 + 1e-3:
@@ -149,7 +149,7 @@ def test_small_angle_period_at_a_fixed_length():
     env.reset(
         seed=0, options={"distance": 0.0, "initial_length": l, "target_length": l, "initial_swing": 0.01}
     )
-    core = env.unwrapped._core
+    core = env.unwrapped.core
     th = [core.state[0, hoisting.THETA]]
     for _ in range(400):
         env.step(np.zeros(2, np.float32))
@@ -238,13 +238,13 @@ def test_bad_input_names_the_value_and_what_is_allowed():
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
 @pytest.mark.parametrize("rope_length_dot", [0.0, 0.15, -0.15])
 def test_linearization_equals_finite_differences(actuator, rope_length_dot):
-    core = HoistTransferCore(1, params={"pivot_damping": 5.0, "rope_length": 2.0}, actuator=actuator)
-    A, B = linearize(core.params, actuator, rope_length_dot)
+    core = hoist_crane(1, params={"pivot_damping": 5.0, "rope_length": 2.0}, actuator=actuator)
+    A, B = core.plant.linearize(core.drives, rope_length_dot=rope_length_dot)
     x0 = np.array([0.0, 0.0, 0.0, 0.0, 2.0, rope_length_dot])
     u0 = np.array([0.0, 0.0 if actuator == "acceleration" else rope_length_dot])
 
     def f(state, command):
-        return core._derivative(state[None, :], command[None, :])[0]
+        return core.derivative(state[None, :], command[None, :])[0]
 
     h = 1e-6
     A_fd = np.column_stack([(f(x0 + h * e, u0) - f(x0 - h * e, u0)) / (2 * h) for e in np.eye(6)])
@@ -286,7 +286,7 @@ def test_two_axes_with_the_girder_held_equal_the_planar_hoisting_crane():
 
 
 def _spatial_run(env, actions):
-    core = env.unwrapped._core
+    core = env.unwrapped.core
     states, accels = [core.state[0].copy()], []
     cols = [spatial.X_DOT, spatial.Y_DOT, hoisting.SPATIAL_L_DOT]
     for u in actions:

@@ -11,7 +11,8 @@ from scipy.linalg import solve_continuous_are
 import baselines
 import crane_gym
 from baselines.lqr import lqr_gain
-from crane_gym.models import make_actuator, make_params
+from crane_gym.models import make_params, trolley_drive
+from crane_gym.models.planar import PlanarPlant
 
 ENV_ID = "CraneGym/Crane1D-v0"
 ACTUATORS = ["acceleration", "velocity", "force"]
@@ -21,7 +22,7 @@ P = make_params("paper000")
 @pytest.mark.parametrize("actuator", ACTUATORS)
 def test_gain_solves_the_discrete_riccati_equation_and_is_stable(actuator):
     Q = np.diag([1.0, 2.0, 3.0, 0.5])
-    K, Phi, Gamma = lqr_gain(make_actuator(actuator), P, 0.05, Q, 0.7)
+    K, Phi, Gamma = lqr_gain(trolley_drive(actuator, P), P, 0.05, Q, 0.7)
     # The optimal cost P_ of u = -K x satisfies the Lyapunov equation of the closed loop and
     # no perturbation of K lowers it.
     closed = Phi - Gamma @ K
@@ -42,8 +43,8 @@ def test_gain_solves_the_discrete_riccati_equation_and_is_stable(actuator):
 
 def test_continuous_limit_is_the_continuous_lqr():
     # Sampled LQR with Q dt and R dt tends to the continuous LQR as dt -> 0.
-    act = make_actuator("acceleration")
-    A, B = act.linearize(P)
+    act = trolley_drive("acceleration", P)
+    A, B = PlanarPlant(P).linearize((act,))
     Q, R = np.diag([4.0, 1.0, 10.0, 0.1]), 0.5
     X = solve_continuous_are(A, B, Q, np.array([[R]]))
     Kc = B.T @ X / R

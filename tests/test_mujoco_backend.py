@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from crane_gym.envs.mujoco_core import MujocoPlanarCore, hoist_xml, planar_xml, spatial_xml
+from crane_gym.envs.factories import crane1d
+from crane_gym.models.mjcf import hoist_xml, planar_xml, spatial_xml
 
 STEPS = 400  # 20 s at dt = 0.05 s
 CASES = [
@@ -156,7 +157,7 @@ def test_the_check_would_catch_a_two_percent_rope_error():
 
 def test_mujoco_free_swing_period():
     """MuJoCo's own pendulum, undriven: the small-angle period is 2 pi sqrt(l / g)."""
-    core = MujocoPlanarCore(1, dt=0.01)
+    core = crane1d(1, dt=0.01, backend="mujoco")
     core.reset_one(0, np.random.default_rng(0), {"distance": 0.5, "initial_swing": 0.01})
     theta = []
     for _ in range(1100):

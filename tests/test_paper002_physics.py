@@ -14,7 +14,7 @@ import sympy as sp
 from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
 
-from crane_gym.envs.spatial_core import SpatialTransferCore
+from crane_gym.envs.factories import crane2d
 from crane_gym.models import gantry, planar, rk4, spatial
 from crane_gym.models.gantry import PAPER002
 
@@ -325,7 +325,7 @@ def test_agrees_with_an_offset_coordinate_solve_ivp_reference():
     a0, b0 = 0.12, -0.08
     l = p.rope_length
     z = np.array([0, 0, 0, 0, -l * math.sin(a0) * math.cos(b0), 0, -l * math.sin(b0), 0, 0], float)
-    core = SpatialTransferCore(
+    core = crane2d(
         1, preset="paper002", dt=dt, task={"time_limit": 60.0},
         params={"drum_inertia_x": 40.0, "drum_inertia_y": 90.0, "torsion_stiffness": 500.0},
     )  # fmt: skip

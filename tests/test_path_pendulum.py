@@ -123,7 +123,7 @@ def test_agrees_with_a_cartesian_constrained_particle_reference(sign):
         worst = max(worst, abs(s["alpha"] - angles(z)[0]), abs(s["beta"] - angles(z)[1]))
         assert s["path_angle"] == pytest.approx(z[6], abs=1e-9)
     assert abs(z[7]) < 1e-12 and abs(s["path_angle_dot"]) < 1e-12
-    steps = env._core.max_steps - moving
+    steps = env.core.max_steps - moving
     ref = solve_ivp(
         rhs, (0, steps * dt), z, args=(0.0,), method="DOP853", rtol=1e-11, atol=1e-12,
         t_eval=dt * np.arange(1, steps + 1),
@@ -174,7 +174,7 @@ def test_the_drive_stops_obeying_at_the_move_time_and_the_residual_swing_stays()
     obs, info = env.reset(seed=0)
     assert obs[8] == pytest.approx(2.0)
     amps, infos = [], []
-    for k in range(env.unwrapped._core.max_steps):
+    for k in range(env.unwrapped.core.max_steps):
         u = _quintic_action(env, k) if k < 100 else 1.0
         obs, reward, terminated, truncated, info = env.step(np.array([u], dtype=np.float32))
         amps.append(info["swing_amplitude"])

@@ -23,10 +23,42 @@ from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
 from crane_gym.envs.crane1d import Crane1DEnv
-from crane_gym.models import make_actuator, make_params, planar, rk4
+from crane_gym.models import make_params, planar, rk4
 
 DT = 0.05
 SUBSTEPS = 5
+
+
+class DrivenCrane:
+    """The 1D crane's plant under one drive (:class:`crane_gym.models.planar.PlanarPlant`,
+    :mod:`crane_gym.models.drives`), called on a state of shape (..., 4) and a command of
+    shape (...,): the equations under test."""
+
+    def __init__(self, actuator):
+        self.actuator = actuator
+
+    def _plant(self, p):
+        plant = planar.PlanarPlant(p)
+        return plant, plant.make_drives(self.actuator)
+
+    def derivative(self, state, command, p):
+        plant, drives = self._plant(p)
+        s = np.asarray(state, dtype=float)
+        rows = s.reshape(-1, 4)
+        c = np.broadcast_to(np.asarray(command, dtype=float), rows.shape[:1]).reshape(-1, 1)
+        return plant.derivative_driven(rows, c, drives).reshape(s.shape)
+
+    def command(self, u, state, p, dt):
+        plant, drives = self._plant(p)
+        q, qd = plant.driven(np.atleast_2d(state))
+        return drives[0].command(np.asarray(u, dtype=float)[:, None], q, qd, dt)[:, 0]
+
+    def linearize(self, p):
+        plant, drives = self._plant(p)
+        return plant.linearize(drives)
+
+
+make_actuator = DrivenCrane
 PAPER001_SUBSTEPS = Crane1DEnv(preset="paper001").substeps
 assert (SUBSTEPS, PAPER001_SUBSTEPS) == (Crane1DEnv().substeps, 12)
 

@@ -112,6 +112,22 @@ def test_the_same_method_on_the_hoisting_crane():
     assert played[2] < 5e-5  # the env's integration floor; the design's residual is below it
 
 
+def test_the_method_runs_on_the_mujoco_hoisting_crane():
+    """The controller reads the env's public face only, so MuJoCo's hoisting crane takes the
+    same design and plays it to the same residual swing (the two backends agree)."""
+    opts = {"distance": 1.2, "initial_length": 2.2, "target_length": 1.4}
+    k = int(round(9.0 / 0.05))
+    swing = {}
+    for backend in ("analytic", "mujoco"):
+        env = gym.make("CraneGym/HoistCrane-v0", backend=backend, task={"time_limit": 12.0})
+        policy = baselines.make("residual_vibration_input", env, iterations=1, move_time=9.0)
+        traj = evaluate(policy, env, n_episodes=1, options=opts).trajectories[0]
+        assert traj["trolley_x"][k] == pytest.approx(1.2, abs=1e-6)
+        swing[backend] = math.degrees(traj["swing_amplitude"][k])
+    assert swing["mujoco"] == pytest.approx(policy.design.residuals[1] * 180 / math.pi, abs=5e-5)
+    assert swing["mujoco"] == pytest.approx(swing["analytic"], abs=1e-5)
+
+
 def test_bad_input_gives_clear_errors():
     env = gym.make("CraneGym/PathPendulum-v0")
     with pytest.raises(ValueError, match="'residual_vibration_input' covers HoistCrane, PathPendulum only"):

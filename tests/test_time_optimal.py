@@ -67,7 +67,7 @@ def test_policy_on_the_nonlinear_plant(actuator):
     result = crane_gym.evaluate(policy, env, n_episodes=2, options=[{"distance": 1.8}, {"distance": -2.2}])
     for ep, traj, distance in zip(result.episodes, result.trajectories, (1.8, -2.2)):
         bound = time_optimal_bound(P, distance, 0.15)
-        commands, states = time_optimal_commands(env.unwrapped.actuator, P, distance, 0.15)
+        commands, states = time_optimal_commands(env.unwrapped.drives[0], P, distance, 0.15)
         np.testing.assert_allclose(states[-1], [distance, 0, 0, 0], atol=1e-7)
         assert ep["success"]
         assert ep["position_error"] < 0.01

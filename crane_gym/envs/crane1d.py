@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from crane_gym.envs.planar_core import PlanarTransferCore
+from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
 
 
@@ -106,7 +106,7 @@ class Crane1DEnv(TransferEnv):
     * v0: initial version.
     """
 
-    core_cls = PlanarTransferCore
+    core_factory = factories.crane1d
 
 
 class Crane1DVectorEnv(TransferVectorEnv):
@@ -114,4 +114,4 @@ class Crane1DVectorEnv(TransferVectorEnv):
     ``num_envs``. See :class:`~crane_gym.envs.shell.TransferVectorEnv` for seeding and
     autoreset."""
 
-    core_cls = PlanarTransferCore
+    core_factory = factories.crane1d

@@ -3,8 +3,8 @@ pendulum."""
 
 from __future__ import annotations
 
+from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
-from crane_gym.envs.spatial_core import SpatialTransferCore
 
 
 class Crane2DEnv(TransferEnv):
@@ -100,10 +100,10 @@ class Crane2DEnv(TransferEnv):
       002's gantry preset with the torque drive).
     """
 
-    core_cls = SpatialTransferCore
+    core_factory = factories.crane2d
 
 
 class Crane2DVectorEnv(TransferVectorEnv):
     """``num_envs`` copies of :class:`Crane2DEnv` simulated as one batch."""
 
-    core_cls = SpatialTransferCore
+    core_factory = factories.crane2d

@@ -3,7 +3,7 @@ the transfer."""
 
 from __future__ import annotations
 
-from crane_gym.envs.hoist_core import make_hoist_core
+from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
 
 
@@ -109,10 +109,10 @@ class HoistCraneEnv(TransferEnv):
     * v0: initial version (planar or two axes; acceleration and velocity drives).
     """
 
-    core_cls = staticmethod(make_hoist_core)
+    core_factory = factories.hoist_crane
 
 
 class HoistCraneVectorEnv(TransferVectorEnv):
     """``num_envs`` copies of :class:`HoistCraneEnv` simulated as one batch."""
 
-    core_cls = staticmethod(make_hoist_core)
+    core_factory = factories.hoist_crane

@@ -3,7 +3,7 @@ while its string length follows the head's travel."""
 
 from __future__ import annotations
 
-from crane_gym.envs.path_core import PathTransferCore
+from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
 
 
@@ -97,10 +97,10 @@ class PathPendulumEnv(TransferEnv):
     * v0: initial version.
     """
 
-    core_cls = PathTransferCore
+    core_factory = factories.path_pendulum
 
 
 class PathPendulumVectorEnv(TransferVectorEnv):
     """``num_envs`` copies of :class:`PathPendulumEnv` simulated as one batch."""
 
-    core_cls = PathTransferCore
+    core_factory = factories.path_pendulum

@@ -1,8 +1,18 @@
-"""Thin Gymnasium shells around a :class:`~crane_gym.envs.transfer_core.TransferCore`:
-one for the single env, one for the native vector env."""
+"""Thin Gymnasium faces of a :class:`~crane_gym.envs.transfer_core.TransferCore`: one for
+the single env, one for the native vector env. Each crane's env sets ``core_factory`` (a
+function of :mod:`crane_gym.envs.factories`) and writes the docstring.
+
+The public face controllers and trainers use, on the unwrapped env: ``plant`` (the crane's
+equations, :mod:`crane_gym.models`), ``drives`` (one :class:`~crane_gym.models.drives.Drive`
+per driven coordinate), ``observation_names`` (the observation's layout, to index it by
+name), ``params`` and ``nominal_params`` (the parameters; the same today), ``dt``,
+``substeps``, ``actuator`` (the drive's name), ``task``, ``backend`` and ``core`` (the batched
+core itself).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -15,7 +25,7 @@ from gymnasium.vector.utils import batch_space
 from crane_gym.envs.transfer_core import TransferCore, check_actions
 from crane_gym.render.gl import has_display
 
-#: Physics backends: the analytic equations (RK4) or MuJoCo (:mod:`crane_gym.envs.mujoco_core`).
+#: Physics backends: the analytic equations (RK4) or MuJoCo (:mod:`crane_gym.envs.mujoco_integrator`).
 BACKENDS = ("analytic", "mujoco")
 
 
@@ -33,22 +43,83 @@ def _check_render_mode(render_mode: str | None, allowed: tuple[str, ...] = ()) -
         )
 
 
-def _make_core(core_cls: type[TransferCore], backend: str, n: int, kwargs: dict[str, Any]) -> TransferCore:
+def _make_core(
+    factory: Callable[..., TransferCore], backend: str, n: int, kwargs: dict[str, Any]
+) -> TransferCore:
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
-    if backend == "mujoco":
-        from crane_gym.envs.mujoco_core import mujoco_core_for
-
-        core_cls = mujoco_core_for(core_cls)
-    return core_cls(n, **kwargs)
+    return factory(n, backend=backend, **kwargs)
 
 
-class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
-    """A single crane env; subclasses set ``core_cls`` and write the docstring.
+class CoreFace:
+    """The public face of a core-backed env (single or vector): read-only views of the
+    core's plant, drives and settings."""
+
+    _core: TransferCore
+
+    @property
+    def core(self) -> TransferCore:
+        """The batched transfer core this env is a face of."""
+        return self._core
+
+    @property
+    def plant(self):
+        """The crane's equations (:class:`~crane_gym.models.plant.Plant`)."""
+        return self._core.plant
+
+    @property
+    def drives(self):
+        """One drive per driven coordinate (:mod:`crane_gym.models.drives`)."""
+        return self._core.drives
+
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """Names of the observation's entries, in order."""
+        return self._core.observation_names
+
+    @property
+    def params(self):
+        """The crane's physical parameters."""
+        return self._core.params
+
+    @property
+    def nominal_params(self):
+        """The parameters a designer knows (what controllers are designed on)."""
+        return self._core.params
+
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+        return self._core.dt
+
+    @property
+    def substeps(self) -> int:
+        """Integrator steps per control period."""
+        return self._core.substeps
+
+    @property
+    def actuator(self) -> str:
+        """The drives' actuator name (``"acceleration"``, ``"velocity"``, ``"force"``,
+        ``"torque"``)."""
+        return self._core.actuator
+
+    @property
+    def task(self):
+        """The task settings."""
+        return self._core.task
+
+    @property
+    def backend(self) -> str:
+        """The physics backend: ``"analytic"`` or ``"mujoco"``."""
+        return self._core.backend
+
+
+class TransferEnv(CoreFace, gym.Env[np.ndarray, np.ndarray]):
+    """A single crane env; subclasses set ``core_factory`` and write the docstring.
 
     ``backend`` picks the physics (:data:`BACKENDS`): ``"analytic"`` (default) integrates
     the crane's equations with RK4; ``"mujoco"`` simulates the same crane as an MJCF model
-    built from the parameters (:mod:`crane_gym.envs.mujoco_core`), with the same spaces,
+    built from the parameters (:mod:`crane_gym.envs.mujoco_integrator`), with the same spaces,
     reward and ``state_dict()`` -- an independent check of the physics. ``render_mode``
     ``"rgb_array"`` returns ``(height, width, 3)`` frames (default 400 x 640) drawn by
     MuJoCo, headless through EGL when there is no display; ``"human"`` opens a window and
@@ -60,7 +131,7 @@ class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
         "render_modes": ["human", "rgb_array"] if has_display() else ["rgb_array"],
         "render_fps": 20,
     }
-    core_cls: ClassVar[type[TransferCore]]
+    core_factory: ClassVar[Callable[..., TransferCore]]
 
     def __init__(
         self,
@@ -75,39 +146,13 @@ class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
             from crane_gym.render.viewer import check_human_display
 
             check_human_display()
-        self._core = _make_core(self.core_cls, backend, 1, kwargs)
-        self.backend = backend
+        self._core = _make_core(type(self).core_factory, backend, 1, kwargs)
         self.observation_space, self.action_space = _spaces(self._core)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": 1.0 / self._core.dt}
         self._render_size = (width, height)
         self._renderer: Any = None
         self._needs_reset = True
-
-    @property
-    def params(self):
-        """The crane's physical parameters."""
-        return self._core.params
-
-    @property
-    def dt(self) -> float:
-        """Control period [s]."""
-        return self._core.dt
-
-    @property
-    def substeps(self) -> int:
-        """RK4 steps per control period."""
-        return self._core.substeps
-
-    @property
-    def actuator(self):
-        """The actuator model in use."""
-        return self._core.actuator
-
-    @property
-    def task(self):
-        """The task settings."""
-        return self._core.task
 
     def state_dict(self) -> dict[str, float]:
         """Physical state by name in SI units, ``z`` up from the pivot."""
@@ -151,8 +196,8 @@ class TransferEnv(gym.Env[np.ndarray, np.ndarray]):
         super().close()
 
 
-class TransferVectorEnv(VectorEnv):
-    """``num_envs`` cranes simulated as one batch; subclasses set ``core_cls``.
+class TransferVectorEnv(CoreFace, VectorEnv):
+    """``num_envs`` cranes simulated as one batch; subclasses set ``core_factory``.
 
     Sub-env ``i`` reset with seed ``s`` draws exactly what a single env reset with seed
     ``s + i`` draws, so a vector env and ``num_envs`` single envs give identical
@@ -163,7 +208,7 @@ class TransferVectorEnv(VectorEnv):
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
-    core_cls: ClassVar[type[TransferCore]]
+    core_factory: ClassVar[Callable[..., TransferCore]]
 
     def __init__(
         self, num_envs: int = 1, render_mode: str | None = None, backend: str = "analytic", **kwargs: Any
@@ -172,19 +217,13 @@ class TransferVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         _check_render_mode(render_mode)
         self.num_envs = int(num_envs)
-        self._core = _make_core(self.core_cls, backend, self.num_envs, kwargs)
+        self._core = _make_core(type(self).core_factory, backend, self.num_envs, kwargs)
         self.single_observation_space, self.single_action_space = _spaces(self._core)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.render_mode = render_mode
         self._rngs: list[np.random.Generator] | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
-
-    params = TransferEnv.params
-    dt = TransferEnv.dt
-    actuator = TransferEnv.actuator
-    substeps = TransferEnv.substeps
-    task = TransferEnv.task
 
     def state_dict(self, index: int = 0) -> dict[str, float]:
         """Physical state of sub-env ``index``."""

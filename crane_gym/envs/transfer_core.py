@@ -1,33 +1,33 @@
-"""Batched rest-to-rest transfer, shared by every crane's single and vector env.
+r"""The batched rest-to-rest transfer, shared by every crane's single env, vector env and the
+SB3 adapter: :class:`TransferCore`, composed of a plant, its drives, a task and an
+integrator.
 
-Everything an env step does -- actuator mapping, integration, settling, reward,
+How a step flows::
+
+    action --Drive.command--> command --Plant.derivative(state, accel, external_force)--> integrator
+                                                                   (RK4 | MuJoCo)
+    observation <--Plant.observe-- true state --> reward, settling, metrics
+
+Everything an env step does -- the drives' commands, integration, settling, reward,
 observation -- lives here once, for ``n`` cranes at a time; the Gymnasium classes are thin
-shells around it (the single env is ``n = 1``). A crane subclasses :class:`TransferCore`
-and supplies its equations through the hooks marked below.
+faces of it (the single env is ``n = 1``). A crane is a :class:`~crane_gym.models.plant.Plant`
+plus its registration (:mod:`crane_gym.envs.factories`); nothing here is specific to one.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from crane_gym.errors import SimulationDivergedError
+from crane_gym.models.drives import Drive, same_drive
 from crane_gym.models.integrators import rk4
+from crane_gym.models.plant import Plant
 from crane_gym.reward import potential
 from crane_gym.tasks import TransferTask
-
-#: Largest RK4 step, as a fraction of a swing radian (``h * omega``), chosen by default:
-#: it keeps the energy drift below 1e-6 over 60 s and the angle within 1e-4 rad of a
-#: tight reference over 30 s on every preset.
-MAX_STEP_PHASE = 0.025
-
-
-def default_substeps(dt: float, omega: float) -> int:
-    """RK4 steps per control period so that ``(dt / substeps) * omega <= MAX_STEP_PHASE``."""
-    return max(1, math.ceil(dt * omega / MAX_STEP_PHASE - 1e-9))
 
 
 def check_period(dt: float, substeps: int) -> None:
@@ -69,115 +69,193 @@ def crane_kind(env: Any) -> str:
     ValueError
         When ``env`` is not a crane-gym env.
     """
-    core = getattr(getattr(env, "unwrapped", None), "_core", None)
-    if not isinstance(core, TransferCore):
+    plant = getattr(getattr(env, "unwrapped", None), "plant", None)
+    if not isinstance(plant, Plant):
         raise ValueError(f"expected a crane-gym env, got {env!r}")
-    return core.kind
+    return plant.kind
+
+
+class RK4Integrator:
+    """The analytic backend: ``substeps`` classical Runge-Kutta steps of the plant's
+    equations per control period (:func:`crane_gym.models.integrators.rk4`)."""
+
+    name = "analytic"
+
+    def attach(self, core: TransferCore) -> None:
+        """Nothing to build: RK4 reads the core's plant, drives and period."""
+
+    def advance(self, core: TransferCore, state: NDArray, command: NDArray, force: NDArray | None) -> NDArray:
+        """States after one control period under the held command and external force."""
+        return rk4(lambda y: core.derivative(y, command, force), state, core.dt, core.substeps)
+
+
+def make_integrator(backend: str) -> Any:
+    """The integrator of a backend name: ``"analytic"`` (RK4) or ``"mujoco"``."""
+    if backend == "analytic":
+        return RK4Integrator()
+    if backend == "mujoco":
+        from crane_gym.envs.mujoco_integrator import MujocoIntegrator
+
+        return MujocoIntegrator()
+    raise ValueError(f"unknown backend {backend!r}; allowed: analytic, mujoco")
 
 
 class TransferCore:
-    """``n`` cranes doing rest-to-rest transfers; subclasses define the crane.
+    """``n`` cranes doing rest-to-rest transfers: a plant, its drives, a task and an
+    integrator, composed.
 
-    Subclass hooks: ``state_names``, ``observation_names``, ``action_dim`` and the methods
-    ``_start``, ``_command``, ``_derivative``, ``error_vector``, ``trolley_velocity``,
-    ``swing_angle``, ``_amplitude_of``, ``rope_length``, ``observation_bounds``,
-    ``observe`` and ``state_dict``.
+    Parameters
+    ----------
+    n : int
+        Number of cranes.
+    plant : Plant
+        The crane's equations (:mod:`crane_gym.models`).
+    drives : tuple of Drive
+        One drive per driven coordinate of the plant (:attr:`Plant.axes`).
+    task : TransferTask
+        The task settings.
+    dt : float
+        Control period [s].
+    substeps : int, optional
+        Integrator steps per control period; default the plant's
+        (:meth:`Plant.default_substeps`).
+    integrator : str or object
+        ``"analytic"`` (RK4), ``"mujoco"``, or an object with ``attach(core)`` and
+        ``advance(core, state, command, force)``.
+
+    Attributes
+    ----------
+    external_force : ndarray, shape (n, 3)
+        Force on each payload [N], world frame, held over every period until changed (the
+        seam for wind and pushes); zero by default.
     """
 
-    state_names: ClassVar[tuple[str, ...]]
-    observation_names: ClassVar[tuple[str, ...]]
-    action_dim: ClassVar[int]
-    #: Which crane family this is, as :func:`crane_kind` reports it: ``"1d"``, ``"2d"``,
-    #: ``"hoist"`` or ``"path"``.
-    kind: ClassVar[str]
-
-    def __init__(self, n: int, params: Any, dt: float, substeps: int | None, task: TransferTask) -> None:
-        if substeps is None and isinstance(dt, (int, float)) and math.isfinite(dt):
-            substeps = default_substeps(dt, params.omega)
+    def __init__(
+        self,
+        n: int,
+        plant: Plant,
+        drives: tuple[Drive, ...],
+        task: TransferTask,
+        dt: float,
+        substeps: int | None = None,
+        integrator: Any = "analytic",
+    ) -> None:
+        drives = tuple(drives)
+        if len(drives) != plant.target_dim:
+            raise ValueError(f"{type(plant).__name__} needs {plant.target_dim} drives, got {len(drives)}")
+        kinds = {d.kind for d in drives}
+        if len(kinds) != 1:
+            raise ValueError(f"drives must be all kinematic or all force drives, got {drives!r}")
+        if substeps is None and isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 1.0:
+            substeps = plant.default_substeps(dt)
         check_period(dt, substeps)
-        self.params = params
+        self.plant = plant
+        self.drives = drives
+        self.params = plant.params
+        self.kind = plant.kind
+        self.state_names = plant.state_names
+        self.observation_names = plant.observation_names
+        self.action_dim = len(drives)
         self.dt = float(dt)
         self.substeps = int(substeps)
         self.task = task
         self.max_steps = int(round(task.time_limit / self.dt))
         self.hold_steps = int(math.ceil(task.hold_time / self.dt - 1e-9))
         self.n = n
-        self.state = np.zeros((n, len(self.state_names)))
-        self.target = np.zeros((n, self.target_dim))
+        self.state = np.tile(plant.rest_state(), (n, 1))
+        self.target = np.zeros((n, plant.target_dim))
         self.steps = np.zeros(n, dtype=np.int64)
         self.settled_steps = np.full(n, -1, dtype=np.int64)
         self.phi = np.zeros(n)
+        #: Time from which each crane's drives brake and hold, ignoring the action [s]
+        #: (a task's ``move_time``; infinite otherwise).
+        self.hold_time = np.full(n, np.inf)
+        self.external_force = np.zeros((n, 3))
+        self._force_driven = drives[0].kind == "force"
+        self._uniform = same_drive(drives)
+        self.integrator = make_integrator(integrator) if isinstance(integrator, str) else integrator
+        self.backend = getattr(self.integrator, "name", type(self.integrator).__name__)
+        self.integrator.attach(self)
 
-    # -- hooks ---------------------------------------------------------------------------
-    target_dim: ClassVar[int] = 1
+    @property
+    def actuator(self) -> str:
+        """The actuator name of the drives (the trolley's)."""
+        return self.drives[0].name
 
-    def _start(self, i: int, task: dict[str, Any]) -> None:
-        """Set ``state[i]`` and ``target[i]`` for a sampled task."""
-        raise NotImplementedError
+    # -- the step's parts --------------------------------------------------------------------
+    def command(self, u: NDArray) -> NDArray:
+        """Physical commands held over the period, (n, axes), for actions ``u`` (n, axes)."""
+        q, qd = self.plant.driven(self.state)
+        drive = self._uniform
+        if drive is not None:
+            cmd = drive.command(u, q, qd, self.dt)
+        else:
+            cmd = np.column_stack(
+                [d.command(u[:, k], q[:, k], qd[:, k], self.dt) for k, d in enumerate(self.drives)]
+            )
+        if np.isfinite(self.hold_time).any():
+            hold = self.steps * self.dt >= self.hold_time - 1e-9
+            if hold.any():
+                brake = np.column_stack([d.brake(qd[:, k], self.dt) for k, d in enumerate(self.drives)])
+                cmd = np.where(hold[:, None], brake, cmd)
+        return cmd
 
-    def _command(self, u: NDArray) -> Any:
-        """Physical command held over the period, for actions ``u`` of shape (n, action_dim)."""
-        raise NotImplementedError
+    def derivative(self, y: NDArray, command: NDArray, force: NDArray | None = None) -> NDArray:
+        """State derivative in states ``y`` under the held ``command`` and external force."""
+        drive = self._uniform
+        if drive is None or self._force_driven:
+            return self.plant.derivative_driven(y, command, self.drives, force)
+        # Identical axes step as one array.
+        return self.plant.derivative(y, drive.acceleration(self.plant.driven(y)[1], command), force)
 
-    def _derivative(self, y: NDArray, command: Any) -> NDArray:
-        """State derivative under the held command."""
-        raise NotImplementedError
+    def _force(self) -> NDArray | None:
+        return self.external_force if self.external_force.any() else None
 
-    def _integrate(self, command: Any) -> NDArray:
-        """States after one control period under the held command: ``substeps`` RK4 steps
-        of :meth:`_derivative` (another simulator may replace this)."""
-        return rk4(lambda y: self._derivative(y, command), self.state, self.dt, self.substeps)
-
+    # -- what the metrics read ---------------------------------------------------------------
     def error_vector(self) -> NDArray:
         """Position minus target, shape (n, target_dim) [m]."""
-        raise NotImplementedError
+        return self.plant.error(self.state, self.target)
 
     def trolley_velocity(self) -> NDArray:
-        """Trolley velocity, shape (n, target_dim) [m/s]."""
-        raise NotImplementedError
+        """Velocity of the driven coordinates, shape (n, target_dim) [m/s]."""
+        return self.plant.velocity(self.state)
 
     def swing_angle(self) -> NDArray:
         """Rope angle from the vertical, shape (n,) [rad]."""
-        raise NotImplementedError
+        return self.plant.swing_angle(self.state)
 
     def swing_amplitude(self) -> NDArray:
         """Swing amplitude, shape (n,) [rad]."""
-        return self._amplitude_of(self.state)
-
-    def _amplitude_of(self, state: NDArray) -> NDArray:
-        """Swing amplitude of the given states, shape (n,) [rad]."""
-        raise NotImplementedError
-
-    def observation_bounds(self) -> NDArray:
-        """Bounds ``high`` (``low = -high``) that no observation can exceed, shape (obs,)."""
-        raise NotImplementedError
-
-    def speed_bound(self) -> float:
-        """Largest trolley speed reachable within the time limit [m/s] (per axis)."""
-        return self.params.max_speed
-
-    def travel_bound(self) -> float:
-        """Largest position error reachable within the time limit [m] (per axis)."""
-        return self.task.max_distance + self.speed_bound() * self.task.time_limit
+        return self.plant.swing_amplitude(self.state)
 
     def rope_length(self) -> NDArray:
         """Rope length, shape (n,) [m]."""
-        raise NotImplementedError
+        return self.plant.rope_length(self.state)
 
-    #: The states the rigid-rope model describes, as said in the divergence error.
-    model_range: ClassVar[str] = "swing amplitude below 90 deg"
-
-    def _out_of_model(self, state: NDArray) -> NDArray:
-        """Which states have left the model's range. A swing amplitude of 90 deg or more
-        would lift the payload above the pivot's level, where a real rope goes slack and a
-        rigid-rope model no longer describes a crane; in practice it is also the mark of a
-        blown-up step. The bound keeps every observation inside the observation space."""
-        return self._amplitude_of(state) >= np.pi / 2
-
-    # -- shared ----------------------------------------------------------------------------
     def position_error(self) -> NDArray[np.float64]:
         """Distance to the target [m]."""
         return np.linalg.norm(self.error_vector(), axis=1)
+
+    def speed_bound(self) -> float:
+        """Largest speed of a driven coordinate reachable within the time limit [m/s]."""
+        return self.plant.speed_bound(self.drives, self.task.time_limit)
+
+    def observation_bounds(self) -> NDArray:
+        """Bounds ``high`` (``low = -high``) that no observation can exceed, shape (obs,)."""
+        return self.plant.observation_bounds(self.drives, self.task, self.dt)
+
+    def observe(self) -> NDArray[np.float32]:
+        """Observations, shape (n, obs), layout :attr:`observation_names`."""
+        time_left = np.maximum(self.hold_time - self.steps * self.dt, 0.0)
+        return self.plant.observe(self.state, self.error_vector(), time_left).astype(np.float32)
+
+    def state_dict(self, i: int) -> dict[str, float]:
+        """Physical state of crane ``i`` by name, SI units, ``z`` up from the pivot."""
+        out = {"time": float(self.steps[i] * self.dt)}
+        out.update(self.plant.state_dict(self.state[i], self.target[i]))
+        if math.isfinite(self.hold_time[i]):
+            out["move_time"] = float(self.hold_time[i])
+        return out
 
     def signals(self) -> dict[str, NDArray]:
         """What the metrics read, per crane: ``time`` [s], ``position_error`` [m],
@@ -195,10 +273,12 @@ class TransferCore:
             sig["position_error"], sig["swing_amplitude"], self.rope_length(), self.params.max_speed
         )
 
+    # -- episodes ----------------------------------------------------------------------------
     def reset_one(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
         """Start a new transfer for crane ``i``; returns the task drawn."""
         task = self.task.sample(rng, options)
-        self._start(i, task)
+        self.state[i], self.target[i] = self.plant.start(task)
+        self.hold_time[i] = task.get("move_time", np.inf)
         self.steps[i] = 0
         self.settled_steps[i] = -1
         sig = self.signals()
@@ -215,16 +295,16 @@ class TransferCore:
     def step(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
         """Advance all cranes by one control period under normalized actions ``u``
         (n, action_dim). Returns reward, terminated, truncated and per-crane info arrays."""
-        new = self._integrate(self._command(u))
+        new = self.integrator.advance(self, self.state, self.command(u), self._force())
         bad = ~np.all(np.isfinite(new), axis=1)
-        bad[~bad] = self._out_of_model(new[~bad])
+        bad[~bad] = self.plant.out_of_model(new[~bad], self.dt)
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
             raise SimulationDivergedError(
                 f"simulation diverged at step {int(self.steps[i]) + 1} of crane {i}: state "
                 f"{dict(zip(self.state_names, self.state[i].tolist()))} became "
                 f"{new[i].tolist()} under action {u[i].tolist()} (finite with "
-                f"{self.model_range} allowed); try a shorter dt or more substeps (now {self.substeps})"
+                f"{self.plant.model_range} allowed); try a shorter dt or more substeps (now {self.substeps})"
             )
         self.state = new
         self.steps += 1

@@ -77,7 +77,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.models.parameters import PlanarCraneParams, _check_non_negative, _check_positive
+from crane_gym.models import mjcf, spatial
+from crane_gym.models.drives import Drive, TorqueDrive, trolley_drive
+from crane_gym.models.parameters import (
+    PlanarCraneParams,
+    _check_non_negative,
+    _check_positive,
+    with_overrides,
+)
 
 X, X_DOT, Y, Y_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT, TORSION = range(9)
 STATE_NAMES = (
@@ -244,12 +251,7 @@ def make_gantry_params(
     """
     if preset not in GANTRY_PRESETS:
         raise ValueError(f"unknown gantry preset {preset!r}; allowed: {sorted(GANTRY_PRESETS)}")
-    params = GANTRY_PRESETS[preset]
-    if overrides:
-        if not isinstance(overrides, dict):
-            raise TypeError(f"params must be a dict of field overrides, got {type(overrides).__name__}")
-        params = params.replace(**overrides)
-    return params
+    return with_overrides(GANTRY_PRESETS[preset], overrides)
 
 
 def _terms(a: Any, ad: Any, b: Any, bd: Any, phi: Any, p: GantryCraneParams, sin: Any, cos: Any) -> tuple:
@@ -278,16 +280,20 @@ def _terms(a: Any, ad: Any, b: Any, bd: Any, phi: Any, p: GantryCraneParams, sin
     )
 
 
-def _stiff(s: Any, ax: Any, ay: Any, p: GantryCraneParams, sin: Any, cos: Any) -> tuple:
+def _stiff(s: Any, ax: Any, ay: Any, p: GantryCraneParams, sin: Any, cos: Any, ext: Any = None) -> tuple:
     M_aa, M_xa, M_xb, M_yb, f_a, f_b, _, _, phid = _terms(s[4], s[5], s[6], s[7], s[8], p, sin, cos)
+    if ext is not None:
+        f_a, f_b = f_a + ext[2], f_b + ext[3]
     J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
     add = (f_a - M_xa * ax) / M_aa
     bdd = (f_b - M_xb * ax - M_yb * ay) / J
     return (s[1], ax, s[3], ay, s[5], add, s[7], bdd, phid)
 
 
-def _torque(s: Any, tx: Any, ty: Any, p: GantryCraneParams, sin: Any, cos: Any) -> tuple:
+def _torque(s: Any, tx: Any, ty: Any, p: GantryCraneParams, sin: Any, cos: Any, ext: Any = None) -> tuple:
     M_aa, xa, xb, yb, f_a, f_b, h_x, h_y, phid = _terms(s[4], s[5], s[6], s[7], s[8], p, sin, cos)
+    if ext is not None:
+        h_x, h_y, f_a, f_b = h_x + ext[0], h_y + ext[1], f_a + ext[2], f_b + ext[3]
     J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
     Mx, My = p.mass_x, p.mass_y
     hx = tx / p.drum_radius_x + h_x
@@ -303,35 +309,62 @@ def _torque(s: Any, tx: Any, ty: Any, p: GantryCraneParams, sin: Any, cos: Any) 
     return (s[1], (hx - xa * add - xb * bdd) / Mx, s[3], (hy - yb * bdd) / My, s[5], add, s[7], bdd, phid)
 
 
-def _evaluate(rows: Any, state: ArrayLike, u1: ArrayLike, u2: ArrayLike, p: GantryCraneParams) -> NDArray:
+def generalized_external_force(state: ArrayLike, force: NDArray, p: GantryCraneParams) -> tuple:
+    r"""Generalized forces ``(Q_x, Q_y, Q_alpha, Q_beta)`` of a force :math:`F` [N] on the
+    payload's centre ``p = P + l e``: :math:`Q_x = F_x`, :math:`Q_y = F_y`,
+    :math:`Q_\alpha = l \cos\beta (-F_x \cos\alpha + F_z \sin\alpha)`,
+    :math:`Q_\beta = l (F_x \sin\alpha \sin\beta - F_y \cos\beta + F_z \cos\alpha \sin\beta)`."""
     s = np.asarray(state, dtype=float)
+    a, b = s[..., ALPHA], s[..., BETA]
+    sa, ca, sb, cb = np.sin(a), np.cos(a), np.sin(b), np.cos(b)
+    fx, fy, fz = force[..., 0], force[..., 1], force[..., 2]
+    l = p.rope_length
+    return fx, fy, l * cb * (-fx * ca + fz * sa), l * (fx * sa * sb - fy * cb + fz * ca * sb)
+
+
+def _evaluate(
+    rows: Any, state: ArrayLike, u1: ArrayLike, u2: ArrayLike, p: GantryCraneParams, force: NDArray | None
+) -> NDArray:
+    s = np.asarray(state, dtype=float)
+    ext = None if force is None else generalized_external_force(s, np.asarray(force, dtype=float), p)
     if s.size == 9:
         # One crane: floats and math are several times faster than numpy on size-1 arrays.
+        if ext is not None:
+            ext = tuple(float(np.asarray(q).reshape(-1)[0]) for q in ext)
         out = rows(s.reshape(-1).tolist(), float(np.asarray(u1).reshape(-1)[0]),
-                   float(np.asarray(u2).reshape(-1)[0]), p, math.sin, math.cos)  # fmt: skip
+                   float(np.asarray(u2).reshape(-1)[0]), p, math.sin, math.cos, ext)  # fmt: skip
         return np.array(out).reshape(s.shape)
     cols = [s[..., i] for i in range(9)]
-    out = rows(cols, np.asarray(u1, dtype=float), np.asarray(u2, dtype=float), p, np.sin, np.cos)
+    out = rows(cols, np.asarray(u1, dtype=float), np.asarray(u2, dtype=float), p, np.sin, np.cos, ext)
     return np.stack(np.broadcast_arrays(*out), axis=-1)
 
 
 def derivative_stiff(
-    state: ArrayLike, accel_x: ArrayLike, accel_y: ArrayLike, p: GantryCraneParams
+    state: ArrayLike,
+    accel_x: ArrayLike,
+    accel_y: ArrayLike,
+    p: GantryCraneParams,
+    force: NDArray | None = None,
 ) -> NDArray:
     """State derivative with the cart accelerations given (stiff drives) [SI]; ``state``
-    shape (..., 9), the accelerations broadcast against its leading axes."""
-    return _evaluate(_stiff, state, accel_x, accel_y, p)
+    shape (..., 9), the accelerations broadcast against its leading axes; ``force`` the
+    external force on the payload (..., 3) [N] (:func:`generalized_external_force`)."""
+    return _evaluate(_stiff, state, accel_x, accel_y, p, force)
 
 
 def derivative_torque(
-    state: ArrayLike, torque_x: ArrayLike, torque_y: ArrayLike, p: GantryCraneParams
+    state: ArrayLike,
+    torque_x: ArrayLike,
+    torque_y: ArrayLike,
+    p: GantryCraneParams,
+    force: NDArray | None = None,
 ) -> NDArray:
     """State derivative under motor torques ``T1`` (trolley), ``T2`` (girder) [N m].
 
     The cart rows are eliminated (Schur complement of the mass matrix), leaving a 2x2
     positive-definite system in the swing accelerations.
     """
-    return _evaluate(_torque, state, torque_x, torque_y, p)
+    return _evaluate(_torque, state, torque_x, torque_y, p, force)
 
 
 def energy(state: ArrayLike, p: GantryCraneParams) -> NDArray:
@@ -487,3 +520,112 @@ def paper_spherical_derivative(
     )
     thdd, psdd, xdd_l, ydd_l = np.linalg.solve(A, rhs)
     return np.array([xd, xdd_l * l, yd, ydd_l * l, thd, thdd, psd, psdd, psd * ct])
+
+
+class GantryPlant(spatial.SpatialPlant):
+    """Paper 002's gantry (``CraneGym/Crane2D-v0`` with ``preset="paper002"``): the 2D
+    crane with a rigid-body payload and rope torsion, the state gaining the torsion angle
+    (:data:`STATE_NAMES`). Drives: ``"torque"`` (default; motor torques through the drums,
+    the carts free), ``"acceleration"`` or ``"velocity"``.
+    """
+
+    state_names = STATE_NAMES
+    drive_names = ("torque", "acceleration", "velocity")
+
+    @property
+    def swing_length(self) -> float:
+        return self.params.pendulum_length
+
+    def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
+        name = self.check_actuator(actuator, "paper002")
+        p = self.params
+        if name == "torque":
+            return TorqueDrive(p.max_torque_x, p.drum_radius_x), TorqueDrive(p.max_torque_y, p.drum_radius_y)
+        drive = trolley_drive(name, p)
+        return drive, drive
+
+    def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
+        return derivative_stiff(state, accel[:, 0], accel[:, 1], self.params, external_force)
+
+    def derivative_forced(
+        self,
+        state: NDArray,
+        command: NDArray,
+        drives: tuple[Drive, ...],
+        external_force: NDArray | None = None,
+    ) -> NDArray:
+        return derivative_torque(state, command[:, 0], command[:, 1], self.params, external_force)
+
+    def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
+        """Per-axis speed bound [m/s]: ``max_speed`` for the stiff drives. Under torques
+        the momentum of an axis grows at most by ``F_max`` per second, and the cart moves
+        faster than the momentum's share by at most the swing's part,
+        ``|x'| <= F_max t_lim / M + m l (|alpha'| + |beta'|) / M``."""
+        if drives[0].kind != "force":
+            return self.params.max_speed
+        p = self.params
+        rate = np.sqrt(2.0) * p.omega / np.cos(spatial.BETA_LIMIT)
+        bounds = [
+            torque / r * time_limit / mass + p.payload_mass * p.rope_length * 2.0 * rate / mass
+            for torque, r, mass in (
+                (p.max_torque_x, p.drum_radius_x, p.mass_x),
+                (p.max_torque_y, p.drum_radius_y, p.mass_y),
+            )
+        ]
+        return float(max(bounds))
+
+    def _extra_state(self, state: NDArray) -> dict[str, float]:
+        # The payload's angular velocity about the rope: the torsion angle's rate.
+        out = {"torsion_dot": float(-state[ALPHA_DOT] * np.sin(state[BETA]))}
+        theta, psi = spherical_angles(state[ALPHA], state[BETA])
+        out.update({"theta": float(theta), "psi": float(psi)})
+        return out
+
+    def linearize(self, drives: tuple[Drive, ...], **point: Any) -> tuple[NDArray, NDArray]:
+        """:func:`linearize` (9x9, 9x2) for the drives; ``accel=(a_x, a_y)`` picks the
+        relative equilibrium of constant cart acceleration."""
+        return linearize(self.params, drives[0].name, **point)
+
+    def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
+        return mjcf.gantry_xml(self.params, drives[0].name, timestep)
+
+    def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
+        super().to_mujoco(state, data, sim)
+        sim.scratch["torsion"] = float(state[TORSION])
+
+    def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
+        return np.append(super().from_mujoco(data, sim), sim.scratch["torsion"])
+
+    def mujoco_advance(self, sim: Any, data: Any, command: NDArray) -> None:
+        """MuJoCo over one period, with the rope torsion beside it.
+
+        Paper 002's rope torsion ``phi`` (the rope twists at the payload's angular velocity
+        about the rope, ``phi' = w . e``, and resists with the torque ``-p phi e``) is not a
+        MuJoCo joint: ``phi`` is integrated beside MuJoCo, one MuJoCo step at a time by the
+        trapezoidal rule on MuJoCo's own ``w . e``, and applied as a torque on the payload
+        held over each step (first order in the step; the preset's ``p = 0.1 N m/rad``
+        against ``m g l = 2e5 N m`` makes its effect on the swing ~1e-6 of it).
+        """
+        mujoco, m = sim.mujoco, sim.model
+        h, p = m.opt.timestep, self.params.torsion_stiffness
+        body = sim.payload
+        velocity = np.zeros(6)
+
+        def twist_rate() -> tuple[float, NDArray]:
+            mujoco.mj_kinematics(m, data)
+            mujoco.mj_comPos(m, data)
+            mujoco.mj_comVel(m, data)
+            mujoco.mj_objectVelocity(m, data, mujoco.mjtObj.mjOBJ_BODY, body, velocity, 0)
+            rope = data.xipos[body] - data.xpos[body]
+            e = rope / np.linalg.norm(rope)
+            return float(velocity[:3] @ e), e
+
+        rate, e = twist_rate()
+        torsion = sim.scratch["torsion"]
+        for _ in range(sim.steps):
+            data.xfrc_applied[body, 3:] = -p * torsion * e
+            mujoco.mj_step(m, data)
+            new_rate, e = twist_rate()
+            torsion += 0.5 * h * (rate + new_rate)
+            rate = new_rate
+        sim.scratch["torsion"] = torsion

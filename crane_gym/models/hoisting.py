@@ -28,53 +28,19 @@ The two-axis variant (trolley and girder together) is the spherical pendulum of
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.models import planar, spatial
+from crane_gym.models import mjcf, planar, spatial
+from crane_gym.models.drives import Drive, hoist_drive, trolley_drive
 from crane_gym.models.parameters import PlanarCraneParams
+from crane_gym.models.plant import Plant, substeps_for
 
 X, X_DOT, THETA, THETA_DOT, L, L_DOT = range(6)
 STATE_NAMES = ("trolley_x", "trolley_x_dot", "theta", "theta_dot", "rope_length", "rope_length_dot")
-HOIST_DRIVES = ("acceleration", "velocity")
-
-
-def hoist_speed_window(length: ArrayLike, params: PlanarCraneParams) -> tuple[NDArray, NDArray]:
-    r"""Lowest and highest hoist speed allowed at rope length ``length`` [m/s].
-
-    Besides the speed limit, the hoist may approach the ends of its range no faster than it
-    can brake to a stop at ``hoist_max_accel``:
-    :math:`|\dot l| \le \sqrt{2 a_{max} d}` with ``d`` the distance to the end.
-    """
-    l = np.asarray(length, dtype=float)
-    a, v = params.hoist_max_accel, params.hoist_max_speed
-    up = np.minimum(v, np.sqrt(2.0 * a * np.maximum(params.max_rope_length - l, 0.0)))
-    down = np.minimum(v, np.sqrt(2.0 * a * np.maximum(l - params.min_rope_length, 0.0)))
-    return -down, up
-
-
-def hoist_command(
-    drive: str, u: ArrayLike, length: ArrayLike, length_dot: ArrayLike, params: PlanarCraneParams, dt: float
-) -> NDArray:
-    """Held hoist command for normalized actions ``u``.
-
-    ``"acceleration"``: ``l'' = u * hoist_max_accel``, clipped so that the speed at the
-    period's end lies in :func:`hoist_speed_window` (near an end of the rope range the
-    hoist brakes as hard as that takes). ``"velocity"``: the servo reference
-    ``u * hoist_max_speed``, clipped to the same window.
-    """
-    lo, hi = hoist_speed_window(length, params)
-    if drive == "acceleration":
-        v = np.asarray(length_dot, dtype=float)
-        return np.clip(np.asarray(u) * params.hoist_max_accel, (lo - v) / dt, (hi - v) / dt)
-    return np.clip(np.asarray(u) * params.hoist_max_speed, lo, hi)
-
-
-def hoist_accel(drive: str, length_dot: ArrayLike, command: ArrayLike, params: PlanarCraneParams) -> NDArray:
-    """Hoist acceleration ``l''`` [m/s^2] under the held command."""
-    if drive == "acceleration":
-        return np.asarray(command, dtype=float)
-    return (np.asarray(command) - np.asarray(length_dot)) / params.servo_time_constant
 
 
 def damping_rate(length: ArrayLike, params: PlanarCraneParams) -> NDArray:
@@ -233,3 +199,255 @@ def spatial_swing_amplitude(state: ArrayLike, params: PlanarCraneParams) -> NDAr
         s[..., SPATIAL_L],
         params.gravity,
     )
+
+
+SQRT2 = math.sqrt(2.0)
+OBSERVATION_NAMES = (
+    "position_error",
+    "trolley_x_dot",
+    "theta",
+    "theta_dot",
+    "rope_length",
+    "rope_length_dot",
+    "length_error",
+)
+SPATIAL_OBSERVATION_NAMES = (*spatial.OBSERVATION_NAMES[:8], *OBSERVATION_NAMES[4:])
+
+
+class HoistPlant(Plant):
+    """The crane with a hoist (``CraneGym/HoistCrane-v0``): trolley ``x`` and rope length
+    ``l``, each driven by the ``"acceleration"`` or ``"velocity"`` drive (the hoist's within
+    its speed window, :class:`~crane_gym.models.drives.HoistDrive`); the target is a
+    position and a rope length.
+
+    Subclass :class:`SpatialHoistPlant` adds the girder.
+    """
+
+    kind = "hoist"
+    state_names = STATE_NAMES
+    observation_names = OBSERVATION_NAMES
+    axes = ("x", "l")
+    drive_names = ("acceleration", "velocity")
+    model_range = "swing amplitude below 90 deg and the rope length within its range"
+    L, L_DOT = L, L_DOT
+
+    def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
+        name = self.check_actuator(actuator)
+        trolley = trolley_drive(name, self.params)
+        return (*(trolley,) * (len(self.axes) - 1), hoist_drive(name, self.params))
+
+    def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
+        out = state_derivative(state, accel[:, 0], accel[:, 1], self.params)
+        if external_force is not None:
+            out[:, THETA_DOT] += planar.external_swing_acceleration(
+                state[:, THETA], external_force, self.params.payload_mass, state[:, L]
+            )
+        return out
+
+    def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
+        return state[:, X : L + 1 : L - X], state[:, X_DOT : L_DOT + 1 : L_DOT - X_DOT]
+
+    def rest_state(self) -> NDArray:
+        state = np.zeros(len(self.state_names))
+        state[self.L] = self.params.rope_length  # cranes not yet reset hang at rest
+        return state
+
+    def check_lengths(self, sample: dict[str, Any]) -> None:
+        """``ValueError`` unless the drawn rope lengths lie in the hoist's range."""
+        p = self.params
+        for key in ("initial_length", "target_length"):
+            if not (p.min_rope_length <= sample[key] <= p.max_rope_length):
+                raise ValueError(
+                    f"reset option {key!r} must be within [{p.min_rope_length}, {p.max_rope_length}] m "
+                    f"(min_rope_length, max_rope_length), got {sample[key]}"
+                )
+
+    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
+        self.check_lengths(sample)
+        swing = (sample["initial_swing"], sample["initial_swing_rate"])
+        return (
+            np.array([0.0, 0.0, *swing, sample["initial_length"], 0.0]),
+            np.array([sample["distance"], sample["target_length"]]),
+        )
+
+    def swing_angle(self, state: NDArray) -> NDArray:
+        return np.abs(state[:, THETA])
+
+    def swing_amplitude(self, state: NDArray) -> NDArray:
+        return swing_amplitude(state, self.params)
+
+    def rope_length(self, state: NDArray) -> NDArray:
+        return state[:, self.L].copy()
+
+    def margin(self, dt: float) -> float:
+        """A hoist braking at the end of its range may overrun it by at most one period's
+        travel [m]; beyond that margin the state is outside the model."""
+        return self.params.hoist_max_speed * dt
+
+    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+        p, l, margin = self.params, state[:, self.L], self.margin(dt)
+        outside = (l < p.min_rope_length - margin) | (l > p.max_rope_length + margin)
+        return super().out_of_model(state, dt, speed_bound) | outside
+
+    def default_substeps(self, dt: float) -> int:
+        """Enough for ``h sqrt(g / min_rope_length) <= 0.025``, the fastest swing the hoist
+        can reach."""
+        return substeps_for(dt, math.sqrt(self.params.gravity / self.params.min_rope_length))
+
+    def length_bounds(self, dt: float) -> tuple[float, float, float, float]:
+        """Bounds of the rope length, hoist speed and length error, and of the swing rate
+        ``sqrt(2 g / l)`` that a swing amplitude below 90 deg allows at the shortest rope."""
+        p, margin = self.params, self.margin(dt)
+        l_hi = p.max_rope_length + margin
+        l_lo = p.min_rope_length - margin
+        rate = SQRT2 * math.sqrt(p.gravity / l_lo)
+        return l_hi, p.hoist_max_speed * (1.0 + 1e-6), l_hi - l_lo, rate
+
+    def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
+        l_hi, vh, span, rate = self.length_bounds(dt)
+        speed = self.speed_bound(drives, task.time_limit)
+        v = speed * (1.0 + 1e-6)
+        return np.array([self.travel_bound(task, speed), v, np.pi / 2, rate, l_hi, vh, span])
+
+    def _observe_with(self, state: NDArray, error: NDArray, cols: list[int]) -> NDArray:
+        k = len(self.axes) - 1
+        return np.column_stack((error[:, :k], state[:, cols], error[:, k]))
+
+    def observe(self, state: NDArray, error: NDArray, time_left: NDArray) -> NDArray:
+        return self._observe_with(state, error, [X_DOT, THETA, THETA_DOT, L, L_DOT])
+
+    def _target_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
+        out = {f"target_{axis}": float(target[k]) for k, axis in enumerate("xy"[: len(self.axes) - 1])}
+        out["target_rope_length"] = float(target[-1])
+        out["target_z"] = float(-target[-1])
+        out.update({name: float(v) for name, v in zip(self.state_names, state)})
+        return out
+
+    def state_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
+        out = self._target_dict(state, target)
+        px, pz, pvx, pvz = payload_kinematics(state)
+        out.update({"payload_x": float(px), "payload_z": float(pz)})
+        out.update({"payload_x_dot": float(pvx), "payload_z_dot": float(pvz)})
+        return out
+
+    def linearize(
+        self, drives: tuple[Drive, ...], rope_length_dot: float = 0.0, **point: Any
+    ) -> tuple[NDArray, NDArray]:
+        """Analytic ``A`` (6x6) and ``B`` (6x2) about the hanging payload (``theta = theta' =
+        0``) at rope length ``params.rope_length`` and hoist speed ``rope_length_dot``, with
+        trolley and hoist unaccelerated; inputs in the drives' physical units.
+
+        Hoisting enters through the swing's damping-like term ``-(2 l' / l + beta) theta'``:
+        paying out damps the linearized swing, reeling in excites it.
+        """
+        p = self.params
+        g, l = p.gravity, p.rope_length
+        XD, TH, THD, LD = X_DOT, THETA, THETA_DOT, L_DOT
+        A, B = np.zeros((6, 6)), np.zeros((6, 2))
+        A[X, XD] = A[TH, THD] = A[L, LD] = 1.0
+        A[THD, TH] = -g / l
+        A[THD, THD] = -2.0 * rope_length_dot / l - float(damping_rate(l, p))
+        if drives[0].name == "acceleration":
+            B[XD, 0], B[THD, 0], B[LD, 1] = 1.0, 1.0 / l, 1.0
+        else:
+            tau = p.servo_time_constant
+            A[XD, XD], A[THD, XD], A[LD, LD] = -1.0 / tau, -1.0 / (tau * l), -1.0 / tau
+            B[XD, 0], B[THD, 0], B[LD, 1] = 1.0 / tau, 1.0 / (tau * l), 1.0 / tau
+        return A, B
+
+    def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
+        return mjcf.hoist_xml(self.params, drives[0].name, timestep)
+
+    def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
+        # qpos = [x, theta, l - l0]: the hoist slide's zero is at params.rope_length.
+        l0 = self.params.rope_length
+        data.qpos[:] = (state[X], state[THETA], state[L] - l0)
+        data.qvel[:] = state[[X_DOT, THETA_DOT, L_DOT]]
+
+    def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
+        (x, th, dl), (xd, thd, ld) = data.qpos, data.qvel
+        return np.array([x, xd, th, thd, dl + self.params.rope_length, ld])
+
+
+class SpatialHoistPlant(HoistPlant):
+    """The hoisting crane with trolley, girder and hoist (``CraneGym/HoistCrane-v0`` with
+    ``axes=2``): the spherical pendulum of :mod:`crane_gym.models.spatial` on a rope of
+    changing length (:func:`spatial_state_derivative`)."""
+
+    state_names = SPATIAL_STATE_NAMES
+    observation_names = SPATIAL_OBSERVATION_NAMES
+    axes = ("x", "y", "l")
+    model_range = "swing amplitude below 90 deg, |beta| below 80 deg and the rope length within its range"
+    L, L_DOT = SPATIAL_L, SPATIAL_L_DOT
+
+    def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
+        out = spatial_state_derivative(state, accel[:, 0], accel[:, 1], accel[:, 2], self.params)
+        if external_force is not None:
+            add, bdd = spatial.external_swing_accelerations(
+                state[:, spatial.ALPHA], state[:, spatial.BETA], external_force, self.params.payload_mass,
+                state[:, SPATIAL_L],
+            )  # fmt: skip
+            out[:, spatial.ALPHA_DOT] += add
+            out[:, spatial.BETA_DOT] += bdd
+        return out
+
+    def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
+        cols = [spatial.X, spatial.Y, SPATIAL_L]
+        return state[:, cols], state[:, [spatial.X_DOT, spatial.Y_DOT, SPATIAL_L_DOT]]
+
+    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
+        self.check_lengths(sample)
+        (a, b), (ad, bd) = sample["initial_swing"], sample["initial_swing_rate"]
+        return (
+            np.array([0.0, 0.0, 0.0, 0.0, a, ad, b, bd, sample["initial_length"], 0.0]),
+            np.array([*sample["target"], sample["target_length"]]),
+        )
+
+    def swing_angle(self, state: NDArray) -> NDArray:
+        return spatial.swing_angle(state[:, spatial.ALPHA], state[:, spatial.BETA])
+
+    def swing_amplitude(self, state: NDArray) -> NDArray:
+        return spatial_swing_amplitude(state, self.params)
+
+    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+        return super().out_of_model(state, dt, speed_bound) | (
+            np.abs(state[:, spatial.BETA]) >= spatial.BETA_LIMIT
+        )
+
+    def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
+        l_hi, vh, span, rate = self.length_bounds(dt)
+        speed = self.speed_bound(drives, task.time_limit)
+        e, v = self.travel_bound(task, speed), speed * (1.0 + 1e-6)
+        # cos(beta)^2 alpha'^2 + beta'^2 < 2 g / l while the amplitude is below 90 deg.
+        alpha_rate = rate / math.cos(spatial.BETA_LIMIT)
+        return np.array([e, e, v, v, np.pi / 2, alpha_rate, spatial.BETA_LIMIT, rate, l_hi, vh, span])
+
+    def observe(self, state: NDArray, error: NDArray, time_left: NDArray) -> NDArray:
+        return self._observe_with(state, error, [*spatial.OBSERVED_STATES, self.L, self.L_DOT])
+
+    def state_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
+        out = self._target_dict(state, target)
+        pos, vel = spatial_payload_kinematics(state)
+        for k, axis in enumerate("xyz"):
+            out[f"payload_{axis}"] = float(pos[k])
+            out[f"payload_{axis}_dot"] = float(vel[k])
+        return out
+
+    def linearize(self, drives: tuple[Drive, ...], **point: Any) -> tuple[NDArray, NDArray]:
+        raise NotImplementedError(
+            "the two-axis hoisting crane is linearized per axis: use HoistPlant.linearize on each"
+        )
+
+    def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
+        return mjcf.spatial_hoist_xml(self.params, drives[0].name, timestep)
+
+    def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
+        # qpos = [y, x, alpha, beta, l - l0].
+        l0 = self.params.rope_length
+        s = state
+        data.qpos[:] = (s[spatial.Y], s[spatial.X], s[spatial.ALPHA], s[spatial.BETA], s[SPATIAL_L] - l0)
+        data.qvel[:] = s[[spatial.Y_DOT, spatial.X_DOT, spatial.ALPHA_DOT, spatial.BETA_DOT, SPATIAL_L_DOT]]
+
+    def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
+        (y, x, a, b, dl), (yd, xd, ad, bd, ld) = data.qpos, data.qvel
+        return np.array([x, xd, y, yd, a, ad, b, bd, dl + self.params.rope_length, ld])

@@ -8,7 +8,42 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
-from typing import Any
+from typing import Any, TypeVar
+
+T = TypeVar("T")
+
+
+def replace_fields(obj: T, changes: dict[str, Any], noun: str = "parameter") -> T:
+    """A copy of the frozen dataclass ``obj`` with ``changes`` applied, validated like a new
+    instance; an unknown field raises ``ValueError`` naming it (``noun``) and listing the
+    allowed ones."""
+    unknown = set(changes) - {f.name for f in fields(obj)}
+    if unknown:
+        allowed = ", ".join(f.name for f in fields(obj))
+        raise ValueError(f"unknown {noun}(s) {sorted(unknown)}; allowed: {allowed}")
+    return replace(obj, **changes)
+
+
+def with_overrides(
+    base: T, overrides: dict[str, Any] | None, what: str = "params", noun: str = "parameter"
+) -> T:
+    """The one way a crane's settings are built from user overrides: ``base`` (a frozen,
+    validated dataclass) with the fields in the dict ``overrides`` replaced.
+
+    Raises
+    ------
+    TypeError
+        When ``overrides`` is not a dict (the message names ``what`` it is).
+    ValueError
+        For an unknown field or a non-physical value.
+    """
+    if not overrides:
+        if overrides is not None and not isinstance(overrides, dict):
+            raise TypeError(f"{what} must be a dict of field overrides, got {type(overrides).__name__}")
+        return base
+    if not isinstance(overrides, dict):
+        raise TypeError(f"{what} must be a dict of field overrides, got {type(overrides).__name__}")
+    return replace_fields(base, overrides, noun)
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -111,11 +146,7 @@ class PlanarCraneParams:
 
     def replace(self, **changes: Any) -> PlanarCraneParams:
         """Return a copy with ``changes`` applied (validated like a new instance)."""
-        unknown = set(changes) - {f.name for f in fields(self)}
-        if unknown:
-            allowed = ", ".join(f.name for f in fields(self))
-            raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: {allowed}")
-        return replace(self, **changes)
+        return replace_fields(self, changes)
 
 
 #: Named parameter sets. Values the papers do not give are marked "assumed" below.
@@ -155,9 +186,4 @@ def make_params(preset: str = "paper000", overrides: dict[str, Any] | None = Non
     """
     if preset not in PRESETS:
         raise ValueError(f"unknown preset {preset!r}; allowed: {sorted(PRESETS)}")
-    params = PRESETS[preset]
-    if overrides:
-        if not isinstance(overrides, dict):
-            raise TypeError(f"params must be a dict of field overrides, got {type(overrides).__name__}")
-        params = params.replace(**overrides)
-    return params
+    return with_overrides(PRESETS[preset], overrides)

@@ -30,13 +30,16 @@ axis; the input is the path acceleration :math:`\ddot\zeta` [rad/s^2].
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.models import spatial
+from crane_gym.models import mjcf, spatial
+from crane_gym.models.drives import AccelerationDrive, Drive
+from crane_gym.models.parameters import replace_fields, with_overrides
+from crane_gym.models.plant import Plant
 
 ZETA, ZETA_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT = range(6)
 STATE_NAMES = ("path_angle", "path_angle_dot", "alpha", "alpha_dot", "beta", "beta_dot")
@@ -136,20 +139,12 @@ class PathPendulumParams:
 
     def replace(self, **changes: Any) -> PathPendulumParams:
         """Return a copy with ``changes`` applied (validated like a new instance)."""
-        unknown = set(changes) - {f.name for f in fields(self)}
-        if unknown:
-            allowed = ", ".join(f.name for f in fields(self))
-            raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: {allowed}")
-        return replace(self, **changes)
+        return replace_fields(self, changes)
 
 
 def make_params(overrides: dict[str, Any] | None = None) -> PathPendulumParams:
     """Paper 003's rig with optional field overrides."""
-    if overrides is None:
-        return PathPendulumParams()
-    if not isinstance(overrides, dict):
-        raise TypeError(f"params must be a dict of field overrides, got {type(overrides).__name__}")
-    return PathPendulumParams().replace(**overrides)
+    return with_overrides(PathPendulumParams(), overrides)
 
 
 def head_kinematics(
@@ -341,3 +336,168 @@ def jacobian(state: ArrayLike, zeta_ddot: float, params: PathPendulumParams) -> 
         A[row, ZETA_DOT] += via[1]
         B[row] = via[2]
     return A, B
+
+
+OBSERVATION_NAMES = (
+    "path_error",
+    "path_speed",
+    "alpha",
+    "alpha_dot",
+    "beta",
+    "beta_dot",
+    "rope_length",
+    "rope_length_dot",
+    "time_left",
+)
+
+
+class PathPlant(Plant):
+    """Paper 003's rig (``CraneGym/PathPendulum-v0``): a head carried along the circle by
+    an acceleration drive on its arc length ``s = R zeta`` (``a = clip(u max_accel, ...)``,
+    clipped so that ``|s'| <= max_speed`` at the period's end, ``zeta'' = a / R``), the
+    pendulum's string length tied to the head's travel. The target is the path angle
+    ``zeta_f`` [rad]; the error is the arc length to it."""
+
+    kind = "path"
+    state_names = STATE_NAMES
+    observation_names = OBSERVATION_NAMES
+    axes = ("path",)
+    drive_names = ("acceleration",)
+    model_range = "swing amplitude below 90 deg and |beta| below 80 deg"
+
+    def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
+        self.check_actuator(actuator)
+        return (AccelerationDrive(self.params.max_accel, self.params.max_speed),)
+
+    def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
+        out = state_derivative(state, accel[:, 0] / self.params.radius, self.params)
+        if external_force is not None:
+            l = string_length(state[:, ZETA], state[:, ZETA_DOT], 0.0, self.params)[0]
+            add, bdd = spatial.external_swing_accelerations(
+                state[:, ALPHA], state[:, BETA], external_force, self.params.payload_mass, l
+            )
+            out[:, ALPHA_DOT] += add
+            out[:, BETA_DOT] += bdd
+        return out
+
+    def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
+        R = self.params.radius
+        return R * state[:, ZETA : ZETA + 1], R * state[:, ZETA_DOT : ZETA_DOT + 1]
+
+    def error(self, state: NDArray, target: NDArray) -> NDArray:
+        return self.params.radius * (state[:, ZETA : ZETA + 1] - target)
+
+    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
+        (a, b), (ad, bd) = sample["initial_swing"], sample["initial_swing_rate"]
+        return np.array([0.0, 0.0, a, ad, b, bd]), np.array([self.params.path_angle])
+
+    def swing_angle(self, state: NDArray) -> NDArray:
+        return spatial.swing_angle(state[:, ALPHA], state[:, BETA])
+
+    def swing_amplitude(self, state: NDArray) -> NDArray:
+        return swing_amplitude(state, self.params)
+
+    def rope_length(self, state: NDArray) -> NDArray:
+        return string_length(state[:, ZETA], state[:, ZETA_DOT], 0.0, self.params)[0]
+
+    def travel_bound(self, task: Any, speed: float) -> float:
+        return self.params.path_length + speed * task.time_limit
+
+    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+        # Near |beta| = 90 deg the two-angle representation approaches its singularity.
+        return super().out_of_model(state, dt, speed_bound) | (np.abs(state[:, BETA]) >= spatial.BETA_LIMIT)
+
+    def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
+        p = self.params
+        speed = self.speed_bound(drives, task.time_limit)
+        e, v = self.travel_bound(task, speed), speed * (1.0 + 1e-6)
+        # cos(beta)^2 alpha'^2 + beta'^2 < 2 g / l <= 2 omega^2 while the amplitude is below 90 deg.
+        rate = math.sqrt(2.0) * p.omega
+        bl = spatial.BETA_LIMIT
+        return np.array(
+            [
+                e,
+                v,
+                np.pi / 2,
+                rate / np.cos(bl),
+                bl,
+                rate,
+                p.max_length,
+                math.sqrt(2.0) * v,
+                task.move_time_range[1],
+            ]
+        )
+
+    def observe(self, state: NDArray, error: NDArray, time_left: NDArray) -> NDArray:
+        s, R = state, self.params.radius
+        l, ld, _ = string_length(s[:, ZETA], s[:, ZETA_DOT], 0.0, self.params)
+        cols = [ALPHA, ALPHA_DOT, BETA, BETA_DOT]
+        return np.column_stack((error[:, 0], R * s[:, ZETA_DOT], s[:, cols], l, ld, time_left))
+
+    def state_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
+        """The rig's state; the head is reported as the trolley (``trolley_x``,
+        ``trolley_y`` and their rates), ``z`` up from the head's plane."""
+        s, p = state, self.params
+        l, ld, _ = string_length(s[ZETA], s[ZETA_DOT], 0.0, p)
+        sp = spatial_state(s, p)
+        pos, vel = payload_kinematics(s, p)
+        out = {
+            "target_path_angle": float(target[0]),
+            "target_x": float(p.radius * (1.0 - math.cos(target[0]))),
+            "target_y": float(p.radius * math.sin(target[0])),
+        }
+        out.update({name: float(v) for name, v in zip(self.state_names, s)})
+        for name in ("trolley_x", "trolley_x_dot", "trolley_y", "trolley_y_dot"):
+            out[name] = float(sp[spatial.STATE_NAMES.index(name)])
+        out.update({"rope_length": float(l), "rope_length_dot": float(ld)})
+        for k, axis in enumerate("xyz"):
+            out[f"payload_{axis}"] = float(pos[k])
+            out[f"payload_{axis}_dot"] = float(vel[k])
+        return out
+
+    def linearize(self, drives: tuple[Drive, ...], **point: Any) -> tuple[NDArray, NDArray]:
+        """:func:`jacobian` about ``state`` (default: the start at rest) under the path
+        acceleration ``zeta_ddot`` (default 0), the input in rad/s^2."""
+        state = point.get("state", np.zeros(6))
+        return jacobian(state, float(point.get("zeta_ddot", 0.0)), self.params)
+
+    def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
+        return mjcf.path_xml(self.params, timestep)
+
+    def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
+        # qpos = [zeta, zeta, alpha, beta, l - l0].
+        z, zd = state[ZETA], state[ZETA_DOT]
+        l, ld, _ = string_length(z, zd, 0.0, self.params)
+        data.qpos[:] = (z, z, state[ALPHA], state[BETA], l - self.params.base_length)
+        data.qvel[:] = (zd, zd, state[ALPHA_DOT], state[BETA_DOT], ld)
+
+    def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
+        (z, _, a, b, _), (zd, _, ad, bd, _) = data.qpos, data.qvel
+        return np.array([z, zd, a, ad, b, bd])
+
+    def mujoco_ctrl(self, command: NDArray) -> NDArray:
+        zdd = float(np.atleast_1d(command)[0]) / self.params.radius
+        return np.array([zdd, zdd, 0.0])
+
+    def mujoco_advance(self, sim: Any, data: Any, command: NDArray) -> None:
+        r"""MuJoCo over one period with the string's acceleration set before each step.
+
+        The path acceleration is held over the period as in the analytic model; the
+        string's acceleration follows from the path (paper 003, eqs. 29-30),
+        :math:`\ddot l = \sigma R [(\sin\zeta + \cos\zeta)\ddot\zeta + (\cos\zeta -
+        \sin\zeta)\dot\zeta^2]`, and is set from MuJoCo's ``zeta``, with a stiff correction
+        (critically damped at 1/10 of the step rate) towards the path's ``l(zeta)``,
+        ``l'(zeta, zeta')`` so that holding it over a step does not drift.
+        """
+        m, p = sim.model, self.params
+        h = m.opt.timestep
+        k = 0.1 / h
+        zdd = float(np.atleast_1d(command)[0]) / p.radius
+        for _ in range(sim.steps):
+            z, zd = data.qpos[0], data.qvel[0]
+            l, ld, _ = string_length(z, zd, zdd, p)
+            # The string's acceleration at the step's midpoint: second order in the step.
+            _, _, ldd = string_length(z + 0.5 * h * zd + 0.125 * h * h * zdd, zd + 0.5 * h * zdd, zdd, p)
+            error = l - p.base_length - data.qpos[4]
+            data.ctrl[2] = ldd + k * k * error + 2.0 * k * (ld - data.qvel[4])
+            sim.mujoco.mj_step(m, data)

@@ -17,10 +17,15 @@ inputs, not states, so the hoisting crane reuses these equations with a prescrib
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crane_gym.models import mjcf
+from crane_gym.models.drives import Drive, trolley_drive
 from crane_gym.models.parameters import PlanarCraneParams
+from crane_gym.models.plant import Plant
 
 X, X_DOT, THETA, THETA_DOT = range(4)
 STATE_NAMES = ("trolley_x", "trolley_x_dot", "theta", "theta_dot")
@@ -74,6 +79,7 @@ def trolley_acceleration_under_force(
     params: PlanarCraneParams,
     rope_length: ArrayLike | None = None,
     rope_length_ddot: ArrayLike = 0.0,
+    external_force: NDArray | None = None,
 ) -> NDArray[np.float64]:
     r"""Trolley acceleration of the force-driven crane (paper 001, eqs. 32-33, re-derived).
 
@@ -88,6 +94,10 @@ def trolley_acceleration_under_force(
 
     (With :math:`\dot l = \ddot l = \beta = 0` this is paper 001's eq. 32 solved for
     :math:`\ddot r`; the paper's OCR drops the ``D``.) The :math:`\dot l` terms cancel.
+    An external force :math:`(F_x, F_z)` on the payload adds
+    :math:`\sin\theta (F_x \sin\theta + F_z \cos\theta)` to the numerator: the part of it
+    along the rope pulls the trolley, the rest swings the payload
+    (:func:`external_swing_acceleration`).
     """
     state = np.asarray(state, dtype=float)
     l = params.rope_length if rope_length is None else np.asarray(rope_length)
@@ -100,7 +110,21 @@ def trolley_acceleration_under_force(
         + m * s * (rope_length_ddot - l * theta_dot**2 - params.gravity * c)
         - m * l * params.damping_rate * theta_dot * c
     )
+    if external_force is not None:
+        num = num + s * (external_force[..., 0] * s + external_force[..., 2] * c)
     return num / (M + m * s**2)
+
+
+def external_swing_acceleration(
+    theta: ArrayLike, external_force: NDArray, mass: float, rope_length: ArrayLike
+) -> NDArray[np.float64]:
+    r"""Angular acceleration a force :math:`F = (F_x, F_y, F_z)` [N] on the payload adds:
+    its generalized force :math:`Q_\theta = F \cdot \partial p / \partial\theta
+    = l (-F_x \cos\theta + F_z \sin\theta)` over :math:`m l^2`. A steady horizontal force
+    holds the payload at :math:`\tan\theta = -F_x / (m g)`."""
+    return (-external_force[..., 0] * np.cos(theta) + external_force[..., 2] * np.sin(theta)) / (
+        mass * np.asarray(rope_length)
+    )
 
 
 def force_for_trolley_acceleration(
@@ -202,3 +226,145 @@ def swing_amplitude(
     omega2 = gravity / np.asarray(rope_length, dtype=float)
     half = np.sin(0.5 * theta) ** 2 + np.asarray(theta_dot) ** 2 / (4.0 * omega2)
     return 2.0 * np.arcsin(np.sqrt(np.minimum(half, 1.0)))
+
+
+SQRT2 = float(np.sqrt(2.0))
+OBSERVATION_NAMES = ("position_error", "trolley_x_dot", "theta", "theta_dot", "rope_length")
+
+
+class PlanarPlant(Plant):
+    """The 1D crane (``CraneGym/Crane1D-v0``): trolley on a rail, rigid rope, point payload.
+
+    Driven coordinate: the trolley's ``x``, by the ``"acceleration"``, ``"velocity"`` or
+    ``"force"`` drive (:mod:`crane_gym.models.drives`). Observation
+    :data:`OBSERVATION_NAMES`: error to the target, trolley speed, rope angle and rate,
+    rope length.
+    """
+
+    kind = "1d"
+    state_names = STATE_NAMES
+    observation_names = OBSERVATION_NAMES
+    axes = ("x",)
+    drive_names = ("acceleration", "velocity", "force")
+
+    def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
+        return (trolley_drive(self.check_actuator(actuator), self.params),)
+
+    def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
+        out = state_derivative(state, accel[:, 0], self.params)
+        if external_force is not None:
+            p = self.params
+            out[:, THETA_DOT] += external_swing_acceleration(
+                state[:, THETA], external_force, p.payload_mass, p.rope_length
+            )
+        return out
+
+    def derivative_forced(
+        self,
+        state: NDArray,
+        command: NDArray,
+        drives: tuple[Drive, ...],
+        external_force: NDArray | None = None,
+    ) -> NDArray:
+        accel = trolley_acceleration_under_force(
+            state, command[:, 0], self.params, external_force=external_force
+        )
+        return self.derivative(state, accel[:, None], external_force)
+
+    def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
+        return state[:, X : X + 1], state[:, X_DOT : X_DOT + 1]
+
+    def force_for(self, state: NDArray, accel: ArrayLike) -> NDArray:
+        """Drive force that gives the trolley acceleration ``accel`` in ``state`` (the force
+        drive's inverse, :func:`force_for_trolley_acceleration`)."""
+        return force_for_trolley_acceleration(state, accel, self.params)
+
+    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
+        return (
+            np.array([0.0, 0.0, sample["initial_swing"], sample["initial_swing_rate"]]),
+            np.array([sample["distance"]]),
+        )
+
+    def swing_angle(self, state: NDArray) -> NDArray:
+        return np.abs(state[:, THETA])
+
+    def swing_amplitude(self, state: NDArray) -> NDArray:
+        p = self.params
+        return swing_amplitude(state[:, THETA], state[:, THETA_DOT], p.rope_length, p.gravity)
+
+    def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
+        p = self.params
+        if drives[0].kind != "force":
+            return p.max_speed
+        # |x''| <= (F_max + m (l theta'^2 + g)) / M plus the pivot damping's share, with
+        # |theta'| < sqrt(2) omega while the amplitude stays below 90 deg.
+        accel = (
+            p.max_force
+            + p.payload_mass * (3.0 * p.gravity + p.rope_length * p.damping_rate * SQRT2 * p.omega)
+        ) / p.trolley_mass
+        return accel * time_limit
+
+    def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
+        p = self.params
+        speed = self.speed_bound(drives, task.time_limit)
+        v = speed * (1.0 + 1e-6)
+        return np.array([self.travel_bound(task, speed), v, np.pi / 2, SQRT2 * p.omega, p.rope_length])
+
+    def observe(self, state: NDArray, error: NDArray, time_left: NDArray) -> NDArray:
+        return np.column_stack(
+            (error[:, 0], state[:, X_DOT], state[:, THETA], state[:, THETA_DOT], self.rope_length(state))
+        )
+
+    def state_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
+        s, l = state, self.params.rope_length
+        px, pz = payload_position(s, l)
+        pvx, pvz = payload_velocity(s, l)
+        return {
+            "target_x": float(target[0]),
+            "trolley_x": float(s[X]),
+            "trolley_x_dot": float(s[X_DOT]),
+            "rope_length": float(l),
+            "rope_length_dot": 0.0,
+            "payload_x": float(px),
+            "payload_z": float(pz),
+            "payload_x_dot": float(pvx),
+            "payload_z_dot": float(pvz),
+            "theta": float(s[THETA]),
+            "theta_dot": float(s[THETA_DOT]),
+        }
+
+    def linearize(self, drives: tuple[Drive, ...], **point: Any) -> tuple[NDArray, NDArray]:
+        """Analytic ``A`` (4x4) and ``B`` (4x1) about the hanging rest state, the input in the
+        drive's physical command units. With the acceleration drive this is paper 001's
+        eq. 34 (states reordered to ``[x, x', theta, theta']``)."""
+        p = self.params
+        g, l, b = p.gravity, p.rope_length, p.damping_rate
+        A = np.zeros((4, 4))
+        B = np.zeros((4, 1))
+        A[0, 1] = A[2, 3] = 1.0
+        A[3, 2], A[3, 3] = -g / l, -b
+        drive = drives[0]
+        if drive.name == "acceleration":
+            B[1, 0], B[3, 0] = 1.0, 1.0 / l
+        elif drive.name == "velocity":
+            # x'' = (c - x') / tau, and the swing row's x'' / l.
+            tau = drive.time_constant
+            A[1, 1], A[3, 1] = -1.0 / tau, -1.0 / (tau * l)
+            B[1, 0], B[3, 0] = 1.0 / tau, 1.0 / (tau * l)
+        else:
+            M, m, D = p.trolley_mass, p.payload_mass, p.trolley_friction
+            row = np.array([0.0, -D / M, -m * g / M, -m * l * b / M])
+            A[1] = row
+            A[3] = row / l + np.array([0.0, 0.0, -g / l, -b])
+            B[1, 0], B[3, 0] = 1.0 / M, 1.0 / (M * l)
+        return A, B
+
+    def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
+        return mjcf.planar_xml(self.params, drives[0].name, timestep)
+
+    def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
+        data.qpos[:] = state[[X, THETA]]
+        data.qvel[:] = state[[X_DOT, THETA_DOT]]
+
+    def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
+        return np.array([data.qpos[0], data.qvel[0], data.qpos[1], data.qvel[1]])

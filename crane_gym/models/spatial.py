@@ -32,8 +32,16 @@ With ``beta = 0`` and ``y`` held the first is the planar crane's
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from crane_gym.models import mjcf
+from crane_gym.models.drives import Drive, trolley_drive
+from crane_gym.models.planar import PlanarPlant
+from crane_gym.models.plant import Plant
 
 X, X_DOT, Y, Y_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT = range(8)
 STATE_NAMES = (
@@ -166,3 +174,147 @@ def swing_amplitude(
 def swing_angle(alpha: ArrayLike, beta: ArrayLike) -> NDArray[np.float64]:
     """Angle between the rope and the downward vertical [rad]."""
     return np.arccos(np.clip(np.cos(alpha) * np.cos(beta), -1.0, 1.0))
+
+
+def external_swing_accelerations(
+    alpha: ArrayLike, beta: ArrayLike, external_force: NDArray, mass: float, rope_length: ArrayLike
+) -> tuple[NDArray, NDArray]:
+    r"""``(alpha_ddot, beta_ddot)`` a force :math:`F` [N] on the payload adds: the generalized
+    forces :math:`Q_\alpha = l \cos\beta (-F_x \cos\alpha + F_z \sin\alpha)` and
+    :math:`Q_\beta = l (F_x \sin\alpha \sin\beta - F_y \cos\beta + F_z \cos\alpha \sin\beta)`
+    over the swing's inertias :math:`m l^2 \cos^2\beta` and :math:`m l^2`."""
+    sa, ca = np.sin(alpha), np.cos(alpha)
+    sb, cb = np.sin(beta), np.cos(beta)
+    fx, fy, fz = external_force[..., 0], external_force[..., 1], external_force[..., 2]
+    ml = mass * np.asarray(rope_length)
+    return (-fx * ca + fz * sa) / (ml * cb), (fx * sa * sb - fy * cb + fz * ca * sb) / ml
+
+
+OBSERVATION_NAMES = (
+    "error_x",
+    "error_y",
+    "trolley_x_dot",
+    "trolley_y_dot",
+    "alpha",
+    "alpha_dot",
+    "beta",
+    "beta_dot",
+    "rope_length",
+)
+#: State columns observed between the position error and the rope length.
+OBSERVED_STATES = [X_DOT, Y_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT]
+#: Largest |beta| of the model: near 90 deg the two-angle representation approaches its
+#: singularity (the rope horizontal sideways).
+BETA_LIMIT = float(np.radians(80.0))
+
+
+class SpatialPlant(Plant):
+    """The 2D crane (``CraneGym/Crane2D-v0``): trolley (``x``) and girder (``y``) moving
+    together, the payload a point mass on a rigid rope (a spherical pendulum).
+
+    Driven coordinates ``x`` and ``y``, each by the ``"acceleration"`` or ``"velocity"``
+    drive with the per-axis limits of :class:`~crane_gym.models.parameters.PlanarCraneParams`.
+    """
+
+    kind = "2d"
+    state_names = STATE_NAMES
+    observation_names = OBSERVATION_NAMES
+    axes = ("x", "y")
+    drive_names = ("acceleration", "velocity")
+    model_range = "swing amplitude below 90 deg and |beta| below 80 deg"
+
+    @property
+    def swing_length(self) -> float:
+        """Length of the simple pendulum the swing amplitude is measured on [m]."""
+        return self.params.rope_length
+
+    def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
+        drive = trolley_drive(self.check_actuator(actuator), self.params)
+        return drive, drive
+
+    def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
+        p = self.params
+        out = state_derivative(state, accel[:, 0], accel[:, 1], p.rope_length, p.gravity, p.damping_rate)
+        if external_force is not None:
+            add, bdd = external_swing_accelerations(
+                state[:, ALPHA], state[:, BETA], external_force, p.payload_mass, p.rope_length
+            )
+            out[:, ALPHA_DOT] += add
+            out[:, BETA_DOT] += bdd
+        return out
+
+    def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
+        return state[:, X : Y + 1 : 2], state[:, X_DOT : Y_DOT + 1 : 2]
+
+    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
+        (a, b), (ad, bd) = sample["initial_swing"], sample["initial_swing_rate"]
+        state = self.rest_state()
+        state[ALPHA : BETA_DOT + 1] = (a, ad, b, bd)
+        return state, np.array(sample["target"], dtype=float)
+
+    def swing_angle(self, state: NDArray) -> NDArray:
+        return swing_angle(state[:, ALPHA], state[:, BETA])
+
+    def swing_amplitude(self, state: NDArray) -> NDArray:
+        s = state
+        return swing_amplitude(
+            s[:, ALPHA], s[:, ALPHA_DOT], s[:, BETA], s[:, BETA_DOT], self.swing_length, self.params.gravity
+        )
+
+    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+        # Beyond 80 deg of beta the rope is nearly horizontal sideways, where the two-angle
+        # representation approaches its singularity (beta = 90 deg).
+        return super().out_of_model(state, dt, speed_bound) | (np.abs(state[:, BETA]) >= BETA_LIMIT)
+
+    def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
+        p = self.params
+        speed = self.speed_bound(drives, task.time_limit)
+        e, v, rate = self.travel_bound(task, speed), speed * (1.0 + 1e-6), np.sqrt(2.0) * p.omega
+        # cos(beta)^2 alpha'^2 + beta'^2 < 2 omega^2 while the amplitude is below 90 deg.
+        return np.array([e, e, v, v, np.pi / 2, rate / np.cos(BETA_LIMIT), BETA_LIMIT, rate, p.rope_length])
+
+    def observe(self, state: NDArray, error: NDArray, time_left: NDArray) -> NDArray:
+        return np.column_stack((error, state[:, OBSERVED_STATES], self.rope_length(state)))
+
+    def state_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
+        s, l = state, self.params.rope_length
+        pos, vel = payload_kinematics(s[: BETA_DOT + 1], l)
+        out = {"target_x": float(target[0]), "target_y": float(target[1])}
+        out.update({name: float(v) for name, v in zip(self.state_names, s)})
+        out.update({"rope_length": float(l), "rope_length_dot": 0.0})
+        out.update(self._extra_state(s))
+        for k, axis in enumerate("xyz"):
+            out[f"payload_{axis}"] = float(pos[k])
+            out[f"payload_{axis}_dot"] = float(vel[k])
+        return out
+
+    def _extra_state(self, state: NDArray) -> dict[str, float]:
+        return {}
+
+    def linearize(self, drives: tuple[Drive, ...], **point: Any) -> tuple[NDArray, NDArray]:
+        """Analytic ``A`` (8x8) and ``B`` (8x2) about the hanging rest state, the inputs in
+        the drives' physical units.
+
+        At rest the two axes decouple (the coupling terms of the module's equations are all
+        second order), so each axis is the 1D crane's linearization
+        (:meth:`~crane_gym.models.planar.PlanarPlant.linearize`) on ``[x, x', alpha, alpha']``
+        and ``[y, y', beta, beta']``.
+        """
+        A, B = np.zeros((8, 8)), np.zeros((8, 2))
+        planar = PlanarPlant(self.params)
+        for k, idx in enumerate(([X, X_DOT, ALPHA, ALPHA_DOT], [Y, Y_DOT, BETA, BETA_DOT])):
+            a1, b1 = planar.linearize((drives[k],))
+            A[np.ix_(idx, idx)] = a1
+            B[idx, k] = b1[:, 0]
+        return A, B
+
+    def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
+        return mjcf.spatial_xml(self.params, drives[0].name, timestep)
+
+    def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
+        data.qpos[:] = state[[Y, X, ALPHA, BETA]]
+        data.qvel[:] = state[[Y_DOT, X_DOT, ALPHA_DOT, BETA_DOT]]
+
+    def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
+        (y, x, a, b), (yd, xd, ad, bd) = data.qpos, data.qvel
+        return np.array([x, xd, y, yd, a, ad, b, bd])

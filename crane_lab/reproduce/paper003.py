@@ -97,7 +97,7 @@ def hoist_case() -> tuple[rv.Design, list[float]]:
         actions = np.column_stack((d.held_inputs(i) / p.max_accel, hoist / p.hoist_max_accel))
         for a in actions:
             env.step(a.astype(np.float32))
-        played.append(float(hoisting.swing_amplitude(base._core.state[0], p)))
+        played.append(float(hoisting.swing_amplitude(base.core.state[0], p)))
     return d, played
 
 
@@ -207,7 +207,7 @@ def _play_held(d: rv.Design, params: path.PathPendulumParams) -> list[float]:
         env.reset(seed=0, options={"move_time": MOVE_TIME})
         for w in d.held_inputs(i):
             env.step(np.array([w * params.radius / params.max_accel], dtype=np.float32))
-        out.append(float(base._core.swing_amplitude()[0]))
+        out.append(float(base.core.swing_amplitude()[0]))
     return out
 
 

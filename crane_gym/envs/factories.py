@@ -1,0 +1,176 @@
+"""Each crane's transfer core from its ``gym.make`` arguments: the plant, its drives, the task
+and the integrator, composed (:class:`~crane_gym.envs.transfer_core.TransferCore`).
+
+These factories are the public way to build the batched core behind an env id
+(:func:`make_core`), for the Gymnasium envs and the SB3 adapter alike. A new crane is a
+plant module in :mod:`crane_gym.models`, a factory here and its line in
+:data:`crane_gym.registration.ENVS`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+import gymnasium as gym
+
+from crane_gym.envs.transfer_core import TransferCore, make_task
+from crane_gym.models import gantry
+from crane_gym.models.hoisting import HoistPlant, SpatialHoistPlant
+from crane_gym.models.parameters import PRESET_ACTUATORS, PRESETS, make_params
+from crane_gym.models.path import PathPlant
+from crane_gym.models.path import make_params as make_path_params
+from crane_gym.models.planar import PlanarPlant
+from crane_gym.models.spatial import SpatialPlant
+from crane_gym.path_task import PathTask
+from crane_gym.tasks import HoistPlaneTransferTask, HoistTransferTask, PlaneTransferTask, TransferTask
+
+
+def crane1d(
+    n: int,
+    preset: str = "paper000",
+    params: dict[str, Any] | None = None,
+    actuator: str | None = None,
+    dt: float = 0.05,
+    substeps: int | None = None,
+    task: dict[str, Any] | None = None,
+    backend: str = "analytic",
+) -> TransferCore:
+    """``n`` cranes of ``CraneGym/Crane1D-v0`` (:class:`~crane_gym.models.planar.PlanarPlant`).
+
+    ``preset`` names a parameter set (:data:`crane_gym.models.parameters.PRESETS`),
+    ``params`` overrides its fields, ``actuator`` defaults to the preset's
+    (:data:`~crane_gym.models.parameters.PRESET_ACTUATORS`); ``substeps`` defaults to enough
+    RK4 steps for ``h omega <= 0.025`` (5 on the paper-000 rig at 50 ms, 12 on paper 001's
+    0.3 m rope); ``task`` overrides :class:`~crane_gym.tasks.TransferTask`'s fields.
+    """
+    plant = PlanarPlant(make_params(preset, params))
+    drives = plant.make_drives(PRESET_ACTUATORS[preset] if actuator is None else actuator)
+    return TransferCore(n, plant, drives, make_task(TransferTask, task), dt, substeps, backend)
+
+
+#: Presets of the 2D crane: the point-mass presets and paper 002's gantry.
+CRANE2D_PRESETS = (*PRESETS, *gantry.GANTRY_PRESETS)
+
+
+def crane2d(
+    n: int,
+    preset: str = "paper000",
+    params: dict[str, Any] | None = None,
+    actuator: str | None = None,
+    dt: float = 0.05,
+    substeps: int | None = None,
+    task: dict[str, Any] | None = None,
+    backend: str = "analytic",
+) -> TransferCore:
+    """``n`` cranes of ``CraneGym/Crane2D-v0``: the point-mass 2D crane
+    (:class:`~crane_gym.models.spatial.SpatialPlant`; presets ``"paper000"``,
+    ``"paper001"``) or paper 002's gantry (:class:`~crane_gym.models.gantry.GantryPlant`,
+    ``preset="paper002"``). Arguments as :func:`crane1d`; the limits apply per axis."""
+    if preset in gantry.GANTRY_PRESETS:
+        plant: SpatialPlant = gantry.GantryPlant(gantry.make_gantry_params(preset, params))
+    elif preset in PRESETS:
+        plant = SpatialPlant(make_params(preset, params))
+    else:
+        raise ValueError(f"unknown preset {preset!r}; allowed: {', '.join(CRANE2D_PRESETS)}")
+    drives = plant.make_drives(actuator)
+    return TransferCore(n, plant, drives, make_task(PlaneTransferTask, task), dt, substeps, backend)
+
+
+def hoist_crane(
+    n: int,
+    axes: int = 1,
+    preset: str = "paper000",
+    params: dict[str, Any] | None = None,
+    actuator: str | None = None,
+    dt: float = 0.05,
+    substeps: int | None = None,
+    task: dict[str, Any] | None = None,
+    backend: str = "analytic",
+) -> TransferCore:
+    """``n`` cranes of ``CraneGym/HoistCrane-v0``: trolley and hoist (``axes=1``,
+    :class:`~crane_gym.models.hoisting.HoistPlant`) or trolley, girder and hoist (``axes=2``,
+    :class:`~crane_gym.models.hoisting.SpatialHoistPlant`). ``actuator``:
+    ``"acceleration"`` (default) or ``"velocity"``, for trolley and hoist alike; the task
+    is :class:`~crane_gym.tasks.HoistTransferTask` (or its two-axis version), whose rope
+    lengths must lie in the hoist's range."""
+    if axes == 1:
+        plant_cls, task_cls = HoistPlant, HoistTransferTask
+    elif axes == 2:
+        plant_cls, task_cls = SpatialHoistPlant, HoistPlaneTransferTask
+    else:
+        raise ValueError(f"axes must be 1 (trolley and hoist) or 2 (trolley, girder and hoist), got {axes!r}")
+    plant = plant_cls(make_params(preset, params))
+    drives = plant.make_drives(actuator)
+    spec = make_task(task_cls, task)
+    lo, hi = plant.params.min_rope_length, plant.params.max_rope_length
+    for name in ("initial_length_range", "target_length_range"):
+        a, b = getattr(spec, name)
+        if not (lo <= a and b <= hi):
+            raise ValueError(
+                f"task {name} {getattr(spec, name)} must lie within the rope range "
+                f"[min_rope_length={lo}, max_rope_length={hi}] m"
+            )
+    return TransferCore(n, plant, drives, spec, dt, substeps, backend)
+
+
+def path_pendulum(
+    n: int,
+    params: dict[str, Any] | None = None,
+    dt: float = 0.02,
+    substeps: int | None = None,
+    task: dict[str, Any] | None = None,
+    backend: str = "analytic",
+) -> TransferCore:
+    """``n`` rigs of ``CraneGym/PathPendulum-v0`` (:class:`~crane_gym.models.path.PathPlant`):
+    ``params`` overrides :class:`~crane_gym.models.path.PathPendulumParams`' fields, ``task``
+    :class:`~crane_gym.path_task.PathTask`'s. From the move time on, the drive ignores the
+    action and brakes the head (at up to ``max_accel``) to a stop and holds it."""
+    plant = PathPlant(make_path_params(params))
+    return TransferCore(n, plant, plant.make_drives(None), make_task(PathTask, task), dt, substeps, backend)
+
+
+def crane1d_flexible(
+    n: int,
+    preset: str = "paper000",
+    params: dict[str, Any] | None = None,
+    actuator: str | None = None,
+    dt: float = 0.05,
+    substeps: int | None = None,
+    task: dict[str, Any] | None = None,
+    rope: dict[str, Any] | None = None,
+    backend: str = "mujoco",
+) -> TransferCore:
+    """``n`` cranes of ``CraneGym/Crane1DFlexible-v0``
+    (:class:`~crane_gym.models.flexible.FlexiblePlant`), simulated by MuJoCo only:
+    :func:`crane1d`'s arguments plus ``rope`` (:class:`~crane_gym.models.flexible.FlexibleRope`
+    fields). ``substeps`` defaults to enough MuJoCo steps for the fastest swing mode."""
+    from crane_gym.models.flexible import FlexiblePlant, make_rope
+
+    if backend != "mujoco":
+        raise ValueError(
+            f"the flexible rope is simulated by MuJoCo only: backend must be 'mujoco', got {backend!r}"
+        )
+    plant = FlexiblePlant(make_params(preset, params), make_rope(rope))
+    drives = plant.make_drives(PRESET_ACTUATORS[preset] if actuator is None else actuator)
+    return TransferCore(n, plant, drives, make_task(TransferTask, task), dt, substeps, backend)
+
+
+def make_core(env_id: str, num: int = 1, **kwargs: Any) -> TransferCore:
+    """The batched core of ``num`` cranes of a registered crane env id, built from the same
+    arguments as ``gym.make(env_id, **kwargs)`` (the registered defaults included) less the
+    rendering ones.
+
+    Raises
+    ------
+    ValueError
+        For an id that is not a crane-gym env, or bad arguments.
+    """
+    from crane_gym.registration import ENVS
+
+    if env_id not in ENVS:
+        raise ValueError(f"{env_id!r} is not a crane-gym env; known: {', '.join(ENVS)}")
+    module, name = ENVS[env_id].factory.split(":")
+    factory = getattr(importlib.import_module(module), name)
+    spec_kwargs = dict(gym.spec(env_id).kwargs) if env_id in gym.registry else {}
+    return factory(num, **{**spec_kwargs, **kwargs})

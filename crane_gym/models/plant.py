@@ -1,0 +1,218 @@
+r"""What every crane model provides: the :class:`Plant` interface.
+
+A plant is one crane's set of equations, written once and used by the single env, the
+vector env, the SB3 adapter, the MuJoCo cross-check, the controllers' design models and
+the checks. It owns its state and observation names, the equations of motion
+(:meth:`Plant.derivative`), the driven coordinates the drives act on, the swing amplitude,
+the payload's state, the linearization and its MJCF. It holds no state of its own: every
+method takes batched state arrays with a leading crane axis.
+
+The external force (the seam for wind and pushes) is a force on the payload, world frame,
+``(F_x, F_y, F_z)`` [N] per crane, held over the control period; ``None`` is no force. A
+payload position ``p(q)`` gives the generalized forces :math:`Q_j = F \cdot \partial p /
+\partial q_j`, added to each Lagrange equation; MuJoCo receives the same force through
+``xfrc_applied`` on the payload body.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from crane_gym.models.drives import Drive
+
+#: Largest RK4 step, as a fraction of a swing radian (``h * omega``), chosen by default:
+#: it keeps the energy drift below 1e-6 over 60 s and the angle within 1e-4 rad of a
+#: tight reference over 30 s on every preset.
+MAX_STEP_PHASE = 0.025
+
+
+def substeps_for(dt: float, omega: float) -> int:
+    """RK4 steps per control period so that ``(dt / substeps) * omega <= MAX_STEP_PHASE``."""
+    return max(1, math.ceil(dt * omega / MAX_STEP_PHASE - 1e-9))
+
+
+class Plant:
+    """One crane's equations and geometry; subclasses are the cranes.
+
+    Class attributes
+    ----------------
+    kind : str
+        The crane family: ``"1d"``, ``"2d"``, ``"hoist"`` or ``"path"``.
+    state_names, observation_names : tuple of str
+        The state vector's and the observation's layout.
+    axes : tuple of str
+        The driven coordinates, one drive each (e.g. ``("x", "l")`` for trolley and hoist).
+    drive_names : tuple of str
+        The actuator names this crane accepts; the first is the default.
+    model_range : str
+        The states the model describes, as the divergence error says it.
+    """
+
+    kind: ClassVar[str]
+    state_names: tuple[str, ...]
+    observation_names: ClassVar[tuple[str, ...]]
+    axes: ClassVar[tuple[str, ...]]
+    drive_names: ClassVar[tuple[str, ...]]
+    model_range: ClassVar[str] = "swing amplitude below 90 deg"
+
+    def __init__(self, params: Any) -> None:
+        self.params = params
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.params!r})"
+
+    @property
+    def target_dim(self) -> int:
+        """Number of driven coordinates (the target's length)."""
+        return len(self.axes)
+
+    # -- drives ------------------------------------------------------------------------------
+    def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
+        """The drives of every axis for the actuator name (default: the plant's first)."""
+        raise NotImplementedError
+
+    def check_actuator(self, actuator: str | None, preset: str | None = None) -> str:
+        """The actuator name, defaulted and validated against :attr:`drive_names`."""
+        name = self.drive_names[0] if actuator is None else actuator
+        if name not in self.drive_names:
+            where = f" for preset {preset!r}" if preset is not None else ""
+            raise ValueError(f"unknown actuator {name!r}{where}; allowed: {', '.join(self.drive_names)}")
+        return name
+
+    # -- equations ---------------------------------------------------------------------------
+    def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
+        """State derivative, shape (n, states), for the driven coordinates' accelerations
+        ``accel`` (n, axes) [m/s^2] and the external force on the payload (n, 3) [N]."""
+        raise NotImplementedError
+
+    def derivative_forced(
+        self,
+        state: NDArray,
+        command: NDArray,
+        drives: tuple[Drive, ...],
+        external_force: NDArray | None = None,
+    ) -> NDArray:
+        """State derivative under force drives' held commands (n, axes): the plant's own
+        dynamics decide the driven coordinates' motion."""
+        raise NotImplementedError(f"{type(self).__name__} has no force drive")
+
+    def derivative_driven(
+        self,
+        state: NDArray,
+        command: NDArray,
+        drives: tuple[Drive, ...],
+        external_force: NDArray | None = None,
+    ) -> NDArray:
+        """State derivative under the drives' held commands (n, axes): kinematic drives'
+        accelerations into :meth:`derivative`, force drives' commands into
+        :meth:`derivative_forced`. What every integrator of the plant steps."""
+        if drives[0].kind == "force":
+            return self.derivative_forced(state, command, drives, external_force)
+        qd = self.driven(state)[1]
+        accel = np.column_stack([d.acceleration(qd[:, k], command[:, k]) for k, d in enumerate(drives)])
+        return self.derivative(state, accel, external_force)
+
+    def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
+        """Positions [m] and rates [m/s] of the driven coordinates, each (n, axes)."""
+        raise NotImplementedError
+
+    # -- the transfer's geometry -------------------------------------------------------------
+    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
+        """The state a transfer starts from and its target, for a drawn task."""
+        raise NotImplementedError
+
+    def rest_state(self) -> NDArray:
+        """The state of a crane that has not been reset: hanging at rest at the origin."""
+        return np.zeros(len(self.state_names))
+
+    def position(self, state: NDArray) -> NDArray:
+        """Positions that the target is for, (n, target_dim) [m]."""
+        return self.driven(state)[0]
+
+    def error(self, state: NDArray, target: NDArray) -> NDArray:
+        """Position minus target, (n, target_dim) [m]."""
+        return self.position(state) - target
+
+    def velocity(self, state: NDArray) -> NDArray:
+        """Their rates, (n, target_dim) [m/s]."""
+        return self.driven(state)[1]
+
+    def swing_angle(self, state: NDArray) -> NDArray:
+        """Rope angle from the vertical, (n,) [rad]."""
+        raise NotImplementedError
+
+    def swing_amplitude(self, state: NDArray) -> NDArray:
+        """Swing amplitude, (n,) [rad]: the angle the payload would keep swinging to if the
+        pivot stopped now."""
+        raise NotImplementedError
+
+    def rope_length(self, state: NDArray) -> NDArray:
+        """Rope length, (n,) [m]."""
+        return np.full(state.shape[0], self.params.rope_length)
+
+    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+        """Which states have left the model's range. A swing amplitude of 90 deg or more
+        would lift the payload above the pivot's level, where a real rope goes slack and a
+        rigid-rope model no longer describes a crane; in practice it is also the mark of a
+        blown-up step. The bound keeps every observation inside the observation space."""
+        return self.swing_amplitude(state) >= np.pi / 2
+
+    def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
+        """Largest speed of a driven coordinate reachable within the time limit [m/s]."""
+        return self.params.max_speed
+
+    def travel_bound(self, task: Any, speed: float) -> float:
+        """Largest position error reachable within the time limit [m]."""
+        return task.max_distance + speed * task.time_limit
+
+    def observe(self, state: NDArray, error: NDArray, time_left: NDArray) -> NDArray:
+        """Observations, (n, len(observation_names)), float64 (the env casts them)."""
+        raise NotImplementedError
+
+    def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
+        """``high`` (``low = -high``) that no observation can exceed, (observations,)."""
+        raise NotImplementedError
+
+    def state_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
+        """One crane's physical state by name, SI units, ``z`` up from the pivot."""
+        raise NotImplementedError
+
+    # -- design models -----------------------------------------------------------------------
+    def linearize(self, drives: tuple[Drive, ...], **point: Any) -> tuple[NDArray, NDArray]:
+        """Analytic ``A``, ``B`` about the hanging rest state, the inputs in the drives'
+        physical command units."""
+        raise NotImplementedError
+
+    def default_substeps(self, dt: float) -> int:
+        """RK4 steps per period that resolve the fastest swing (``h omega <= 0.025``)."""
+        return substeps_for(dt, self.params.omega)
+
+    # -- MuJoCo ------------------------------------------------------------------------------
+    def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
+        """MJCF of this crane, built from the parameters (:mod:`crane_gym.models.mjcf`)."""
+        raise NotImplementedError(f"{type(self).__name__} has no MuJoCo model")
+
+    def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
+        """Set ``data.qpos`` and ``data.qvel`` from one crane's state row; ``sim`` is the
+        :class:`~crane_gym.envs.mujoco_integrator.MujocoIntegrator` (its ``scratch`` dict
+        holds any state MuJoCo has no joint for)."""
+        raise NotImplementedError
+
+    def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
+        """One crane's state row from MuJoCo's ``data``."""
+        raise NotImplementedError
+
+    def mujoco_advance(self, sim: Any, data: Any, command: NDArray) -> None:
+        """Run MuJoCo over one control period from ``data`` (``sim.steps`` steps)."""
+        sim.mujoco.mj_step(sim.model, data, nstep=sim.steps)
+
+    def mujoco_ctrl(self, command: NDArray) -> NDArray:
+        """MuJoCo's ``ctrl`` from one crane's held command (the drives' units)."""
+        return np.atleast_1d(command)
+
+    #: Name of the MuJoCo body the external force acts on.
+    payload_body: ClassVar[str] = "payload"
