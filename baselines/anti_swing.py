@@ -59,7 +59,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.policy import Policy
+from baselines.policy import Policy, trolley_index
 
 #: The paper's gain unit, cm/s per degree, in m/s per radian.
 CM_S_PER_DEG = 0.01 * 180.0 / math.pi
@@ -155,6 +155,7 @@ class AntiSwingController(Policy):
             )
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.dt = float(base.dt)
+        self._obs = trolley_index(env)[0]
         if self.dt > self.design.period / 8:
             raise ValueError(
                 f"anti_swing needs dt <= T/8 = {self.design.period / 8:.3f} s of the design model, "
@@ -216,14 +217,15 @@ class AntiSwingController(Policy):
         return (remaining - lag - 0.5 * v2 * self.dt) / (self._area * v2)
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
+        error, speed, theta, _ = obs[self._obs]
         if starting or self._k == 0:
             self._reset()
-            self._sign = 1.0 if -obs[0] >= 0 else -1.0
+            self._sign = 1.0 if -error >= 0 else -1.0
             # The law's memory starts from the hanging rest, theta(-1) = 0 (paper 000, the
             # analysis of Fig. 6: with an initial swing the first sample saturates).
             self._theta = 0.0
         s = self._sign
-        remaining, speed, theta = -s * obs[0], s * obs[1], s * obs[2]
+        remaining, speed, theta = -s * error, s * speed, s * theta
         if self.angle_hysteresis:
             theta += 0.5 * self.angle_hysteresis * float(np.sign(theta))
         t = self._k * self.dt

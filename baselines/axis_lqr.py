@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.lqr import cruise_error_limit, lqr_gain
-from baselines.policy import Policy, axis_layout
+from baselines.policy import Policy, axis_layout, hoist_index, trolley_index
 from crane_gym.models.drives import trolley_drive
 
 #: Gain of the hoist's length loop [1/s].
@@ -47,6 +47,8 @@ class AxisLQR(Policy):
         name, self.hoisting, self.axes = axis_layout(env, "AxisLQR", "Crane2D or HoistCrane")
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.dt = base.dt
+        self._trolley = trolley_index(env)
+        self._hoist = hoist_index(env, self.hoisting)
         p = self.design
         self.drive = trolley_drive(name, p)
         grid = (
@@ -81,15 +83,11 @@ class AxisLQR(Policy):
         return float(np.clip(u, lo, hi)) / self.scale
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
-        k = self.axes
-        length = obs[4 * k]
-        u = []
-        for axis in range(k):
-            e = np.array([obs[axis], obs[k + axis], obs[2 * k + 2 * axis], obs[2 * k + 2 * axis + 1]])
-            u.append(self._axis_command(e, length))
+        length = obs[self._hoist[0]]
+        u = [self._axis_command(obs[axis], length) for axis in self._trolley]
         if self.hoisting:
             p = self.design
-            speed, error = obs[4 * k + 1], obs[4 * k + 2]
+            speed, error = obs[self._hoist[1]], obs[self._hoist[2]]
             wanted = np.clip(-HOIST_GAIN * error, -p.hoist_max_speed, p.hoist_max_speed)
             if self.drive.name == "acceleration":
                 u.append((wanted - speed) / (p.hoist_max_accel * self.dt))

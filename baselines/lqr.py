@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
 
-from baselines.policy import Policy
+from baselines.policy import Policy, trolley_index
 from crane_gym.models import PlanarCraneParams
 from crane_gym.models.drives import Drive
 from crane_gym.models.planar import PlanarPlant
@@ -115,6 +115,7 @@ class LQRController(Policy):
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.drive = PlanarPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
+        self._obs = trolley_index(env)[0]
         self.gain, self._Phi, self._Gamma = lqr_gain(self.drive, self.design, self.dt, Q, R)
         self.closed_loop_poles = np.linalg.eigvals(self._Phi - self._Gamma @ self.gain)
         self.scale = self.drive.scale
@@ -122,12 +123,13 @@ class LQRController(Policy):
         self.error_limit = cruise_error_limit(self.gain, self.drive, self.design) if govern else np.inf
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
-        e = obs[:4].copy()
+        state = obs[self._obs]
+        e = state.copy()
         e[0] = np.clip(e[0], -self.error_limit, self.error_limit)
         u = -(self.gain @ e)[0]
         if self.govern:
             # Keep the predicted speed at the period's end within the limit (linear model).
-            free = self._Phi[1] @ obs[:4]
+            free = self._Phi[1] @ state
             g = self._Gamma[1, 0]
             lo, hi = sorted(((self.design.max_speed - free) / g, (-self.design.max_speed - free) / g))
             u = float(np.clip(u, lo, hi))

@@ -78,7 +78,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import cont2discrete, place_poles
 
-from baselines.policy import Policy, planar_action_for
+from baselines.policy import Policy, planar_action_for, trolley_index
 from crane_gym.models import planar
 from crane_gym.models.parameters import PlanarCraneParams
 
@@ -254,10 +254,11 @@ class LQRDigitalRedesign(Policy):
     """Paper 001's sampled-data LQR with a minimal-order observer, as a policy with SB3's
     ``predict()``; see the module docstring for the method and the conventions.
 
-    The policy reads only the trolley position (``obs[0]``, relative to the target) and the
-    rope angle (``obs[2]``); the rates come from its observer, which starts each episode
-    assuming the crane at rest. It regulates ``r - r_ref(t)`` to zero, ``r_ref`` the
-    ``reference`` offset from the env's target (default 0).
+    The policy reads only the trolley position (the observation's ``position_error``,
+    relative to the target) and the rope angle (``theta``); the rates come from its
+    observer, which starts each episode assuming the crane at rest. It regulates
+    ``r - r_ref(t)`` to zero, ``r_ref`` the ``reference`` offset from the env's target
+    (default 0).
 
     Parameters
     ----------
@@ -320,6 +321,9 @@ class LQRDigitalRedesign(Policy):
         self.plant = planar.PlanarPlant(self.params)
         self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = float(base.dt)
+        error, _, theta, _ = trolley_index(env)[0]
+        self._measured = [error, theta]
+        self._obs_size = len(base.observation_names)
         self.sample_time = self.dt if sample_time is None else float(sample_time)
         self.hold = hold_steps(self.sample_time, self.dt)
         self.design = design
@@ -381,13 +385,15 @@ class LQRDigitalRedesign(Policy):
         return action, realized
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
-        """Action for one Crane1D observation (5 entries)."""
-        if obs.size != 5:
-            raise ValueError(f"observation must be one Crane1D observation (5 entries), got {obs.shape}")
+        """Action for one Crane1D observation."""
+        if obs.size != self._obs_size:
+            raise ValueError(
+                f"observation must be one Crane1D observation ({self._obs_size} entries), got {obs.shape}"
+            )
         if starting or self._m is None:
             self.reset()
         if self._k % self.hold == 0:
-            y = np.array([obs[0], obs[2]])
+            y = obs[self._measured]
             if self._m is None:
                 self._m = self.observer.initial_state(y)
             x_hat = self.observer.estimate(self._m, y)

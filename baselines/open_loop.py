@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPERS
-from baselines.policy import Policy, planar_action_for
+from baselines.policy import Policy, planar_action_for, trolley_index
 from baselines.profiles import AccelerationProfile, trapezoid
 from crane_gym.models.planar import PlanarPlant
 
@@ -52,6 +52,7 @@ class PlannedTransfer(Policy):
         self.plant = PlanarPlant(self.design)
         self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = base.dt
+        self._obs = trolley_index(env)[0]
         self.cruise_speed = self.design.max_speed if cruise_speed is None else float(cruise_speed)
         if not (0 < self.cruise_speed <= self.design.max_speed):
             raise ValueError(
@@ -75,7 +76,7 @@ class PlannedTransfer(Policy):
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or self._plan is None:
-            distance = -obs[0]
+            distance = -obs[self._obs[0]]
             self._plan = self.plan(distance)
             self._start_x = -distance  # positions relative to the target
             self._k = 0
@@ -84,10 +85,10 @@ class PlannedTransfer(Policy):
         v_ref, x_ref = self._plan.integral(t0)
         v_next = self._plan.velocity(t1)
         accel = self._plan.mean_accel(t0, t1)
-        x, v = obs[0], obs[1]
+        physical_state = obs[self._obs]
+        x, v = physical_state[0], physical_state[1]
         correction = self.kp * (self._start_x + x_ref - x) + self.kv * (v_ref - v)
         accel += correction
         v_next += correction * self.dt
-        physical_state = np.array([x, v, obs[2], obs[3]])
         u = planar_action_for(self.drive, self.plant, physical_state, accel, v_next, self.dt)
         return np.clip(np.asarray(u, dtype=np.float32).reshape(1), -1.0, 1.0)

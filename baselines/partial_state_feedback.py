@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.policy import Policy
+from baselines.policy import Policy, trolley_index
 from crane_gym.models import gantry
 
 #: Swing states of :mod:`crane_gym.models.gantry` fed back, in order.
@@ -130,6 +130,8 @@ class PartialStateFeedback(Policy):
                 raise ValueError(f"{name} must be a finite number > 0 s, got {value!r}")
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.dt = base.dt
+        obs_index = trolley_index(env)
+        self._errors, self._swing = obs_index[:, 0], obs_index[:, 2:].ravel()
         self.accel_time, self.cruise_time = float(accel_time), float(cruise_time)
         self.zeta_accel, self.zeta_cruise = float(zeta_accel), float(zeta_cruise)
         self.q_period = float(q_period)
@@ -208,7 +210,7 @@ class PartialStateFeedback(Policy):
     def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or not self._started:
             # Positions are relative to the target: the move covers -error on each axis.
-            self.speed = -obs[:2] / (self.accel_time + self.cruise_time)
+            self.speed = -obs[self._errors] / (self.accel_time + self.cruise_time)
             self._k = 0
             self._started = True
             self.log = []
@@ -216,7 +218,7 @@ class PartialStateFeedback(Policy):
         self._k += 1
         accel = self.planned_accel(t)
         torque = accel * self.mass_radius
-        swing = obs[4:8]
+        swing = obs[self._swing]
         if self.feedback:
             if np.any(accel != 0.0):
                 q_step = int(round(self.q_period / self.dt)) or 1

@@ -81,3 +81,25 @@ def observation_index(env: Any, *names: str) -> list[int]:
     if missing:
         raise ValueError(f"the env does not observe {missing}; it observes {list(layout)}")
     return [layout.index(n) for n in names]
+
+
+def trolley_index(env: Any) -> NDArray[np.intp]:
+    """Indices, shape ``(axes, 4)``, of each trolley axis's position error, speed, swing
+    angle and swing rate in the env's observation (the plant's ``trolley_observations``).
+
+    Raises
+    ------
+    ValueError
+        For an env whose crane has no trolley, or that does not observe those entries.
+    """
+    axes = env.unwrapped.plant.trolley_observations
+    if not axes:
+        raise ValueError(f"{env.unwrapped!r} has no trolley axis to control")
+    return np.array([observation_index(env, *names) for names in axes], dtype=np.intp)
+
+
+def hoist_index(env: Any, hoisting: bool) -> tuple[int, int, int] | tuple[int]:
+    """Indices of the observed rope length and, on a crane that ``hoisting``, its rate and
+    the length error to the target."""
+    names = ("rope_length", "rope_length_dot", "length_error") if hoisting else ("rope_length",)
+    return tuple(observation_index(env, *names))

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPER_DESIGNS, Shaper
-from baselines.policy import Policy, axis_layout
+from baselines.policy import Policy, axis_layout, hoist_index, trolley_index
 from baselines.profiles import AccelerationProfile, trapezoid
 
 
@@ -153,6 +153,9 @@ class ShapedTransfer(Policy):
         # The design model's drives: every axis's inverse comes from them.
         self.drives = type(base.plant)(self.design).make_drives(drive)
         self.dt = base.dt
+        trolley = trolley_index(env)
+        self._errors, self._speeds = trolley[:, 0], trolley[:, 1]
+        self._hoist = hoist_index(env, self.hoisting)
         self.shaper = shaper
         self.phase_aware = bool(phase_aware)
         self.cruise_speed = self.design.max_speed if cruise_speed is None else float(cruise_speed)
@@ -198,9 +201,9 @@ class ShapedTransfer(Policy):
 
     def _start(self, obs: NDArray) -> None:
         k = self.axes
-        error = obs[:k]
-        length = obs[4 * k]
-        length_error = obs[4 * k + 2] if self.hoisting else 0.0
+        error = obs[self._errors]
+        length = obs[self._hoist[0]]
+        length_error = obs[self._hoist[2]] if self.hoisting else 0.0
         distance = float(np.linalg.norm(error))
         self._direction = -error / distance if distance > 0 else np.zeros(k)
         move, hoist = self.plan(distance, float(length), float(length - length_error))
@@ -213,18 +216,17 @@ class ShapedTransfer(Policy):
         move, hoist, start_error = self._plan
         t0, t1 = self._k * self.dt, (self._k + 1) * self.dt
         self._k += 1
-        k = self.axes
         v_ref, x_ref = move.integral(t0)
         position = start_error + self._direction * x_ref  # relative to the target
         velocity_ref = self._direction * v_ref
-        error, velocity = obs[:k], obs[k : 2 * k]
+        error, velocity = obs[self._errors], obs[self._speeds]
         correction = self.kp * (position - error) + self.kv * (velocity_ref - velocity)
         accel = self._direction * move.mean_accel(t0, t1) + correction
         speed_next = self._direction * move.velocity(t1) + correction * self.dt
         u = self.drives[0].action_for(velocity, accel, speed_next, self.dt)
         if self.hoisting:
             hoist_drive = self.drives[-1]
-            speed = obs[4 * k + 1]
+            speed = obs[self._hoist[1]]
             u = np.append(
                 u, hoist_drive.action_for(speed, hoist.mean_accel(t0, t1), hoist.velocity(t1), self.dt)
             )

@@ -35,7 +35,7 @@ from scipy.optimize import linprog
 from scipy.signal import cont2discrete
 
 from baselines.lqr import lqr_gain
-from baselines.policy import Policy
+from baselines.policy import Policy, trolley_index
 from baselines.profiles import AccelerationProfile, trapezoid
 from crane_gym.models import PlanarCraneParams
 from crane_gym.models.drives import AccelerationDrive, Drive
@@ -238,6 +238,7 @@ class TimeOptimalTransfer(Policy):
         self.design = base.params.replace(**nominal) if nominal else base.params
         self.drive = PlanarPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
+        self._obs = trolley_index(env)[0]
         self.scale = self.drive.scale
         self.gain, *_ = lqr_gain(self.drive, self.design, self.dt)
         self._plans: dict[float, tuple[NDArray, NDArray]] = {}
@@ -260,7 +261,7 @@ class TimeOptimalTransfer(Policy):
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
         if starting or not self._started:
-            distance = -float(obs[0])
+            distance = -float(obs[self._obs[0]])
             self._commands, states = self.plan(distance)
             # Planned states relative to the target, like the observation.
             self._states = states - np.array([distance, 0.0, 0.0, 0.0])
@@ -272,5 +273,5 @@ class TimeOptimalTransfer(Policy):
             u_ff, ref = self._commands[k], self._states[k]
         else:
             u_ff, ref = 0.0, np.zeros(4)
-        u = u_ff - float(self.gain[0] @ (obs[:4] - ref))
+        u = u_ff - float(self.gain[0] @ (obs[self._obs] - ref))
         return np.clip(np.array([u / self.scale], dtype=np.float32), -1.0, 1.0)

@@ -226,6 +226,7 @@ class HoistPlant(Plant):
     kind = "hoist"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
+    trolley_observations = (("position_error", "trolley_x_dot", "theta", "theta_dot"),)
     axes = ("x", "l")
     drive_names = ("acceleration", "velocity")
     model_range = "swing amplitude below 90 deg and the rope length within its range"
@@ -376,6 +377,10 @@ class SpatialHoistPlant(HoistPlant):
 
     state_names = SPATIAL_STATE_NAMES
     observation_names = SPATIAL_OBSERVATION_NAMES
+    trolley_observations = (
+        ("error_x", "trolley_x_dot", "alpha", "alpha_dot"),
+        ("error_y", "trolley_y_dot", "beta", "beta_dot"),
+    )
     axes = ("x", "y", "l")
     model_range = "swing amplitude below 90 deg, |beta| below 80 deg and the rope length within its range"
     L, L_DOT = SPATIAL_L, SPATIAL_L_DOT

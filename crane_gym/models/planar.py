@@ -244,6 +244,7 @@ class PlanarPlant(Plant):
     kind = "1d"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
+    trolley_observations = (("position_error", "trolley_x_dot", "theta", "theta_dot"),)
     axes = ("x",)
     drive_names = ("acceleration", "velocity", "force")
 

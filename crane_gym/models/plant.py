@@ -50,6 +50,10 @@ class Plant:
         The actuator names this crane accepts; the first is the default.
     model_range : str
         The states the model describes, as the divergence error says it.
+    trolley_observations : tuple of tuple of str
+        For each trolley axis, the names of its observed position error, speed, swing angle
+        and swing rate (what an axis-by-axis controller reads); empty for a crane without a
+        trolley.
     """
 
     kind: ClassVar[str]
@@ -58,6 +62,7 @@ class Plant:
     axes: ClassVar[tuple[str, ...]]
     drive_names: ClassVar[tuple[str, ...]]
     model_range: ClassVar[str] = "swing amplitude below 90 deg"
+    trolley_observations: ClassVar[tuple[tuple[str, str, str, str], ...]] = ()
 
     def __init__(self, params: Any) -> None:
         self.params = params

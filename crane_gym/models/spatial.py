@@ -219,6 +219,10 @@ class SpatialPlant(Plant):
     kind = "2d"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
+    trolley_observations = (
+        ("error_x", "trolley_x_dot", "alpha", "alpha_dot"),
+        ("error_y", "trolley_y_dot", "beta", "beta_dot"),
+    )
     axes = ("x", "y")
     drive_names = ("acceleration", "velocity")
     model_range = "swing amplitude below 90 deg and |beta| below 80 deg"
