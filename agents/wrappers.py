@@ -35,7 +35,7 @@ class ParameterPool(gym.Env):
         ``gym.make`` arguments shared by every member; ``params`` entries are kept unless
         the pool overrides them.
     pool : dict of str to list
-        ``{PlanarCraneParams field: [values]}``.
+        ``{CraneParams field: [values]}``.
     """
 
     def __init__(self, env_id: str, env_kwargs: dict[str, Any], pool: dict[str, list[float]]) -> None:

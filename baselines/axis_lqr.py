@@ -1,8 +1,8 @@
 """LQR state feedback per axis for the 2D crane and the hoisting crane.
 
-About the hanging payload the two-axis crane decouples into two planar cranes
-(:meth:`crane_gym.models.spatial.SpatialPlant.linearize`), and while hoisting the trolley's swing
-model is the planar one at the present rope length
+About the hanging payload the two-axis crane decouples into two 1D cranes
+(:meth:`crane_gym.models.crane2d.Crane2DPlant.linearize`), and while hoisting the trolley's swing
+model is the 1D one at the present rope length
 (:meth:`crane_gym.models.hoisting.HoistPlant.linearize`, at zero hoist speed). So each axis gets the
 1D crane's saturated discrete LQR (:mod:`baselines.lqr`: Bryson weights, exact
 discretization, the cruise-speed governor), and on the hoisting crane its gain is

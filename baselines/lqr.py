@@ -1,7 +1,7 @@
 """Discrete LQR state feedback to the target: the feedback baseline for every 1D actuator.
 
 The design model is the actuator's own linearization about the hanging rest state
-(:meth:`crane_gym.models.planar.PlanarPlant.linearize`, state ``[x, x', theta, theta']``, input in the
+(:meth:`crane_gym.models.crane1d.Crane1DPlant.linearize`, state ``[x, x', theta, theta']``, input in the
 physical command's units: acceleration, servo speed reference or force; the velocity
 servo's state is the trolley speed itself, so all three are 4-state models), discretized
 exactly at the env's control period with a zero-order hold
@@ -33,13 +33,13 @@ from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
 
 from baselines.policy import Policy, trolley_index
-from crane_gym.models import PlanarCraneParams
+from crane_gym.models import CraneParams
+from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive
-from crane_gym.models.planar import PlanarPlant
 
 
 def lqr_gain(
-    drive: Drive, params: PlanarCraneParams, dt: float, Q: NDArray | None = None, R: float | None = None
+    drive: Drive, params: CraneParams, dt: float, Q: NDArray | None = None, R: float | None = None
 ) -> tuple[NDArray, NDArray, NDArray]:
     """Discrete LQR gain of the 1D crane ``params`` with ``drive`` at period ``dt``.
 
@@ -52,7 +52,7 @@ def lqr_gain(
     """
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
-    A, B = PlanarPlant(params).linearize((drive,))
+    A, B = Crane1DPlant(params).linearize((drive,))
     Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
     if Q is None:
         th = np.radians(1.0)
@@ -68,10 +68,10 @@ def lqr_gain(
     return K, Phi, Gamma
 
 
-def cruise_error_limit(K: NDArray, drive: Drive, params: PlanarCraneParams) -> float:
+def cruise_error_limit(K: NDArray, drive: Drive, params: CraneParams) -> float:
     """Position error [m] at which ``u = -K e`` holds the trolley at ``max_speed`` with the rope
     hanging straight (steady cruise of the linear model)."""
-    A, B = PlanarPlant(params).linearize((drive,))
+    A, B = Crane1DPlant(params).linearize((drive,))
     v = params.max_speed
     # The speed row at theta = theta' = 0: A[1, 1] v + B[1] u = 0.
     u_cruise = -A[1, 1] * v / B[1, 0]
@@ -113,7 +113,7 @@ class LQRController(Policy):
     ) -> None:
         base = env.unwrapped
         self.design = base.params.replace(**nominal) if nominal else base.params
-        self.drive = PlanarPlant(self.design).make_drives(base.actuator)[0]
+        self.drive = Crane1DPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
         self._obs = trolley_index(env)[0]
         self.gain, self._Phi, self._Gamma = lqr_gain(self.drive, self.design, self.dt, Q, R)

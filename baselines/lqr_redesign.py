@@ -7,13 +7,13 @@ acceleration::
     A = [[0, 0, 1, 0], [0, 0, 0, 1], [0, 0, 0, 0], [0, -g/l, 0, 0]],   B = [0, 0, 1, 1/l]^T,
 
 measured output ``y = [r, theta]``. It is the project's ``"acceleration"`` linearization
-(:meth:`crane_gym.models.planar.PlanarPlant.linearize`) with the states reordered; ``theta > 0`` when
+(:meth:`crane_gym.models.crane1d.Crane1DPlant.linearize`) with the states reordered; ``theta > 0`` when
 the payload lags, as in the env. The trolley mass ``M``, payload mass ``m`` and friction
 ``D`` of the force-driven rig (eqs. 32-33) do not enter it: eq. 34 is not the linearization
 of eq. 32 (that would have ``-m g / M`` and ``-D / M`` in the third row and ``1 / M`` in
 ``B``), it treats the drive as an acceleration source. On a force-driven env the policy
 therefore realizes the commanded acceleration through the force drive's inverse dynamics
-(:func:`crane_gym.models.planar.force_for_trolley_acceleration`) with the nominal ``M``,
+(:func:`crane_gym.models.crane1d.force_for_trolley_acceleration`) with the nominal ``M``,
 ``m``, ``D`` and the observer's state estimate. ``design_model="actuator"`` designs instead
 on the env actuator's own linearization (input in its physical unit, e.g. newtons).
 
@@ -78,9 +78,9 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import cont2discrete, place_poles
 
-from baselines.policy import Policy, planar_action_for, trolley_index
-from crane_gym.models import planar
-from crane_gym.models.parameters import PlanarCraneParams
+from baselines.policy import Policy, crane1d_action_for, trolley_index
+from crane_gym.models import crane1d
+from crane_gym.models.parameters import CraneParams
 
 #: Paper 001's state order; ``PROJECT_TO_PAPER`` reorders the project's ``[x, x', th, th']``.
 STATE_ORDER = ("r", "theta", "r_dot", "theta_dot")
@@ -95,15 +95,15 @@ CONVENTIONS = ("paper", "consistent")
 DESIGN_MODELS = ("paper", "actuator")
 
 
-def paper_model(params: PlanarCraneParams) -> tuple[NDArray, NDArray]:
+def paper_model(params: CraneParams) -> tuple[NDArray, NDArray]:
     """Paper 001's eq. 34, ``A`` (4x4) and ``B`` (4x1) in the order :data:`STATE_ORDER`,
     the input the trolley acceleration [m/s^2]."""
     return actuator_model(params, "acceleration")
 
 
-def actuator_model(params: PlanarCraneParams, actuator: str) -> tuple[NDArray, NDArray]:
+def actuator_model(params: CraneParams, actuator: str) -> tuple[NDArray, NDArray]:
     """The linearization of ``actuator`` about rest, in the order :data:`STATE_ORDER`."""
-    plant = planar.PlanarPlant(params)
+    plant = crane1d.Crane1DPlant(params)
     A, B = plant.linearize(plant.make_drives(actuator))
     p = PROJECT_TO_PAPER
     return A[np.ix_(p, p)], B[p]
@@ -275,7 +275,7 @@ class LQRDigitalRedesign(Policy):
         Sign of eq. 25c, see :func:`bilinear_redesign`.
     design_model : {"paper", "actuator"}
         ``"paper"``: eq. 34 (trolley acceleration as input), realized on the env's actuator
-        through its inverse (:func:`baselines.policy.planar_action_for`) with the nominal
+        through its inverse (:func:`baselines.policy.crane1d_action_for`) with the nominal
         parameters; ``"actuator"``: the env actuator's own linearization, input in its
         physical unit.
     Q, R : optional
@@ -317,8 +317,8 @@ class LQRDigitalRedesign(Policy):
         _check_choice("design_model", design_model, DESIGN_MODELS)
         if reference is not None and not callable(reference):
             raise ValueError(f"reference must be a callable t -> offset [m] or None, got {reference!r}")
-        self.params: PlanarCraneParams = base.params.replace(**nominal) if nominal else base.params
-        self.plant = planar.PlanarPlant(self.params)
+        self.params: CraneParams = base.params.replace(**nominal) if nominal else base.params
+        self.plant = crane1d.Crane1DPlant(self.params)
         self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = float(base.dt)
         error, _, theta, _ = trolley_index(env)[0]
@@ -372,16 +372,16 @@ class LQRDigitalRedesign(Policy):
             return action, action * self._scale
         state = x_hat[np.argsort(PROJECT_TO_PAPER)]  # project order [x, x', th, th']
         T = self.sample_time
-        raw = planar_action_for(self.drive, self.plant, state, u, state[planar.X_DOT] + u * T, T)
+        raw = crane1d_action_for(self.drive, self.plant, state, u, state[crane1d.X_DOT] + u * T, T)
         action = float(np.clip(np.asarray(raw, float).reshape(-1)[0], -1.0, 1.0))
         if self.drive.name == "acceleration":
             realized = action * self.params.max_accel
         elif self.drive.name == "velocity":
             tau = self.params.servo_time_constant
-            realized = (action * self.params.max_speed - state[planar.X_DOT]) * (1 - math.exp(-T / tau)) / T
+            realized = (action * self.params.max_speed - state[crane1d.X_DOT]) * (1 - math.exp(-T / tau)) / T
         else:
             force = action * self._scale
-            realized = float(planar.trolley_acceleration_under_force(state, force, self.params))
+            realized = float(crane1d.trolley_acceleration_under_force(state, force, self.params))
         return action, realized
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:

@@ -8,9 +8,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPERS
-from baselines.policy import Policy, planar_action_for, trolley_index
+from baselines.policy import Policy, crane1d_action_for, trolley_index
 from baselines.profiles import AccelerationProfile, trapezoid
-from crane_gym.models.planar import PlanarPlant
+from crane_gym.models.crane1d import Crane1DPlant
 
 
 class PlannedTransfer(Policy):
@@ -19,7 +19,7 @@ class PlannedTransfer(Policy):
     The plan is a trolley acceleration profile from rest to rest over the distance read
     from the first observation. Each control period the policy commands the planned mean
     acceleration and end-of-period speed through the actuator's inverse
-    (:func:`baselines.policy.planar_action_for`), plus a light trolley tracking term
+    (:func:`baselines.policy.crane1d_action_for`), plus a light trolley tracking term
     ``k_p (x_ref - x) + k_v (v_ref - v)`` (``k_p = w^2``, ``k_v = 2 w``) that absorbs what the
     inverse cannot foresee; on the acceleration drive it is zero.
 
@@ -49,7 +49,7 @@ class PlannedTransfer(Policy):
     ) -> None:
         base = env.unwrapped
         self.design = base.params.replace(**nominal) if nominal else base.params
-        self.plant = PlanarPlant(self.design)
+        self.plant = Crane1DPlant(self.design)
         self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = base.dt
         self._obs = trolley_index(env)[0]
@@ -90,5 +90,5 @@ class PlannedTransfer(Policy):
         correction = self.kp * (self._start_x + x_ref - x) + self.kv * (v_ref - v)
         accel += correction
         v_next += correction * self.dt
-        u = planar_action_for(self.drive, self.plant, physical_state, accel, v_next, self.dt)
+        u = crane1d_action_for(self.drive, self.plant, physical_state, accel, v_next, self.dt)
         return np.clip(np.asarray(u, dtype=np.float32).reshape(1), -1.0, 1.0)

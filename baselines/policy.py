@@ -8,8 +8,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crane_gym.envs.transfer_core import crane_kind
+from crane_gym.models.crane1d import X_DOT, Crane1DPlant
 from crane_gym.models.drives import Drive
-from crane_gym.models.planar import X_DOT, PlanarPlant
 
 
 class Policy:
@@ -53,15 +53,15 @@ def axis_layout(env: Any, who: str, cranes: str) -> tuple[str, bool, int]:
     return drive, hoisting, base.action_space.shape[0] - hoisting
 
 
-def planar_action_for(
-    drive: Drive, plant: PlanarPlant, state: NDArray, accel: Any, speed_next: Any, dt: float
+def crane1d_action_for(
+    drive: Drive, plant: Crane1DPlant, state: NDArray, accel: Any, speed_next: Any, dt: float
 ) -> NDArray:
     """Normalized action (not clipped) that realizes a planned trolley motion over one period
     on a 1D crane: ``accel`` the planned mean acceleration, ``speed_next`` the speed at the
     period's end. A kinematic drive's own inverse
     (:meth:`~crane_gym.models.drives.Drive.action_for`); for the force drive the force that
     gives ``accel`` in the present ``state`` (the plant's inverse dynamics,
-    :meth:`~crane_gym.models.planar.PlanarPlant.force_for`)."""
+    :meth:`~crane_gym.models.crane1d.Crane1DPlant.force_for`)."""
     if drive.kind == "force":
         return plant.force_for(state, accel) / drive.scale
     return drive.action_for(state[..., X_DOT], accel, speed_next, dt)

@@ -42,7 +42,7 @@ from scipy.integrate import solve_ivp
 
 from baselines.policy import Policy, observation_index
 from crane_gym.envs.transfer_core import crane_kind
-from crane_gym.models import hoisting, path, planar
+from crane_gym.models import crane1d, hoisting, path
 from crane_gym.models.plant import Plant
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(6)
@@ -153,7 +153,7 @@ def hoist_plant(
         move_time=float(move_time),
         nominal=lambda t: float(path.quintic_path(t, move_time, distance)[2]),
         amplitude=lambda z: float(
-            planar.swing_amplitude(z[hoisting.THETA], z[hoisting.THETA_DOT], z[hoisting.L], params.gravity)
+            crane1d.swing_amplitude(z[hoisting.THETA], z[hoisting.THETA_DOT], z[hoisting.L], params.gravity)
         ),
         swing=(hoisting.THETA, hoisting.THETA_DOT),
         prescribed=hoist,

@@ -1,8 +1,8 @@
 """Minimum-time swing-free rest-to-rest transfer: a linear program on the sampled linear crane.
 
 The trolley acceleration is held constant over each control period (zero-order hold), the
-planar crane is linearized about the hanging rest state (the ``"acceleration"`` drive's
-:meth:`~crane_gym.models.planar.PlanarPlant.linearize`, state ``[x, x', theta, theta']``) and
+1D crane is linearized about the hanging rest state (the ``"acceleration"`` drive's
+:meth:`~crane_gym.models.crane1d.Crane1DPlant.linearize`, state ``[x, x', theta, theta']``) and
 discretized exactly at the period ``dt`` (:func:`scipy.signal.cont2discrete`, ``zoh``). For
 ``N`` periods the question "is there a move of ``N`` steps?" is the linear feasibility
 problem
@@ -37,20 +37,20 @@ from scipy.signal import cont2discrete
 from baselines.lqr import lqr_gain
 from baselines.policy import Policy, trolley_index
 from baselines.profiles import AccelerationProfile, trapezoid
-from crane_gym.models import PlanarCraneParams
+from crane_gym.models import CraneParams
+from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import AccelerationDrive, Drive
-from crane_gym.models.planar import PlanarPlant
 
 
-def discrete_crane(params: PlanarCraneParams, dt: float) -> tuple[NDArray, NDArray]:
+def discrete_crane(params: CraneParams, dt: float) -> tuple[NDArray, NDArray]:
     """Exact zero-order-hold discretization ``(Phi, Gamma)`` of the linear crane with the
     trolley acceleration as input, state ``[x, x', theta, theta']``."""
-    A, B = PlanarPlant(params).linearize((AccelerationDrive(params.max_accel, params.max_speed),))
+    A, B = Crane1DPlant(params).linearize((AccelerationDrive(params.max_accel, params.max_speed),))
     Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
     return Phi, Gamma
 
 
-def _solve(params: PlanarCraneParams, distance: float, dt: float, n: int) -> NDArray | None:
+def _solve(params: CraneParams, distance: float, dt: float, n: int) -> NDArray | None:
     """Accelerations ``a_0..a_{n-1}`` of a swing-free move in ``n`` steps, or ``None``."""
     Phi, Gamma = discrete_crane(params, dt)
     # Column k of the reachability map: Phi^(n-1-k) Gamma.
@@ -76,21 +76,21 @@ def _solve(params: PlanarCraneParams, distance: float, dt: float, n: int) -> NDA
 
 
 def _check(params: Any, distance: float, dt: float) -> None:
-    if not isinstance(params, PlanarCraneParams):
-        raise ValueError(f"params must be a PlanarCraneParams, got {params!r}")
+    if not isinstance(params, CraneParams):
+        raise ValueError(f"params must be a CraneParams, got {params!r}")
     if not (isinstance(distance, (int, float, np.floating)) and math.isfinite(distance)):
         raise ValueError(f"distance must be a finite number [m], got {distance!r}")
     if not (isinstance(dt, (int, float, np.floating)) and math.isfinite(dt) and 0 < dt <= 1.0):
         raise ValueError(f"dt must be a number in (0, 1] s, got {dt!r}")
 
 
-def time_optimal_plan(params: PlanarCraneParams, distance: float, dt: float) -> AccelerationProfile:
+def time_optimal_plan(params: CraneParams, distance: float, dt: float) -> AccelerationProfile:
     """The minimum-time swing-free move as a piecewise-constant acceleration profile on the
     ``dt`` grid.
 
     Parameters
     ----------
-    params : PlanarCraneParams
+    params : CraneParams
         Design model (rope length, damping, ``max_accel``, ``max_speed``).
     distance : float
         Signed transfer distance [m].
@@ -129,23 +129,23 @@ def time_optimal_plan(params: PlanarCraneParams, distance: float, dt: float) -> 
     return AccelerationProfile(breaks, best)
 
 
-def time_optimal_bound(params: PlanarCraneParams, distance: float, dt: float) -> float:
+def time_optimal_bound(params: CraneParams, distance: float, dt: float) -> float:
     """Minimum transport time [s] of a swing-free rest-to-rest transfer of ``distance`` [m]
     under ``|a| <= max_accel``, ``|v| <= max_speed`` with the acceleration held over periods of
     ``dt`` [s], on the linear model (see the module docstring)."""
     return time_optimal_plan(params, distance, dt).duration
 
 
-def discrete_actuator(drive: Drive, params: PlanarCraneParams, dt: float) -> tuple[NDArray, NDArray]:
+def discrete_actuator(drive: Drive, params: CraneParams, dt: float) -> tuple[NDArray, NDArray]:
     """Exact zero-order-hold discretization ``(Phi, Gamma)`` of the 1D crane's linearization
     with ``drive``, the input in the physical command's units."""
-    A, B = PlanarPlant(params).linearize((drive,))
+    A, B = Crane1DPlant(params).linearize((drive,))
     Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
     return Phi, Gamma
 
 
 def _solve_commands(
-    drive: Drive, params: PlanarCraneParams, distance: float, dt: float, n: int
+    drive: Drive, params: CraneParams, distance: float, dt: float, n: int
 ) -> tuple[NDArray, NDArray] | None:
     """Held commands and sampled states of a swing-free ``n``-step move on the actuator's
     own linear model, or ``None``: the LP of the module docstring with the command box
@@ -153,7 +153,7 @@ def _solve_commands(
     ``A[1] s_k + B[1] u_k`` bounded by ``max_accel`` at each period's start (on the velocity
     servo the acceleration only decays within a period; on the acceleration drive it is
     the command itself)."""
-    A, B = PlanarPlant(params).linearize((drive,))
+    A, B = Crane1DPlant(params).linearize((drive,))
     Phi, Gamma = discrete_actuator(drive, params, dt)
     scale = drive.scale
     # States s_1..s_n as linear maps of the normalized commands w (u = scale w), s_0 = 0.
@@ -183,7 +183,7 @@ def _solve_commands(
 
 
 def time_optimal_commands(
-    drive: Drive, params: PlanarCraneParams, distance: float, dt: float
+    drive: Drive, params: CraneParams, distance: float, dt: float
 ) -> tuple[NDArray, NDArray]:
     """The minimum-time swing-free move on ``actuator``'s own sampled linear model.
 
@@ -236,7 +236,7 @@ class TimeOptimalTransfer(Policy):
     def __init__(self, env: Any, nominal: dict[str, Any] | None = None) -> None:
         base = env.unwrapped
         self.design = base.params.replace(**nominal) if nominal else base.params
-        self.drive = PlanarPlant(self.design).make_drives(base.actuator)[0]
+        self.drive = Crane1DPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
         self._obs = trolley_index(env)[0]
         self.scale = self.drive.scale

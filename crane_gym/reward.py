@@ -10,7 +10,7 @@ the return is a closed-form function of how the episode ended:
     \Phi(s) = -\frac{|e| + l\,A}{v_{\max}},
 
 with :math:`e` the position error to the target, :math:`A` the swing amplitude
-(:func:`crane_gym.models.planar.swing_amplitude`), :math:`l` the rope length and
+(:func:`crane_gym.models.crane1d.swing_amplitude`), :math:`l` the rope length and
 :math:`v_{\max}` the trolley speed limit. :math:`\Phi` is the time, at full speed, to cover
 the remaining error plus the payload's swing excursion. Summed over an episode that ends at
 time :math:`t_{end}`,

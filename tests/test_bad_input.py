@@ -7,7 +7,7 @@ import pytest
 import baselines
 import crane_gym
 from crane_gym.errors import SimulationDivergedError
-from crane_gym.models import PlanarCraneParams, make_params
+from crane_gym.models import CraneParams, make_params
 
 ENV_ID = "CraneGym/Crane1D-v0"
 
@@ -26,7 +26,7 @@ ENV_ID = "CraneGym/Crane1D-v0"
 )
 def test_non_physical_parameters_are_refused_with_name_and_value(field, value):
     with pytest.raises(ValueError, match=field) as err:
-        PlanarCraneParams(**{field: value})
+        CraneParams(**{field: value})
     assert repr(value) in str(err.value)
     with pytest.raises(ValueError, match=field):
         gym.make(ENV_ID, params={field: value})

@@ -14,7 +14,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import crane_gym
 from crane_gym.envs.crane1d import Crane1DEnv
-from crane_gym.models import planar
+from crane_gym.models import crane1d
 from crane_gym.reward import expected_return
 
 ENV_ID = "CraneGym/Crane1D-v0"
@@ -242,7 +242,9 @@ def test_vector_env_pickles_and_continues_identically():
 def phi_from_state(sd, params):
     """Phi = -(|e| + l A) / v_max from the named physical state."""
     e = sd["trolley_x"] - sd["target_x"]
-    amplitude = float(planar.swing_amplitude(sd["theta"], sd["theta_dot"], sd["rope_length"], params.gravity))
+    amplitude = float(
+        crane1d.swing_amplitude(sd["theta"], sd["theta_dot"], sd["rope_length"], params.gravity)
+    )
     return -(abs(e) + sd["rope_length"] * amplitude) / params.max_speed, e, amplitude
 
 

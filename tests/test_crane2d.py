@@ -7,7 +7,7 @@ import sympy as sp
 from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
 
-from crane_gym.models import rk4, spatial
+from crane_gym.models import crane2d, rk4
 
 ID2, ID1 = "CraneGym/Crane2D-v0", "CraneGym/Crane1D-v0"
 G = 9.81
@@ -37,7 +37,7 @@ def test_lagrange_equations_from_sympy_match_the_model():
         subs2 = {a.diff(t): n["ad"], b.diff(t): n["bd"], l.diff(t): n["ld"]}
         subs3 = {a: n["a"], b: n["b"], l: n["l"], g: G}
         want = [float(sol[q.diff(t, 2)].subs(subs).subs(subs2).subs(subs3)) for q in (a, b)]
-        got = spatial.swing_accelerations(
+        got = crane2d.swing_accelerations(
             n["a"], n["ad"], n["b"], n["bd"], n["xdd"], n["ydd"], n["l"], n["ld"], G
         )
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
@@ -60,7 +60,7 @@ def test_y_axis_held_equals_the_1d_crane(actuator):
 
 
 def _free_swing(state, seconds, dt=0.05, substeps=5, l=1.628):
-    f = lambda y: spatial.state_derivative(y, 0.0, 0.0, l, G)  # noqa: E731
+    f = lambda y: crane2d.state_derivative(y, 0.0, 0.0, l, G)  # noqa: E731
     out = [np.asarray(state, float)]
     for _ in range(int(round(seconds / dt))):
         out.append(rk4(f, out[-1], dt, substeps))
@@ -70,16 +70,16 @@ def _free_swing(state, seconds, dt=0.05, substeps=5, l=1.628):
 def test_energy_is_conserved_without_input_or_damping():
     # A conical-ish swing through both axes at constant trolley velocity, 60 s.
     traj = _free_swing([0, 0.2, 0, -0.1, math.radians(15), 0.3, math.radians(-10), -0.4], 60.0)
-    e = spatial.pendulum_energy(traj, 1.628, 1.0, G)
+    e = crane2d.pendulum_energy(traj, 1.628, 1.0, G)
     assert np.max(np.abs(e / e[0] - 1)) < 1e-6
 
 
 @pytest.mark.parametrize("axis", ["alpha", "beta"])
 def test_small_angle_period_on_both_axes(axis):
     start = [0.0] * 8
-    start[spatial.ALPHA if axis == "alpha" else spatial.BETA] = math.radians(0.5)
+    start[crane2d.ALPHA if axis == "alpha" else crane2d.BETA] = math.radians(0.5)
     traj = _free_swing(start, 20.0, dt=0.01, substeps=2)
-    angle = traj[:, spatial.ALPHA if axis == "alpha" else spatial.BETA]
+    angle = traj[:, crane2d.ALPHA if axis == "alpha" else crane2d.BETA]
     t = np.arange(len(angle)) * 0.01
     idx = np.flatnonzero((angle[:-1] > 0) & (angle[1:] <= 0))
     crossings = t[idx] + 0.01 * angle[idx] / (angle[idx] - angle[idx + 1])
@@ -91,15 +91,15 @@ def test_passing_through_the_vertical_in_both_axes_has_no_jump():
     # Started off-vertical with a rate aimed through the origin: passes alpha = beta = 0.
     traj = _free_swing([0, 0, 0, 0, 0.1, -0.5, 0.1, -0.5], 5.0, dt=0.01, substeps=2)
     assert np.all(np.isfinite(traj))
-    near = np.min(np.hypot(traj[:, spatial.ALPHA], traj[:, spatial.BETA]))
+    near = np.min(np.hypot(traj[:, crane2d.ALPHA], traj[:, crane2d.BETA]))
     assert near < 1e-3
-    jumps = np.abs(np.diff(traj[:, [spatial.ALPHA, spatial.BETA]], axis=0))
+    jumps = np.abs(np.diff(traj[:, [crane2d.ALPHA, crane2d.BETA]], axis=0))
     assert np.max(jumps) < 0.01
     # The payload's path is smooth through the vertical: its finite-difference velocity is
     # the model's payload velocity, and its swing energy is unchanged.
-    pos, vel = spatial.payload_kinematics(traj, 1.628)
+    pos, vel = crane2d.payload_kinematics(traj, 1.628)
     np.testing.assert_allclose((pos[2:] - pos[:-2]) / 0.02, vel[1:-1], atol=2e-4)
-    e = spatial.pendulum_energy(traj, 1.628, 1.0, G)
+    e = crane2d.pendulum_energy(traj, 1.628, 1.0, G)
     assert np.max(np.abs(e / e[0] - 1)) < 1e-8
 
 
@@ -168,9 +168,9 @@ def test_determinism_and_bad_options():
 @pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
 @pytest.mark.parametrize("overrides", [{}, {"pivot_damping": 5.0, "rope_length": 2.5}])
 def test_linearization_equals_finite_differences(actuator, overrides):
-    from crane_gym.envs.factories import crane2d
+    from crane_gym.envs import factories
 
-    core = crane2d(1, params=overrides, actuator=actuator)
+    core = factories.crane2d(1, params=overrides, actuator=actuator)
     A, B = core.plant.linearize(core.drives)
 
     def f(state, command):

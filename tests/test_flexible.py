@@ -13,7 +13,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import baselines
 import crane_gym
 from crane_gym.envs.factories import crane1d_flexible
-from crane_gym.models import planar
+from crane_gym.models import crane1d
 from crane_gym.models.parameters import make_params
 
 ENV_ID = "CraneGym/Crane1DFlexible-v0"
@@ -69,7 +69,7 @@ def test_swing_energy_is_conserved_and_the_amplitude_is_the_rigid_one_in_the_lim
     core.reset_one(
         0, np.random.default_rng(0), {"distance": 1.0, "initial_swing": 0.3, "initial_swing_rate": 0.2}
     )
-    rigid = planar.swing_amplitude(0.3, 0.2, P.rope_length, P.gravity)
+    rigid = crane1d.swing_amplitude(0.3, 0.2, P.rope_length, P.gravity)
     assert core.swing_amplitude()[0] == pytest.approx(rigid, rel=1e-5)
     core = crane1d_flexible(1)  # the default hook, sling and rope
     core.reset_one(

@@ -1,4 +1,4 @@
-"""HoistCrane: the planar crane with a hoist, checked against physics and against Crane1D."""
+"""HoistCrane: the 1D crane with a hoist, checked against physics and against Crane1D."""
 
 import math
 
@@ -9,7 +9,7 @@ from env_checks import assert_checkers_pass, assert_vector_env_equals_single_env
 from scipy.integrate import solve_ivp
 
 from crane_gym.envs.factories import hoist_crane
-from crane_gym.models import hoisting, spatial
+from crane_gym.models import crane2d, hoisting
 
 ID, ID1 = "CraneGym/HoistCrane-v0", "CraneGym/Crane1D-v0"
 G = 9.81
@@ -268,27 +268,27 @@ def test_two_axes_checkers_pass_without_warnings(actuator):
     assert_checkers_pass(env)
 
 
-def test_two_axes_with_the_girder_held_equal_the_planar_hoisting_crane():
-    planar = gym.make(ID)
+def test_two_axes_with_the_girder_held_equal_the_1d_hoisting_crane():
+    one_axis = gym.make(ID)
     both = gym.make(ID, axes=2)
-    planar.reset(seed=0, options={"distance": 1.5, "initial_length": 2.4, "target_length": 1.0})
+    one_axis.reset(seed=0, options={"distance": 1.5, "initial_length": 2.4, "target_length": 1.0})
     both.reset(seed=0, options={"target": (1.5, 0.0), "initial_length": 2.4, "target_length": 1.0})
     rng = np.random.default_rng(8)
     for _ in range(400):
         ux, uh = rng.uniform(-1, 1, 2)
-        planar.step(np.array([ux, uh], np.float32))
+        one_axis.step(np.array([ux, uh], np.float32))
         both.step(np.array([ux, 0.0, uh], np.float32))
-        a, b = planar.unwrapped.state_dict(), both.unwrapped.state_dict()
+        a, b = one_axis.unwrapped.state_dict(), both.unwrapped.state_dict()
         assert b["alpha"] == pytest.approx(a["theta"], abs=1e-9)
         assert b["beta"] == 0.0 and b["payload_y"] == 0.0
         for key in ("trolley_x", "rope_length", "rope_length_dot", "payload_x", "payload_z", "payload_z_dot"):
             assert b[key] == pytest.approx(a[key], abs=1e-9)
 
 
-def _spatial_run(env, actions):
+def _crane2d_run(env, actions):
     core = env.unwrapped.core
     states, accels = [core.state[0].copy()], []
-    cols = [spatial.X_DOT, spatial.Y_DOT, hoisting.SPATIAL_L_DOT]
+    cols = [crane2d.X_DOT, crane2d.Y_DOT, hoisting.HOIST2D_L_DOT]
     for u in actions:
         before = core.state[0].copy()
         env.step(np.asarray(u, np.float32))
@@ -306,16 +306,16 @@ def test_two_axes_energy_changes_by_the_tension_work_and_a_cartesian_reference_a
     env.reset(seed=0, options={"target": (1.0, 1.0), "initial_length": 2.2, "target_length": 1.0})
     p, dt = env.unwrapped.params, env.unwrapped.dt
     rng = np.random.default_rng(9)
-    states, accels = _spatial_run(env, np.repeat(rng.uniform(-1, 1, (60, 3)), 10, axis=0))
-    assert np.ptp(states[:, hoisting.SPATIAL_L]) > 0.5
-    assert np.min(np.abs(states[:, spatial.ALPHA])) < 0.01 and np.min(np.abs(states[:, spatial.BETA])) < 0.01
+    states, accels = _crane2d_run(env, np.repeat(rng.uniform(-1, 1, (60, 3)), 10, axis=0))
+    assert np.ptp(states[:, hoisting.HOIST2D_L]) > 0.5
+    assert np.min(np.abs(states[:, crane2d.ALPHA])) < 0.01 and np.min(np.abs(states[:, crane2d.BETA])) < 0.01
 
     def work_rhs(_, z, acc):
         s = z[:10]
-        ds = hoisting.spatial_state_derivative(s, acc[0], acc[1], acc[2], p)
-        pos, vel = hoisting.spatial_payload_kinematics(s)
-        u = (pos - np.array([s[spatial.X], s[spatial.Y], 0.0])) / s[hoisting.SPATIAL_L]
-        return np.append(ds, -hoisting.spatial_rope_tension(s, *acc, p) * np.dot(u, vel))
+        ds = hoisting.hoist2d_state_derivative(s, acc[0], acc[1], acc[2], p)
+        pos, vel = hoisting.hoist2d_payload_kinematics(s)
+        u = (pos - np.array([s[crane2d.X], s[crane2d.Y], 0.0])) / s[hoisting.HOIST2D_L]
+        return np.append(ds, -hoisting.hoist2d_rope_tension(s, *acc, p) * np.dot(u, vel))
 
     def particle_rhs(_, z, acc):
         q, v = z[0:3], z[3:6]
@@ -328,20 +328,20 @@ def test_two_axes_energy_changes_by_the_tension_work_and_a_cartesian_reference_a
         return np.concatenate((v, g - lam * d, [xd, acc[0], yd, acc[1], ld, acc[2]]))
 
     z_work = np.append(states[0], 0.0)
-    l0 = states[0, hoisting.SPATIAL_L]
+    l0 = states[0, hoisting.HOIST2D_L]
     z_ref = np.array([0.0, 0.0, -l0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, l0, 0.0])
-    e0 = hoisting.spatial_payload_energy(states[0], p)
+    e0 = hoisting.hoist2d_payload_energy(states[0], p)
     opts = {"method": "DOP853", "rtol": 1e-11, "atol": 1e-12}
     for k, acc in enumerate(accels):
         z_work = solve_ivp(work_rhs, (0, dt), z_work, args=(acc,), **opts).y[:, -1]
         z_ref = solve_ivp(particle_rhs, (0, dt), z_ref, args=(acc,), **opts).y[:, -1]
         s = states[k + 1]
-        assert hoisting.spatial_payload_energy(s, p) - e0 == pytest.approx(
+        assert hoisting.hoist2d_payload_energy(s, p) - e0 == pytest.approx(
             z_work[10], abs=1e-6 * p.payload_mass
         )
         d = z_ref[0:3] - np.array([z_ref[6], z_ref[8], 0.0])
-        assert s[spatial.ALPHA] == pytest.approx(math.atan2(-d[0], -d[2]), abs=1e-4)
-        assert s[spatial.BETA] == pytest.approx(math.asin(-d[1] / np.linalg.norm(d)), abs=1e-4)
+        assert s[crane2d.ALPHA] == pytest.approx(math.atan2(-d[0], -d[2]), abs=1e-4)
+        assert s[crane2d.BETA] == pytest.approx(math.asin(-d[1] / np.linalg.norm(d)), abs=1e-4)
 
 
 def test_two_axes_vector_env_equals_single_envs():

@@ -12,7 +12,7 @@ import baselines
 import crane_gym
 from baselines.lqr import lqr_gain
 from crane_gym.models import make_params, trolley_drive
-from crane_gym.models.planar import PlanarPlant
+from crane_gym.models.crane1d import Crane1DPlant
 
 ENV_ID = "CraneGym/Crane1D-v0"
 ACTUATORS = ["acceleration", "velocity", "force"]
@@ -44,7 +44,7 @@ def test_gain_solves_the_discrete_riccati_equation_and_is_stable(actuator):
 def test_continuous_limit_is_the_continuous_lqr():
     # Sampled LQR with Q dt and R dt tends to the continuous LQR as dt -> 0.
     act = trolley_drive("acceleration", P)
-    A, B = PlanarPlant(P).linearize((act,))
+    A, B = Crane1DPlant(P).linearize((act,))
     Q, R = np.diag([4.0, 1.0, 10.0, 0.1]), 0.5
     X = solve_continuous_are(A, B, Q, np.array([[R]]))
     Kc = B.T @ X / R

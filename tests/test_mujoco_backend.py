@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from crane_gym.envs.factories import crane1d
-from crane_gym.models.mjcf import hoist_xml, planar_xml, spatial_xml
+from crane_gym.envs import factories
+from crane_gym.models.mjcf import crane1d_xml, crane2d_xml, hoist_xml
 
 STEPS = 400  # 20 s at dt = 0.05 s
 CASES = [
@@ -157,7 +157,7 @@ def test_the_check_would_catch_a_two_percent_rope_error():
 
 def test_mujoco_free_swing_period():
     """MuJoCo's own pendulum, undriven: the small-angle period is 2 pi sqrt(l / g)."""
-    core = crane1d(1, dt=0.01, backend="mujoco")
+    core = factories.crane1d(1, dt=0.01, backend="mujoco")
     core.reset_one(0, np.random.default_rng(0), {"distance": 0.5, "initial_swing": 0.01})
     theta = []
     for _ in range(1100):
@@ -211,15 +211,15 @@ def test_models_are_built_from_the_parameters():
 
     p = make_params("paper000", {"rope_length": 2.0, "payload_mass": 30.0, "pivot_damping": 0.5})
     for xml in (
-        planar_xml(p, "force", 0.01),
-        spatial_xml(p, "acceleration", 0.01),
+        crane1d_xml(p, "force", 0.01),
+        crane2d_xml(p, "acceleration", 0.01),
         hoist_xml(p, "velocity", 0.01),
     ):
         model = mujoco.MjModel.from_xml_string(xml)
         payload = model.body("payload")
         assert payload.mass[0] == pytest.approx(30.0)
         assert model.opt.gravity[2] == pytest.approx(-9.81)
-    model = mujoco.MjModel.from_xml_string(planar_xml(p, "force", 0.01))
+    model = mujoco.MjModel.from_xml_string(crane1d_xml(p, "force", 0.01))
     assert model.body("payload").ipos[2] == pytest.approx(-2.0)
     assert model.body("trolley").mass[0] == pytest.approx(p.trolley_mass)
     assert model.joint("theta").id >= 0 and model.dof_damping[model.joint("theta").dofadr[0]] == 0.5

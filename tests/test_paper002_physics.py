@@ -14,8 +14,8 @@ import sympy as sp
 from env_checks import assert_checkers_pass, assert_vector_env_equals_single_envs
 from scipy.integrate import solve_ivp
 
-from crane_gym.envs.factories import crane2d
-from crane_gym.models import gantry, planar, rk4, spatial
+from crane_gym.envs import factories
+from crane_gym.models import crane1d, crane2d, gantry, rk4
 from crane_gym.models.gantry import PAPER002
 
 ID2 = "CraneGym/Crane2D-v0"
@@ -168,7 +168,7 @@ def test_point_mass_limit_is_the_spherical_pendulum_on_free_carts():
         T1, T2 = rng.uniform(-700, 700, 2)
         d = gantry.derivative_torque(s, T1, T2, p)
         # The swing follows the existing spherical pendulum on the carts' accelerations ...
-        add, bdd = spatial.swing_accelerations(
+        add, bdd = crane2d.swing_accelerations(
             s[4], s[5], s[6], s[7], d[1], d[3], p.rope_length, 0.0, p.gravity
         )
         np.testing.assert_allclose(d[[5, 7]], [add, bdd], rtol=1e-11, atol=1e-11)
@@ -182,7 +182,7 @@ def test_point_mass_limit_is_the_spherical_pendulum_on_free_carts():
         # The stiff drives: exactly the point-mass model.
         np.testing.assert_allclose(
             gantry.derivative_stiff(s, 0.3, -0.2, p)[:8],
-            spatial.state_derivative(s[:8], 0.3, -0.2, p.rope_length, p.gravity),
+            crane2d.state_derivative(s[:8], 0.3, -0.2, p.rope_length, p.gravity),
             rtol=1e-12, atol=1e-12,
         )  # fmt: skip
     # In the x-z plane (beta = 0) it is the 1D crane's force drive with the trolley mass m1.
@@ -190,8 +190,8 @@ def test_point_mass_limit_is_the_spherical_pendulum_on_free_carts():
     d = gantry.derivative_torque(s, 500.0, 0.0, p)
     p1 = p.replace(trolley_friction=0.0)
     s1 = s[[0, 1, 4, 5]]
-    want = planar.state_derivative(
-        s1, planar.trolley_acceleration_under_force(s1, 500.0 / p.drum_radius_x, p1), p1
+    want = crane1d.state_derivative(
+        s1, crane1d.trolley_acceleration_under_force(s1, 500.0 / p.drum_radius_x, p1), p1
     )
     np.testing.assert_allclose(d[[0, 1, 4, 5]], want, rtol=1e-11)
     assert d[3] == d[7] == 0.0
@@ -325,7 +325,7 @@ def test_agrees_with_an_offset_coordinate_solve_ivp_reference():
     a0, b0 = 0.12, -0.08
     l = p.rope_length
     z = np.array([0, 0, 0, 0, -l * math.sin(a0) * math.cos(b0), 0, -l * math.sin(b0), 0, 0], float)
-    core = crane2d(
+    core = factories.crane2d(
         1, preset="paper002", dt=dt, task={"time_limit": 60.0},
         params={"drum_inertia_x": 40.0, "drum_inertia_y": 90.0, "torsion_stiffness": 500.0},
     )  # fmt: skip

@@ -99,6 +99,6 @@ def test_bad_input():
         time_optimal_bound(P, math.nan, 0.05)
     with pytest.raises(ValueError, match="dt must be a number in"):
         time_optimal_bound(P, 1.0, 0.0)
-    with pytest.raises(ValueError, match="params must be a PlanarCraneParams"):
+    with pytest.raises(ValueError, match="params must be a CraneParams"):
         time_optimal_bound({"rope_length": 1.0}, 1.0, 0.05)
     assert time_optimal_bound(P, 0.0, 0.05) == 0.0

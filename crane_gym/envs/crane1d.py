@@ -1,4 +1,4 @@
-"""``CraneGym/Crane1D-v0``: the planar overhead crane doing a rest-to-rest transfer."""
+"""``CraneGym/Crane1D-v0``: the 1D overhead crane doing a rest-to-rest transfer."""
 
 from __future__ import annotations
 
@@ -83,7 +83,7 @@ class Crane1DEnv(TransferEnv):
     * ``preset``: ``"paper000"`` (default: 1.628 m chain, 60 kg, 0.30 m/s, acceleration
       drive; pass ``dt=0.15`` for the paper's 150 ms period) or ``"paper001"`` (0.3 m rope,
       force drive); see :data:`crane_gym.models.parameters.PRESETS`.
-    * ``params``: dict of overrides of :class:`crane_gym.models.PlanarCraneParams` fields.
+    * ``params``: dict of overrides of :class:`crane_gym.models.CraneParams` fields.
     * ``actuator``: ``"acceleration"``, ``"velocity"`` or ``"force"``; default the preset's.
     * ``dt``: control period [s]; ``substeps``: RK4 steps per period (default: enough
       that one step spans at most 0.025 rad of swing phase, ``h sqrt(g/l) <= 0.025``).

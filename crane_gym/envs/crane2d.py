@@ -14,7 +14,7 @@ class Crane2DEnv(TransferEnv):
     An overhead crane whose trolley (``x``, along the girder) and girder (``y``, along the
     runway) move at the same time. The payload is a point mass on a rigid rope of constant
     length, a spherical pendulum on a pivot moving in the plane, fully nonlinear
-    (:mod:`crane_gym.models.spatial`). The task is a rest-to-rest transfer to a target in
+    (:mod:`crane_gym.models.crane2d`). The task is a rest-to-rest transfer to a target in
     the plane.
 
     Swing angles, singularity-free at the hanging position: ``alpha`` swings in the x-z

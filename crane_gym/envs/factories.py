@@ -16,12 +16,12 @@ import gymnasium as gym
 
 from crane_gym.envs.transfer_core import TransferCore, make_task
 from crane_gym.models import gantry
-from crane_gym.models.hoisting import HoistPlant, SpatialHoistPlant
+from crane_gym.models.crane1d import Crane1DPlant
+from crane_gym.models.crane2d import Crane2DPlant
+from crane_gym.models.hoisting import Hoist2DPlant, HoistPlant
 from crane_gym.models.parameters import PRESET_ACTUATORS, PRESETS, make_params
 from crane_gym.models.path import PathPlant
 from crane_gym.models.path import make_params as make_path_params
-from crane_gym.models.planar import PlanarPlant
-from crane_gym.models.spatial import SpatialPlant
 from crane_gym.path_task import PathTask
 from crane_gym.tasks import HoistPlaneTransferTask, HoistTransferTask, PlaneTransferTask, TransferTask
 
@@ -36,7 +36,7 @@ def crane1d(
     task: dict[str, Any] | None = None,
     backend: str = "analytic",
 ) -> TransferCore:
-    """``n`` cranes of ``CraneGym/Crane1D-v0`` (:class:`~crane_gym.models.planar.PlanarPlant`).
+    """``n`` cranes of ``CraneGym/Crane1D-v0`` (:class:`~crane_gym.models.crane1d.Crane1DPlant`).
 
     ``preset`` names a parameter set (:data:`crane_gym.models.parameters.PRESETS`),
     ``params`` overrides its fields, ``actuator`` defaults to the preset's
@@ -44,7 +44,7 @@ def crane1d(
     RK4 steps for ``h omega <= 0.025`` (5 on the paper-000 rig at 50 ms, 12 on paper 001's
     0.3 m rope); ``task`` overrides :class:`~crane_gym.tasks.TransferTask`'s fields.
     """
-    plant = PlanarPlant(make_params(preset, params))
+    plant = Crane1DPlant(make_params(preset, params))
     drives = plant.make_drives(PRESET_ACTUATORS[preset] if actuator is None else actuator)
     return TransferCore(n, plant, drives, make_task(TransferTask, task), dt, substeps, backend)
 
@@ -64,13 +64,13 @@ def crane2d(
     backend: str = "analytic",
 ) -> TransferCore:
     """``n`` cranes of ``CraneGym/Crane2D-v0``: the point-mass 2D crane
-    (:class:`~crane_gym.models.spatial.SpatialPlant`; presets ``"paper000"``,
+    (:class:`~crane_gym.models.crane2d.Crane2DPlant`; presets ``"paper000"``,
     ``"paper001"``) or paper 002's gantry (:class:`~crane_gym.models.gantry.GantryPlant`,
     ``preset="paper002"``). Arguments as :func:`crane1d`; the limits apply per axis."""
     if preset in gantry.GANTRY_PRESETS:
-        plant: SpatialPlant = gantry.GantryPlant(gantry.make_gantry_params(preset, params))
+        plant: Crane2DPlant = gantry.GantryPlant(gantry.make_gantry_params(preset, params))
     elif preset in PRESETS:
-        plant = SpatialPlant(make_params(preset, params))
+        plant = Crane2DPlant(make_params(preset, params))
     else:
         raise ValueError(f"unknown preset {preset!r}; allowed: {', '.join(CRANE2D_PRESETS)}")
     drives = plant.make_drives(actuator)
@@ -90,14 +90,14 @@ def hoist_crane(
 ) -> TransferCore:
     """``n`` cranes of ``CraneGym/HoistCrane-v0``: trolley and hoist (``axes=1``,
     :class:`~crane_gym.models.hoisting.HoistPlant`) or trolley, girder and hoist (``axes=2``,
-    :class:`~crane_gym.models.hoisting.SpatialHoistPlant`). ``actuator``:
+    :class:`~crane_gym.models.hoisting.Hoist2DPlant`). ``actuator``:
     ``"acceleration"`` (default) or ``"velocity"``, for trolley and hoist alike; the task
     is :class:`~crane_gym.tasks.HoistTransferTask` (or its two-axis version), whose rope
     lengths must lie in the hoist's range."""
     if axes == 1:
         plant_cls, task_cls = HoistPlant, HoistTransferTask
     elif axes == 2:
-        plant_cls, task_cls = SpatialHoistPlant, HoistPlaneTransferTask
+        plant_cls, task_cls = Hoist2DPlant, HoistPlaneTransferTask
     else:
         raise ValueError(f"axes must be 1 (trolley and hoist) or 2 (trolley, girder and hoist), got {axes!r}")
     plant = plant_cls(make_params(preset, params))

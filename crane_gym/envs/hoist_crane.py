@@ -1,4 +1,4 @@
-"""``CraneGym/HoistCrane-v0``: the planar crane with a hoist, the rope length changing during
+"""``CraneGym/HoistCrane-v0``: the 1D crane with a hoist, the rope length changing during
 the transfer."""
 
 from __future__ import annotations
@@ -106,7 +106,7 @@ class HoistCraneEnv(TransferEnv):
 
     ## Version History
 
-    * v0: initial version (planar or two axes; acceleration and velocity drives).
+    * v0: initial version (one axis or two; acceleration and velocity drives).
     """
 
     core_factory = factories.hoist_crane

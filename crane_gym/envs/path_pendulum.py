@@ -19,7 +19,7 @@ class PathPendulumEnv(TransferEnv):
     ``r_y = R sin(zeta)`` the head's position at path angle ``zeta``. The payload is a point
     mass, a spherical pendulum on the moving, length-changing string, fully nonlinear
     (:mod:`crane_gym.models.path`, whose swing equations are
-    :func:`crane_gym.models.spatial.swing_accelerations` with the string-rate terms).
+    :func:`crane_gym.models.crane2d.swing_accelerations` with the string-rate terms).
 
     The task: reach the path's end in the move time ``t_f`` (2 s by default) and be at rest
     there, with as little residual vibration as possible. The drive obeys the action only

@@ -1,11 +1,11 @@
-r"""``CraneGym/Crane1DFlexible-v0``: the planar crane with a flexible rope, a hook and a sling.
+r"""``CraneGym/Crane1DFlexible-v0``: the 1D crane with a flexible rope, a hook and a sling.
 
 Beyond the papers. A real crane's payload hangs from a hook block on a wire rope, often by
 a sling: a double (really a multiple) pendulum. The rope is ``links`` rigid rods in series,
 each a uniform rod of ``rope_mass / links``; at its end the hook, a point mass; below the
 hook a massless rigid sling carries the point payload. The pivot-to-payload distance at
 rest is the rigid crane's ``rope_length``, so a controller designed on the rigid pendulum
-of :mod:`crane_gym.models.planar` sees the crane it was designed for when hook and rope are
+of :mod:`crane_gym.models.crane1d` sees the crane it was designed for when hook and rope are
 light, and one it was not designed for when they are not. MuJoCo simulates the chain
 (:func:`crane_gym.models.mjcf.flexible_xml`); the drives, task, reward and metrics are the
 1D crane's. :class:`FlexiblePlant` is the plant, measured on MuJoCo's kinematics.
@@ -17,7 +17,7 @@ energy in the trolley's frame -- kinetic energy of all the hanging masses relati
 trolley plus their potential energy above the hanging rest -- would be all potential for
 the chain hanging straight: :math:`E = g S (1 - \cos A)`, :math:`S = \sum m_k d_k` the
 first moment of the hanging masses about the pivot at rest. For a point payload on a
-rigid rope this is :func:`crane_gym.models.planar.swing_amplitude` exactly; here it counts
+rigid rope this is :func:`crane_gym.models.crane1d.swing_amplitude` exactly; here it counts
 the energy of every mode, so a swinging hook keeps the payload from counting as settled.
 """
 
@@ -32,9 +32,9 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from crane_gym.models import mjcf
+from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive
 from crane_gym.models.parameters import with_overrides
-from crane_gym.models.planar import PlanarPlant
 from crane_gym.render.gl import select_gl_backend
 
 select_gl_backend()
@@ -112,7 +112,7 @@ def swing_modes(model: Any) -> NDArray[np.float64]:
     return np.sqrt(np.maximum(w2, 0.0))
 
 
-class FlexiblePlant(PlanarPlant):
+class FlexiblePlant(Crane1DPlant):
     """The 1D crane on a flexible rope with hook and sling (``CraneGym/Crane1DFlexible-v0``),
     simulated by MuJoCo only.
 

@@ -8,7 +8,7 @@ The payload, mass ``m``, is a rigid body symmetric about the rope axis with iner
 ``I_t`` transverse and ``I_a`` about the axis (both about its centre, which sits at the
 rope's end, ``l`` below the pivot). The rope resists twisting with stiffness ``p``.
 
-Swing representation: the two projected angles of :mod:`crane_gym.models.spatial`
+Swing representation: the two projected angles of :mod:`crane_gym.models.crane2d`
 (``alpha`` about the y axis, then ``beta`` out of that plane), singularity-free at the
 hanging position, with rope direction ``e = (-sin a cos b, -sin b, -cos a cos b)``.
 
@@ -56,7 +56,7 @@ constraint's), and the pivot damping ``-c (cos^2 b alpha', beta')``. Lagrange's 
 
 Divided by ``m l^2`` these carry the paper's groups ``m_t = J/(m l^2)``,
 ``m_a = I_a/(m l^2)``, ``m_p = p/(m l^2)``, ``d1 = m/M_x``, ``d2 = m/M_y`` (eqs. 5-8).
-With ``I_t = I_a = p = 0`` they are :mod:`crane_gym.models.spatial`'s equations; with
+With ``I_t = I_a = p = 0`` they are :mod:`crane_gym.models.crane2d`'s equations; with
 stiff drives (``"acceleration"``, ``"velocity"``) ``x''`` and ``y''`` are given and only the
 last two apply.
 
@@ -77,10 +77,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.models import mjcf, spatial
+from crane_gym.models import crane2d, mjcf
 from crane_gym.models.drives import Drive, TorqueDrive, trolley_drive
 from crane_gym.models.parameters import (
-    PlanarCraneParams,
+    CraneParams,
     _check_non_negative,
     _check_positive,
     with_overrides,
@@ -101,9 +101,9 @@ STATE_NAMES = (
 
 
 @dataclass(frozen=True)
-class GantryCraneParams(PlanarCraneParams):
+class GantryCraneParams(CraneParams):
     """Parameters of paper 002's crane; the fields of
-    :class:`~crane_gym.models.parameters.PlanarCraneParams` plus these.
+    :class:`~crane_gym.models.parameters.CraneParams` plus these.
 
     ``trolley_mass`` is the trolley's ``m1`` [kg]; the limits ``max_speed``, ``max_accel``
     and the servo apply per axis to the stiff drives.
@@ -522,7 +522,7 @@ def paper_spherical_derivative(
     return np.array([xd, xdd_l * l, yd, ydd_l * l, thd, thdd, psd, psdd, psd * ct])
 
 
-class GantryPlant(spatial.SpatialPlant):
+class GantryPlant(crane2d.Crane2DPlant):
     """Paper 002's gantry (``CraneGym/Crane2D-v0`` with ``preset="paper002"``): the 2D
     crane with a rigid-body payload and rope torsion, the state gaining the torsion angle
     (:data:`STATE_NAMES`). Drives: ``"torque"`` (default; motor torques through the drums,
@@ -564,7 +564,7 @@ class GantryPlant(spatial.SpatialPlant):
         if drives[0].kind != "force":
             return self.params.max_speed
         p = self.params
-        rate = np.sqrt(2.0) * p.omega / np.cos(spatial.BETA_LIMIT)
+        rate = np.sqrt(2.0) * p.omega / np.cos(crane2d.BETA_LIMIT)
         bounds = [
             torque / r * time_limit / mass + p.payload_mass * p.rope_length * 2.0 * rate / mass
             for torque, r, mass in (

@@ -1,7 +1,7 @@
-r"""The planar crane with a hoist: trolley motion plus a rope length that changes in time.
+r"""The 1D crane with a hoist: trolley motion plus a rope length that changes in time.
 
-The swing obeys the planar crane's equation with a moving, hoisting pivot
-(:func:`crane_gym.models.planar.swing_acceleration`, paper 000, eq. 1),
+The swing obeys the 1D crane's equation with a moving, hoisting pivot
+(:func:`crane_gym.models.crane1d.swing_acceleration`, paper 000, eq. 1),
 
 .. math:: l \ddot\theta + 2 \dot l \dot\theta + g \sin\theta = \ddot x \cos\theta
           - l \beta(l) \dot\theta , \qquad \beta(l) = c / (m l^2) ,
@@ -19,11 +19,11 @@ payload's energy changes by the tension's work,
 towards the pivot); ``tests/test_hoist_crane.py`` checks it.
 
 State vector ``[x, x_dot, theta, theta_dot, l, l_dot]`` with a leading batch axis, the sign
-conventions those of :mod:`crane_gym.models.planar`.
+conventions those of :mod:`crane_gym.models.crane1d`.
 
 The two-axis variant (trolley and girder together) is the spherical pendulum of
-:mod:`crane_gym.models.spatial`, whose equations already carry the hoisting terms, with
-``[l, l_dot]`` appended to its state (the ``spatial_*`` functions below).
+:mod:`crane_gym.models.crane2d`, whose equations already carry the hoisting terms, with
+``[l, l_dot]`` appended to its state (the ``hoist2d_*`` functions below).
 """
 
 from __future__ import annotations
@@ -34,22 +34,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.models import mjcf, planar, spatial
+from crane_gym.models import crane1d, crane2d, mjcf
 from crane_gym.models.drives import Drive, hoist_drive, trolley_drive
-from crane_gym.models.parameters import PlanarCraneParams
+from crane_gym.models.parameters import CraneParams
 from crane_gym.models.plant import Plant, substeps_for
 
 X, X_DOT, THETA, THETA_DOT, L, L_DOT = range(6)
 STATE_NAMES = ("trolley_x", "trolley_x_dot", "theta", "theta_dot", "rope_length", "rope_length_dot")
 
 
-def damping_rate(length: ArrayLike, params: PlanarCraneParams) -> NDArray:
+def damping_rate(length: ArrayLike, params: CraneParams) -> NDArray:
     """Pivot damping rate ``c / (m l^2)`` at rope length ``length`` [1/s]."""
     return params.pivot_damping / (params.payload_mass * np.asarray(length, dtype=float) ** 2)
 
 
 def state_derivative(
-    state: ArrayLike, trolley_accel: ArrayLike, hoist_accel: ArrayLike, params: PlanarCraneParams
+    state: ArrayLike, trolley_accel: ArrayLike, hoist_accel: ArrayLike, params: CraneParams
 ) -> NDArray[np.float64]:
     """Time derivative of ``[x, x', theta, theta', l, l']`` for given trolley and hoist
     accelerations."""
@@ -59,7 +59,7 @@ def state_derivative(
     out[..., X] = s[..., X_DOT]
     out[..., X_DOT] = trolley_accel
     out[..., THETA] = s[..., THETA_DOT]
-    out[..., THETA_DOT] = planar.swing_acceleration(
+    out[..., THETA_DOT] = crane1d.swing_acceleration(
         s[..., THETA], s[..., THETA_DOT], trolley_accel, l, ld, params.gravity, damping_rate(l, params)
     )
     out[..., L] = ld
@@ -68,7 +68,7 @@ def state_derivative(
 
 
 def rope_tension(
-    state: ArrayLike, trolley_accel: ArrayLike, hoist_accel: ArrayLike, params: PlanarCraneParams
+    state: ArrayLike, trolley_accel: ArrayLike, hoist_accel: ArrayLike, params: CraneParams
 ) -> NDArray[np.float64]:
     """Rope tension ``T = m (g cos(theta) + x'' sin(theta) + l theta'^2 - l'')`` [N]."""
     s = np.asarray(state, dtype=float)
@@ -81,50 +81,50 @@ def rope_tension(
 def payload_kinematics(state: ArrayLike) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Payload ``(x, z, x_dot, z_dot)`` [m, m/s], ``z`` up from the pivot."""
     s = np.asarray(state, dtype=float)
-    planar_state = s[..., :4]
-    x, z = planar.payload_position(planar_state, s[..., L])
-    vx, vz = planar.payload_velocity(planar_state, s[..., L], s[..., L_DOT])
+    crane1d_state = s[..., :4]
+    x, z = crane1d.payload_position(crane1d_state, s[..., L])
+    vx, vz = crane1d.payload_velocity(crane1d_state, s[..., L], s[..., L_DOT])
     return x, z, vx, vz
 
 
-def payload_energy(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+def payload_energy(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
     """Kinetic plus potential energy of the payload [J], ``z = 0`` at the pivot."""
     _, z, vx, vz = payload_kinematics(state)
     m = params.payload_mass
     return 0.5 * m * (vx**2 + vz**2) + m * params.gravity * z
 
 
-def swing_amplitude(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+def swing_amplitude(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
     """Swing amplitude at the present rope length [rad]
-    (:func:`crane_gym.models.planar.swing_amplitude`)."""
+    (:func:`crane_gym.models.crane1d.swing_amplitude`)."""
     s = np.asarray(state, dtype=float)
-    return planar.swing_amplitude(s[..., THETA], s[..., THETA_DOT], s[..., L], params.gravity)
+    return crane1d.swing_amplitude(s[..., THETA], s[..., THETA_DOT], s[..., L], params.gravity)
 
 
 # -- Two axes: trolley and girder together, with the hoist ------------------------------------
-#: State of the two-axis hoisting crane: :data:`crane_gym.models.spatial.STATE_NAMES`, then
+#: State of the two-axis hoisting crane: :data:`crane_gym.models.crane2d.STATE_NAMES`, then
 #: rope length and its rate.
-SPATIAL_STATE_NAMES = (*spatial.STATE_NAMES, "rope_length", "rope_length_dot")
-SPATIAL_L, SPATIAL_L_DOT = 8, 9
+HOIST2D_STATE_NAMES = (*crane2d.STATE_NAMES, "rope_length", "rope_length_dot")
+HOIST2D_L, HOIST2D_L_DOT = 8, 9
 
 
-def spatial_state_derivative(
+def hoist2d_state_derivative(
     state: ArrayLike,
     accel_x: ArrayLike,
     accel_y: ArrayLike,
     hoist_accel: ArrayLike,
-    params: PlanarCraneParams,
+    params: CraneParams,
 ) -> NDArray[np.float64]:
     """Time derivative of the two-axis hoisting crane's state: the spherical pendulum of
-    :func:`crane_gym.models.spatial.swing_accelerations` (which carries the ``2 l'`` terms)
+    :func:`crane_gym.models.crane2d.swing_accelerations` (which carries the ``2 l'`` terms)
     on a hoisting rope."""
     s = np.asarray(state, dtype=float)
-    l, ld = s[..., SPATIAL_L], s[..., SPATIAL_L_DOT]
-    add, bdd = spatial.swing_accelerations(
-        s[..., spatial.ALPHA],
-        s[..., spatial.ALPHA_DOT],
-        s[..., spatial.BETA],
-        s[..., spatial.BETA_DOT],
+    l, ld = s[..., HOIST2D_L], s[..., HOIST2D_L_DOT]
+    add, bdd = crane2d.swing_accelerations(
+        s[..., crane2d.ALPHA],
+        s[..., crane2d.ALPHA_DOT],
+        s[..., crane2d.BETA],
+        s[..., crane2d.BETA_DOT],
         accel_x,
         accel_y,
         l,
@@ -133,38 +133,38 @@ def spatial_state_derivative(
         damping_rate(l, params),
     )
     out = np.empty(s.shape)
-    out[..., spatial.X] = s[..., spatial.X_DOT]
-    out[..., spatial.X_DOT] = accel_x
-    out[..., spatial.Y] = s[..., spatial.Y_DOT]
-    out[..., spatial.Y_DOT] = accel_y
-    out[..., spatial.ALPHA] = s[..., spatial.ALPHA_DOT]
-    out[..., spatial.ALPHA_DOT] = add
-    out[..., spatial.BETA] = s[..., spatial.BETA_DOT]
-    out[..., spatial.BETA_DOT] = bdd
-    out[..., SPATIAL_L] = ld
-    out[..., SPATIAL_L_DOT] = hoist_accel
+    out[..., crane2d.X] = s[..., crane2d.X_DOT]
+    out[..., crane2d.X_DOT] = accel_x
+    out[..., crane2d.Y] = s[..., crane2d.Y_DOT]
+    out[..., crane2d.Y_DOT] = accel_y
+    out[..., crane2d.ALPHA] = s[..., crane2d.ALPHA_DOT]
+    out[..., crane2d.ALPHA_DOT] = add
+    out[..., crane2d.BETA] = s[..., crane2d.BETA_DOT]
+    out[..., crane2d.BETA_DOT] = bdd
+    out[..., HOIST2D_L] = ld
+    out[..., HOIST2D_L_DOT] = hoist_accel
     return out
 
 
-def spatial_rope_tension(
+def hoist2d_rope_tension(
     state: ArrayLike,
     accel_x: ArrayLike,
     accel_y: ArrayLike,
     hoist_accel: ArrayLike,
-    params: PlanarCraneParams,
+    params: CraneParams,
 ) -> NDArray[np.float64]:
     r"""Rope tension of the two-axis crane [N]:
     :math:`T = m (g \cos\alpha \cos\beta + \ddot x \sin\alpha \cos\beta + \ddot y \sin\beta
     + l (\cos^2\beta\, \dot\alpha^2 + \dot\beta^2) - \ddot l)`; with ``beta = 0`` the
-    planar :func:`rope_tension`."""
+    1D :func:`rope_tension`."""
     s = np.asarray(state, dtype=float)
     a, ad, b, bd = (
-        s[..., spatial.ALPHA],
-        s[..., spatial.ALPHA_DOT],
-        s[..., spatial.BETA],
-        s[..., spatial.BETA_DOT],
+        s[..., crane2d.ALPHA],
+        s[..., crane2d.ALPHA_DOT],
+        s[..., crane2d.BETA],
+        s[..., crane2d.BETA_DOT],
     )
-    l = s[..., SPATIAL_L]
+    l = s[..., HOIST2D_L]
     ca, cb = np.cos(a), np.cos(b)
     return params.payload_mass * (
         params.gravity * ca * cb
@@ -175,28 +175,28 @@ def spatial_rope_tension(
     )
 
 
-def spatial_payload_kinematics(state: ArrayLike) -> tuple[NDArray, NDArray]:
+def hoist2d_payload_kinematics(state: ArrayLike) -> tuple[NDArray, NDArray]:
     """Payload position and velocity of the two-axis crane, each shape (..., 3)."""
     s = np.asarray(state, dtype=float)
-    return spatial.payload_kinematics(s[..., :8], s[..., SPATIAL_L], s[..., SPATIAL_L_DOT])
+    return crane2d.payload_kinematics(s[..., :8], s[..., HOIST2D_L], s[..., HOIST2D_L_DOT])
 
 
-def spatial_payload_energy(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+def hoist2d_payload_energy(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
     """Kinetic plus potential energy of the two-axis crane's payload [J]."""
-    pos, vel = spatial_payload_kinematics(state)
+    pos, vel = hoist2d_payload_kinematics(state)
     m = params.payload_mass
     return 0.5 * m * np.sum(vel**2, axis=-1) + m * params.gravity * pos[..., 2]
 
 
-def spatial_swing_amplitude(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+def hoist2d_swing_amplitude(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
     """Swing amplitude over both axes at the present rope length [rad]."""
     s = np.asarray(state, dtype=float)
-    return spatial.swing_amplitude(
-        s[..., spatial.ALPHA],
-        s[..., spatial.ALPHA_DOT],
-        s[..., spatial.BETA],
-        s[..., spatial.BETA_DOT],
-        s[..., SPATIAL_L],
+    return crane2d.swing_amplitude(
+        s[..., crane2d.ALPHA],
+        s[..., crane2d.ALPHA_DOT],
+        s[..., crane2d.BETA],
+        s[..., crane2d.BETA_DOT],
+        s[..., HOIST2D_L],
         params.gravity,
     )
 
@@ -211,7 +211,7 @@ OBSERVATION_NAMES = (
     "rope_length_dot",
     "length_error",
 )
-SPATIAL_OBSERVATION_NAMES = (*spatial.OBSERVATION_NAMES[:8], *OBSERVATION_NAMES[4:])
+HOIST2D_OBSERVATION_NAMES = (*crane2d.OBSERVATION_NAMES[:8], *OBSERVATION_NAMES[4:])
 
 
 class HoistPlant(Plant):
@@ -220,7 +220,7 @@ class HoistPlant(Plant):
     its speed window, :class:`~crane_gym.models.drives.HoistDrive`); the target is a
     position and a rope length.
 
-    Subclass :class:`SpatialHoistPlant` adds the girder.
+    Subclass :class:`Hoist2DPlant` adds the girder.
     """
 
     kind = "hoist"
@@ -240,7 +240,7 @@ class HoistPlant(Plant):
     def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
         out = state_derivative(state, accel[:, 0], accel[:, 1], self.params)
         if external_force is not None:
-            out[:, THETA_DOT] += planar.external_swing_acceleration(
+            out[:, THETA_DOT] += crane1d.external_swing_acceleration(
                 state[:, THETA], external_force, self.params.payload_mass, state[:, L]
             )
         return out
@@ -370,35 +370,35 @@ class HoistPlant(Plant):
         return np.array([x, xd, th, thd, dl + self.params.rope_length, ld])
 
 
-class SpatialHoistPlant(HoistPlant):
+class Hoist2DPlant(HoistPlant):
     """The hoisting crane with trolley, girder and hoist (``CraneGym/HoistCrane-v0`` with
-    ``axes=2``): the spherical pendulum of :mod:`crane_gym.models.spatial` on a rope of
-    changing length (:func:`spatial_state_derivative`)."""
+    ``axes=2``): the spherical pendulum of :mod:`crane_gym.models.crane2d` on a rope of
+    changing length (:func:`hoist2d_state_derivative`)."""
 
-    state_names = SPATIAL_STATE_NAMES
-    observation_names = SPATIAL_OBSERVATION_NAMES
+    state_names = HOIST2D_STATE_NAMES
+    observation_names = HOIST2D_OBSERVATION_NAMES
     trolley_observations = (
         ("error_x", "trolley_x_dot", "alpha", "alpha_dot"),
         ("error_y", "trolley_y_dot", "beta", "beta_dot"),
     )
     axes = ("x", "y", "l")
     model_range = "swing amplitude below 90 deg, |beta| below 80 deg and the rope length within its range"
-    L, L_DOT = SPATIAL_L, SPATIAL_L_DOT
+    L, L_DOT = HOIST2D_L, HOIST2D_L_DOT
 
     def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
-        out = spatial_state_derivative(state, accel[:, 0], accel[:, 1], accel[:, 2], self.params)
+        out = hoist2d_state_derivative(state, accel[:, 0], accel[:, 1], accel[:, 2], self.params)
         if external_force is not None:
-            add, bdd = spatial.external_swing_accelerations(
-                state[:, spatial.ALPHA], state[:, spatial.BETA], external_force, self.params.payload_mass,
-                state[:, SPATIAL_L],
+            add, bdd = crane2d.external_swing_accelerations(
+                state[:, crane2d.ALPHA], state[:, crane2d.BETA], external_force, self.params.payload_mass,
+                state[:, HOIST2D_L],
             )  # fmt: skip
-            out[:, spatial.ALPHA_DOT] += add
-            out[:, spatial.BETA_DOT] += bdd
+            out[:, crane2d.ALPHA_DOT] += add
+            out[:, crane2d.BETA_DOT] += bdd
         return out
 
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
-        cols = [spatial.X, spatial.Y, SPATIAL_L]
-        return state[:, cols], state[:, [spatial.X_DOT, spatial.Y_DOT, SPATIAL_L_DOT]]
+        cols = [crane2d.X, crane2d.Y, HOIST2D_L]
+        return state[:, cols], state[:, [crane2d.X_DOT, crane2d.Y_DOT, HOIST2D_L_DOT]]
 
     def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
         self.check_lengths(sample)
@@ -409,14 +409,14 @@ class SpatialHoistPlant(HoistPlant):
         )
 
     def swing_angle(self, state: NDArray) -> NDArray:
-        return spatial.swing_angle(state[:, spatial.ALPHA], state[:, spatial.BETA])
+        return crane2d.swing_angle(state[:, crane2d.ALPHA], state[:, crane2d.BETA])
 
     def swing_amplitude(self, state: NDArray) -> NDArray:
-        return spatial_swing_amplitude(state, self.params)
+        return hoist2d_swing_amplitude(state, self.params)
 
     def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
         return super().out_of_model(state, dt, speed_bound) | (
-            np.abs(state[:, spatial.BETA]) >= spatial.BETA_LIMIT
+            np.abs(state[:, crane2d.BETA]) >= crane2d.BETA_LIMIT
         )
 
     def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
@@ -424,15 +424,15 @@ class SpatialHoistPlant(HoistPlant):
         speed = self.speed_bound(drives, task.time_limit)
         e, v = self.travel_bound(task, speed), speed * (1.0 + 1e-6)
         # cos(beta)^2 alpha'^2 + beta'^2 < 2 g / l while the amplitude is below 90 deg.
-        alpha_rate = rate / math.cos(spatial.BETA_LIMIT)
-        return np.array([e, e, v, v, np.pi / 2, alpha_rate, spatial.BETA_LIMIT, rate, l_hi, vh, span])
+        alpha_rate = rate / math.cos(crane2d.BETA_LIMIT)
+        return np.array([e, e, v, v, np.pi / 2, alpha_rate, crane2d.BETA_LIMIT, rate, l_hi, vh, span])
 
     def observe(self, state: NDArray, error: NDArray, time_left: NDArray) -> NDArray:
-        return self._observe_with(state, error, [*spatial.OBSERVED_STATES, self.L, self.L_DOT])
+        return self._observe_with(state, error, [*crane2d.OBSERVED_STATES, self.L, self.L_DOT])
 
     def state_dict(self, state: NDArray, target: NDArray) -> dict[str, float]:
         out = self._target_dict(state, target)
-        pos, vel = spatial_payload_kinematics(state)
+        pos, vel = hoist2d_payload_kinematics(state)
         for k, axis in enumerate("xyz"):
             out[f"payload_{axis}"] = float(pos[k])
             out[f"payload_{axis}_dot"] = float(vel[k])
@@ -444,14 +444,14 @@ class SpatialHoistPlant(HoistPlant):
         )
 
     def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
-        return mjcf.spatial_hoist_xml(self.params, drives[0].name, timestep)
+        return mjcf.hoist2d_xml(self.params, drives[0].name, timestep)
 
     def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
         # qpos = [y, x, alpha, beta, l - l0].
         l0 = self.params.rope_length
         s = state
-        data.qpos[:] = (s[spatial.Y], s[spatial.X], s[spatial.ALPHA], s[spatial.BETA], s[SPATIAL_L] - l0)
-        data.qvel[:] = s[[spatial.Y_DOT, spatial.X_DOT, spatial.ALPHA_DOT, spatial.BETA_DOT, SPATIAL_L_DOT]]
+        data.qpos[:] = (s[crane2d.Y], s[crane2d.X], s[crane2d.ALPHA], s[crane2d.BETA], s[HOIST2D_L] - l0)
+        data.qvel[:] = s[[crane2d.Y_DOT, crane2d.X_DOT, crane2d.ALPHA_DOT, crane2d.BETA_DOT, HOIST2D_L_DOT]]
 
     def from_mujoco(self, data: Any, sim: Any = None) -> NDArray:
         (y, x, a, b, dl), (yd, xd, ad, bd, ld) = data.qpos, data.qvel

@@ -26,7 +26,7 @@ point mass at the rope's end (a vanishing rotational inertia, ``POINT_INERTIA`` 
 For the 1D cranes that is the analytic model's rate :math:`c / (m l^2)`; for the 2D
 crane the ``alpha`` hinge's inertia is :math:`m l^2 \cos^2\beta`, so off the x-z plane
 MuJoCo damps ``alpha`` slightly more than the analytic
-:mod:`crane_gym.models.spatial` (a difference of ~1e-3 deg RMS over 20 s at
+:mod:`crane_gym.models.crane2d` (a difference of ~1e-3 deg RMS over 20 s at
 ``pivot_damping = 5``; none without damping).
 
 Nothing here imports MuJoCo: these are strings.
@@ -75,9 +75,9 @@ def payload_xml(mass: float, depth: float) -> str:
     return f'<inertial pos="0 0 {-depth:.17g}" mass="{mass:.17g}" diaginertia="{i:.6g} {i:.6g} {i:.6g}"/>'
 
 
-def planar_xml(params: Any, drive: str, timestep: float) -> str:
-    """MJCF of the planar crane: trolley slide ``x``, swing hinge ``theta`` about ``+y``
-    (a positive angle moves the payload to ``-x``, the planar convention)."""
+def crane1d_xml(params: Any, drive: str, timestep: float) -> str:
+    """MJCF of the 1D crane: trolley slide ``x``, swing hinge ``theta`` about ``+y``
+    (a positive angle moves the payload to ``-x``, the 1D crane's convention)."""
     p = params
     attrs, act = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
     friction = f' damping="{p.trolley_friction:.17g}"' if drive == "force" else ""
@@ -107,7 +107,7 @@ def two_axis_xml(
     payload: str,
 ) -> str:
     """MJCF of a girder slide ``y`` carrying a trolley slide ``x`` with the payload on the
-    ``alpha``, ``beta`` hinge pair (:func:`spatial_xml`); ``x`` and ``y`` are each axis's
+    ``alpha``, ``beta`` hinge pair (:func:`crane2d_xml`); ``x`` and ``y`` are each axis's
     joint attributes and actuator (:func:`drive_xml`), ``payload`` the payload body's
     inertial element."""
     (xa, xact), (ya, yact) = x, y
@@ -132,11 +132,11 @@ def two_axis_xml(
 </mujoco>"""
 
 
-def spatial_xml(params: Any, drive: str, timestep: float) -> str:
+def crane2d_xml(params: Any, drive: str, timestep: float) -> str:
     """MJCF of the 2D crane: girder slide ``y`` carrying the trolley slide ``x``, and the
     swing as two hinges in series on the payload body -- ``alpha`` about ``+y``, then
     ``beta`` about the rotated ``-x`` -- which is exactly the projected-angle pair of
-    :mod:`crane_gym.models.spatial`."""
+    :mod:`crane_gym.models.crane2d`."""
     p = params
     ya, yact = drive_xml("y", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
     xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
@@ -148,7 +148,7 @@ def gantry_xml(params: Any, drive: str, timestep: float) -> str:
     """MJCF of paper 002's gantry (:mod:`crane_gym.models.gantry`): girder (mass ``m2``) on
     slide ``y``, trolley (``m1``) on slide ``x``, the payload a rigid body of inertia
     ``(I_t, I_t, I_a)`` about its centre at the rope's end, on the ``alpha``, ``beta`` hinge
-    pair of :func:`spatial_xml`. The ``"torque"`` drive turns a drum of radius ``r`` and
+    pair of :func:`crane2d_xml`. The ``"torque"`` drive turns a drum of radius ``r`` and
     inertia ``I`` per axis: the slide's ``armature`` is ``I / r^2`` and the motor's gear
     ``1 / r`` (``ctrl = T``). The stiff drives are :func:`drive_xml`'s. Rope torsion is not
     in the model; :class:`~crane_gym.models.gantry.GantryPlant` applies it as a torque on the payload."""
@@ -198,10 +198,10 @@ def hoist_xml(params: Any, drive: str, timestep: float) -> str:
 </mujoco>"""
 
 
-def spatial_hoist_xml(params: Any, drive: str, timestep: float) -> str:
+def hoist2d_xml(params: Any, drive: str, timestep: float) -> str:
     """MJCF of the hoisting crane with trolley and girder: girder slide ``y``, trolley
     slide ``x``, then on the payload body the swing hinges ``alpha`` and ``beta`` about the
-    pivot (as :func:`spatial_xml`) followed by the hoist slide along the swung rope."""
+    pivot (as :func:`crane2d_xml`) followed by the hoist slide along the swung rope."""
     p = params
     ya, yact = drive_xml("y", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
     xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
@@ -235,7 +235,7 @@ def path_xml(params: Any, timestep: float) -> str:
     ``-z`` at ``(R, 0, 0)`` through the path angle ``zeta`` (so the tip runs through
     ``(R (1 - cos zeta), R sin zeta)``), a counter-turning hinge at the tip keeps the
     pendulum's frame fixed in the world, then the ``alpha``, ``beta`` hinges and the
-    string's slide as in :func:`spatial_hoist_xml`. ``zeta``, the counter hinge and the
+    string's slide as in :func:`hoist2d_xml`. ``zeta``, the counter hinge and the
     string slide are stiff drives (:func:`drive_xml`, ``"acceleration"``)."""
     p = params
     r, m = p.radius, p.payload_mass

@@ -1,4 +1,4 @@
-"""Physical parameters of the planar overhead crane, validated, in SI units.
+"""Physical parameters of the 1D overhead crane, validated, in SI units.
 
 Papers quote cm, cm/s and degrees; this module is the one place where their numbers
 enter, already converted to SI.
@@ -57,7 +57,7 @@ def _check_non_negative(name: str, value: float) -> None:
 
 
 @dataclass(frozen=True)
-class PlanarCraneParams:
+class CraneParams:
     """Parameters of a trolley on a rail carrying a point payload on a rigid rope.
 
     Attributes
@@ -144,23 +144,23 @@ class PlanarCraneParams:
         """Pivot damping as an angular deceleration per unit swing rate, ``c / (m l^2)`` [1/s]."""
         return self.pivot_damping / (self.payload_mass * self.rope_length**2)
 
-    def replace(self, **changes: Any) -> PlanarCraneParams:
+    def replace(self, **changes: Any) -> CraneParams:
         """Return a copy with ``changes`` applied (validated like a new instance)."""
         return replace_fields(self, changes)
 
 
 #: Named parameter sets. Values the papers do not give are marked "assumed" below.
-PRESETS: dict[str, PlanarCraneParams] = {
+PRESETS: dict[str, CraneParams] = {
     # Paper 000: chain 1.628 m, payloads 16/32/60/100 kg (60 kg here), v_max = 30 cm/s.
     # Assumed (not in the paper): max_accel 0.5 m/s^2, servo tau 0.1 s, trolley 200 kg,
     # drive force 400 N (about 0.5 m/s^2 on trolley + payload); hoist 0.2 m/s, 0.5 m/s^2,
     # rope lengths 0.5-3.0 m (the paper does not hoist).
-    "paper000": PlanarCraneParams(),
+    "paper000": CraneParams(),
     # Paper 001: bench-top cart pulled by a 12 V, 20 W DC servo through a pulley; rope
     # 0.3 m. The paper names M, D and m but prints no values, so these are assumed, typical
     # of such rigs: cart equivalent mass 1.0 kg, payload 0.2 kg, viscous friction
     # 2.0 N s/m, 10 N peak force, 0.5 m/s top speed.
-    "paper001": PlanarCraneParams(
+    "paper001": CraneParams(
         rope_length=0.3,
         payload_mass=0.2,
         trolley_mass=1.0,
@@ -176,7 +176,7 @@ PRESETS: dict[str, PlanarCraneParams] = {
 PRESET_ACTUATORS: dict[str, str] = {"paper000": "acceleration", "paper001": "force"}
 
 
-def make_params(preset: str = "paper000", overrides: dict[str, Any] | None = None) -> PlanarCraneParams:
+def make_params(preset: str = "paper000", overrides: dict[str, Any] | None = None) -> CraneParams:
     """Build parameters from a preset name and optional field overrides.
 
     Raises

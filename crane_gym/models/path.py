@@ -16,10 +16,10 @@ The string runs over the head, so its free length follows the head's travel,
 and over the semicircle it first grows, then shrinks (or the reverse).
 
 Swing: the payload is a point mass on the moving, length-changing string, described by
-the two projected angles of :mod:`crane_gym.models.spatial` (``alpha`` in the x-z plane,
+the two projected angles of :mod:`crane_gym.models.crane2d` (``alpha`` in the x-z plane,
 ``beta`` out of it; the payload's horizontal offsets from the head, the paper's
 :math:`l_x, l_y`, are :math:`-l \sin\alpha\cos\beta` and :math:`-l\sin\beta`). The swing
-equations are :func:`crane_gym.models.spatial.swing_accelerations`, with the head's
+equations are :func:`crane_gym.models.crane2d.swing_accelerations`, with the head's
 accelerations :math:`\ddot r_x, \ddot r_y` (eqs. 44-45) and the string's :math:`l, \dot l`
 as inputs; the paper's eqs. 31-37 describe the same motion in other coordinates.
 
@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.models import mjcf, spatial
+from crane_gym.models import crane2d, mjcf
 from crane_gym.models.drives import AccelerationDrive, Drive
 from crane_gym.models.parameters import replace_fields, with_overrides
 from crane_gym.models.plant import Plant
@@ -185,7 +185,7 @@ def string_length(
 def state_derivative(state: ArrayLike, zeta_ddot: ArrayLike, params: PathPendulumParams) -> NDArray:
     """Time derivative of ``[zeta, zeta', alpha, alpha', beta, beta']`` for a path
     acceleration ``zeta_ddot`` [rad/s^2]; the swing from
-    :func:`crane_gym.models.spatial.swing_accelerations`."""
+    :func:`crane_gym.models.crane2d.swing_accelerations`."""
     s = np.asarray(state, dtype=float)
     z, zd = s[..., ZETA], s[..., ZETA_DOT]
     # head_kinematics and string_length written out: this is the env's inner loop.
@@ -194,7 +194,7 @@ def state_derivative(state: ArrayLike, zeta_ddot: ArrayLike, params: PathPendulu
     ax, ay = R * (sz * zeta_ddot + cz * zd2), R * (cz * zeta_ddot - sz * zd2)
     k = params.length_sign * R
     l, ld = params.base_length + k * (1.0 - cz + sz), k * (sz + cz) * zd
-    add, bdd = spatial.swing_accelerations(
+    add, bdd = crane2d.swing_accelerations(
         s[..., ALPHA], s[..., ALPHA_DOT], s[..., BETA], s[..., BETA_DOT], ax, ay, l, ld, params.gravity,
     )  # fmt: skip
     out = np.empty(s.shape)
@@ -207,16 +207,16 @@ def state_derivative(state: ArrayLike, zeta_ddot: ArrayLike, params: PathPendulu
     return out
 
 
-def spatial_state(state: ArrayLike, params: PathPendulumParams) -> NDArray:
-    """The same state in :mod:`crane_gym.models.spatial`'s layout (head as the pivot)."""
+def crane2d_state(state: ArrayLike, params: PathPendulumParams) -> NDArray:
+    """The same state in :mod:`crane_gym.models.crane2d`'s layout (head as the pivot)."""
     s = np.asarray(state, dtype=float)
     pos, vel, _ = head_kinematics(s[..., ZETA], s[..., ZETA_DOT], 0.0, params.radius)
     out = np.empty(s.shape[:-1] + (8,))
-    out[..., spatial.X], out[..., spatial.X_DOT] = pos[..., 0], vel[..., 0]
-    out[..., spatial.Y], out[..., spatial.Y_DOT] = pos[..., 1], vel[..., 1]
-    for a, b in ((spatial.ALPHA, ALPHA), (spatial.ALPHA_DOT, ALPHA_DOT)):
+    out[..., crane2d.X], out[..., crane2d.X_DOT] = pos[..., 0], vel[..., 0]
+    out[..., crane2d.Y], out[..., crane2d.Y_DOT] = pos[..., 1], vel[..., 1]
+    for a, b in ((crane2d.ALPHA, ALPHA), (crane2d.ALPHA_DOT, ALPHA_DOT)):
         out[..., a] = s[..., b]
-    for a, b in ((spatial.BETA, BETA), (spatial.BETA_DOT, BETA_DOT)):
+    for a, b in ((crane2d.BETA, BETA), (crane2d.BETA_DOT, BETA_DOT)):
         out[..., a] = s[..., b]
     return out
 
@@ -226,7 +226,7 @@ def payload_kinematics(state: ArrayLike, params: PathPendulumParams) -> tuple[ND
     plane."""
     s = np.asarray(state, dtype=float)
     l, ld, _ = string_length(s[..., ZETA], s[..., ZETA_DOT], 0.0, params)
-    return spatial.payload_kinematics(spatial_state(s, params), l, ld)
+    return crane2d.payload_kinematics(crane2d_state(s, params), l, ld)
 
 
 def swing_amplitude(state: ArrayLike, params: PathPendulumParams) -> NDArray:
@@ -234,7 +234,7 @@ def swing_amplitude(state: ArrayLike, params: PathPendulumParams) -> NDArray:
     the head is at rest, since the string length is then fixed too)."""
     s = np.asarray(state, dtype=float)
     l, _, _ = string_length(s[..., ZETA], s[..., ZETA_DOT], 0.0, params)
-    return spatial.swing_amplitude(
+    return crane2d.swing_amplitude(
         s[..., ALPHA], s[..., ALPHA_DOT], s[..., BETA], s[..., BETA_DOT], l, params.gravity
     )
 
@@ -250,8 +250,8 @@ def string_tension(state: ArrayLike, zeta_ddot: ArrayLike, params: PathPendulumP
     a, ad, b, bd = s[..., ALPHA], s[..., ALPHA_DOT], s[..., BETA], s[..., BETA_DOT]
     _, _, acc = head_kinematics(s[..., ZETA], s[..., ZETA_DOT], zeta_ddot, params.radius)
     l, _, ldd = string_length(s[..., ZETA], s[..., ZETA_DOT], zeta_ddot, params)
-    u = spatial.rope_direction(a, b)
-    _, speed2 = spatial.swing_energy_rate(a, ad, b, bd)
+    u = crane2d.rope_direction(a, b)
+    _, speed2 = crane2d.swing_energy_rate(a, ad, b, bd)
     u_dot_acc = u[..., 0] * acc[..., 0] + u[..., 1] * acc[..., 1]
     return params.payload_mass * (l * speed2 - ldd - u_dot_acc + params.gravity * np.cos(a) * np.cos(b))
 
@@ -268,7 +268,7 @@ def quintic_path(t: ArrayLike, move_time: float, path_angle: float) -> tuple[NDA
 
 
 def _swing_partials(a, ad, b, bd, ax, ay, l, ld, g) -> tuple[NDArray, NDArray]:
-    """Partial derivatives of :func:`crane_gym.models.spatial.swing_accelerations` (no
+    """Partial derivatives of :func:`crane_gym.models.crane2d.swing_accelerations` (no
     damping) with respect to ``(alpha, alpha', beta, beta', ax, ay, l, l')``: two rows."""
     sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
     k = 2.0 * ld / l
@@ -373,7 +373,7 @@ class PathPlant(Plant):
         out = state_derivative(state, accel[:, 0] / self.params.radius, self.params)
         if external_force is not None:
             l = string_length(state[:, ZETA], state[:, ZETA_DOT], 0.0, self.params)[0]
-            add, bdd = spatial.external_swing_accelerations(
+            add, bdd = crane2d.external_swing_accelerations(
                 state[:, ALPHA], state[:, BETA], external_force, self.params.payload_mass, l
             )
             out[:, ALPHA_DOT] += add
@@ -392,7 +392,7 @@ class PathPlant(Plant):
         return np.array([0.0, 0.0, a, ad, b, bd]), np.array([self.params.path_angle])
 
     def swing_angle(self, state: NDArray) -> NDArray:
-        return spatial.swing_angle(state[:, ALPHA], state[:, BETA])
+        return crane2d.swing_angle(state[:, ALPHA], state[:, BETA])
 
     def swing_amplitude(self, state: NDArray) -> NDArray:
         return swing_amplitude(state, self.params)
@@ -405,7 +405,7 @@ class PathPlant(Plant):
 
     def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
         # Near |beta| = 90 deg the two-angle representation approaches its singularity.
-        return super().out_of_model(state, dt, speed_bound) | (np.abs(state[:, BETA]) >= spatial.BETA_LIMIT)
+        return super().out_of_model(state, dt, speed_bound) | (np.abs(state[:, BETA]) >= crane2d.BETA_LIMIT)
 
     def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
         p = self.params
@@ -413,7 +413,7 @@ class PathPlant(Plant):
         e, v = self.travel_bound(task, speed), speed * (1.0 + 1e-6)
         # cos(beta)^2 alpha'^2 + beta'^2 < 2 g / l <= 2 omega^2 while the amplitude is below 90 deg.
         rate = math.sqrt(2.0) * p.omega
-        bl = spatial.BETA_LIMIT
+        bl = crane2d.BETA_LIMIT
         return np.array(
             [
                 e,
@@ -439,7 +439,7 @@ class PathPlant(Plant):
         ``trolley_y`` and their rates), ``z`` up from the head's plane."""
         s, p = state, self.params
         l, ld, _ = string_length(s[ZETA], s[ZETA_DOT], 0.0, p)
-        sp = spatial_state(s, p)
+        sp = crane2d_state(s, p)
         pos, vel = payload_kinematics(s, p)
         out = {
             "target_path_angle": float(target[0]),
@@ -448,7 +448,7 @@ class PathPlant(Plant):
         }
         out.update({name: float(v) for name, v in zip(self.state_names, s)})
         for name in ("trolley_x", "trolley_x_dot", "trolley_y", "trolley_y_dot"):
-            out[name] = float(sp[spatial.STATE_NAMES.index(name)])
+            out[name] = float(sp[crane2d.STATE_NAMES.index(name)])
         out.update({"rope_length": float(l), "rope_length_dot": float(ld)})
         for k, axis in enumerate("xyz"):
             out[f"payload_{axis}"] = float(pos[k])

@@ -1,4 +1,4 @@
-"""Equations of motion of the planar overhead crane (trolley, rigid massless rope, point payload).
+"""Equations of motion of the 1D overhead crane (trolley, rigid massless rope, point payload).
 
 Coordinates and sign convention (the papers' own):
 
@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from crane_gym.models import mjcf
 from crane_gym.models.drives import Drive, trolley_drive
-from crane_gym.models.parameters import PlanarCraneParams
+from crane_gym.models.parameters import CraneParams
 from crane_gym.models.plant import Plant
 
 X, X_DOT, THETA, THETA_DOT = range(4)
@@ -76,7 +76,7 @@ def swing_acceleration(
 def trolley_acceleration_under_force(
     state: ArrayLike,
     force: ArrayLike,
-    params: PlanarCraneParams,
+    params: CraneParams,
     rope_length: ArrayLike | None = None,
     rope_length_ddot: ArrayLike = 0.0,
     external_force: NDArray | None = None,
@@ -130,7 +130,7 @@ def external_swing_acceleration(
 def force_for_trolley_acceleration(
     state: ArrayLike,
     trolley_accel: ArrayLike,
-    params: PlanarCraneParams,
+    params: CraneParams,
 ) -> NDArray[np.float64]:
     """Drive force that gives ``trolley_accel`` in ``state``: the inverse of
     :func:`trolley_acceleration_under_force` at constant rope length."""
@@ -147,9 +147,7 @@ def force_for_trolley_acceleration(
     )
 
 
-def state_derivative(
-    state: ArrayLike, trolley_accel: ArrayLike, params: PlanarCraneParams
-) -> NDArray[np.float64]:
+def state_derivative(state: ArrayLike, trolley_accel: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
     """Time derivative of ``[x, x_dot, theta, theta_dot]`` for a given trolley acceleration
     at constant rope length."""
     state = np.asarray(state, dtype=float)
@@ -189,7 +187,7 @@ def payload_velocity(
     return x_dot, z_dot
 
 
-def total_energy(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+def total_energy(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
     """Kinetic plus potential energy of trolley and payload [J] (constant rope length)."""
     state = np.asarray(state, dtype=float)
     vx, vz = payload_velocity(state, params.rope_length)
@@ -202,7 +200,7 @@ def total_energy(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.floa
     )
 
 
-def pendulum_energy(state: ArrayLike, params: PlanarCraneParams) -> NDArray[np.float64]:
+def pendulum_energy(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
     """Swing energy in the trolley's frame, ``m l^2 theta_dot^2 / 2 + m g l (1 - cos theta)``
     [J]; conserved while the trolley moves at constant speed without damping."""
     state = np.asarray(state, dtype=float)
@@ -232,7 +230,7 @@ SQRT2 = float(np.sqrt(2.0))
 OBSERVATION_NAMES = ("position_error", "trolley_x_dot", "theta", "theta_dot", "rope_length")
 
 
-class PlanarPlant(Plant):
+class Crane1DPlant(Plant):
     """The 1D crane (``CraneGym/Crane1D-v0``): trolley on a rail, rigid rope, point payload.
 
     Driven coordinate: the trolley's ``x``, by the ``"acceleration"``, ``"velocity"`` or
@@ -361,7 +359,7 @@ class PlanarPlant(Plant):
         return A, B
 
     def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
-        return mjcf.planar_xml(self.params, drives[0].name, timestep)
+        return mjcf.crane1d_xml(self.params, drives[0].name, timestep)
 
     def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
         data.qpos[:] = state[[X, THETA]]

@@ -5,14 +5,14 @@ Swing representation: two projected angles, singularity-free at the hanging posi
 (the spherical angles of papers 002 and 003 lose the azimuth there):
 
 * ``alpha``: swing in the x-z plane, positive when the payload hangs behind the trolley in
-  ``-x`` (the planar crane's ``theta``);
+  ``-x`` (the 1D crane's ``theta``);
 * ``beta``: swing out of that plane, positive when the payload hangs towards ``-y``.
 
 The payload sits at ``P + l (-sin(alpha) cos(beta), -sin(beta), -cos(alpha) cos(beta))``
 with ``P = (x, y, 0)`` the pivot, ``z`` up. The representation is singular only at
 ``beta = +-pi/2`` (rope horizontal in y), far outside a crane's motion.
 
-Lagrange's equations (derived in ``tests/test_spatial_physics.py`` with sympy and compared
+Lagrange's equations (derived in ``tests/test_crane2d.py`` with sympy and compared
 with these functions), with pivot accelerations :math:`\ddot x, \ddot y`, rope length
 :math:`l(t)` and pivot damping rate :math:`\beta_d = c/(m l^2)`:
 
@@ -25,8 +25,8 @@ with these functions), with pivot accelerations :math:`\ddot x, \ddot y`, rope l
     + g \cos\alpha \sin\beta = \ddot y \cos\beta - \ddot x \sin\alpha \sin\beta
     - l \beta_d \dot\beta
 
-With ``beta = 0`` and ``y`` held the first is the planar crane's
-:func:`crane_gym.models.planar.swing_acceleration`. State vector:
+With ``beta = 0`` and ``y`` held the first is the 1D crane's
+:func:`crane_gym.models.crane1d.swing_acceleration`. State vector:
 ``[x, x_dot, y, y_dot, alpha, alpha_dot, beta, beta_dot]`` with a leading batch axis.
 """
 
@@ -39,8 +39,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from crane_gym.models import mjcf
+from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive, trolley_drive
-from crane_gym.models.planar import PlanarPlant
 from crane_gym.models.plant import Plant
 
 X, X_DOT, Y, Y_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT = range(8)
@@ -164,7 +164,7 @@ def swing_amplitude(
     gravity: float,
 ) -> NDArray[np.float64]:
     """Angle from the vertical at which the swing energy would be all potential [rad]: the
-    spherical pendulum's version of :func:`crane_gym.models.planar.swing_amplitude` (equal
+    spherical pendulum's version of :func:`crane_gym.models.crane1d.swing_amplitude` (equal
     to it when ``beta = 0``)."""
     height, speed2 = swing_energy_rate(alpha, alpha_dot, beta, beta_dot)
     half = 0.5 * height + np.asarray(rope_length) * speed2 / (4.0 * gravity)
@@ -208,12 +208,12 @@ OBSERVED_STATES = [X_DOT, Y_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT]
 BETA_LIMIT = float(np.radians(80.0))
 
 
-class SpatialPlant(Plant):
+class Crane2DPlant(Plant):
     """The 2D crane (``CraneGym/Crane2D-v0``): trolley (``x``) and girder (``y``) moving
     together, the payload a point mass on a rigid rope (a spherical pendulum).
 
     Driven coordinates ``x`` and ``y``, each by the ``"acceleration"`` or ``"velocity"``
-    drive with the per-axis limits of :class:`~crane_gym.models.parameters.PlanarCraneParams`.
+    drive with the per-axis limits of :class:`~crane_gym.models.parameters.CraneParams`.
     """
 
     kind = "2d"
@@ -301,19 +301,19 @@ class SpatialPlant(Plant):
 
         At rest the two axes decouple (the coupling terms of the module's equations are all
         second order), so each axis is the 1D crane's linearization
-        (:meth:`~crane_gym.models.planar.PlanarPlant.linearize`) on ``[x, x', alpha, alpha']``
+        (:meth:`~crane_gym.models.crane1d.Crane1DPlant.linearize`) on ``[x, x', alpha, alpha']``
         and ``[y, y', beta, beta']``.
         """
         A, B = np.zeros((8, 8)), np.zeros((8, 2))
-        planar = PlanarPlant(self.params)
+        one_axis = Crane1DPlant(self.params)
         for k, idx in enumerate(([X, X_DOT, ALPHA, ALPHA_DOT], [Y, Y_DOT, BETA, BETA_DOT])):
-            a1, b1 = planar.linearize((drives[k],))
+            a1, b1 = one_axis.linearize((drives[k],))
             A[np.ix_(idx, idx)] = a1
             B[idx, k] = b1[:, 0]
         return A, B
 
     def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
-        return mjcf.spatial_xml(self.params, drives[0].name, timestep)
+        return mjcf.crane2d_xml(self.params, drives[0].name, timestep)
 
     def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
         data.qpos[:] = state[[Y, X, ALPHA, BETA]]

@@ -1,4 +1,4 @@
-"""Physics of the planar crane checked against physics: the small-angle and the exact
+"""Physics of the 1D crane checked against physics: the small-angle and the exact
 pendulum period, conservation and dissipation of energy, an independent Lagrangian
 reference integrated with scipy, the analytic linearization and the swing amplitude.
 
@@ -23,14 +23,14 @@ from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
 from crane_gym.envs.crane1d import Crane1DEnv
-from crane_gym.models import make_params, planar, rk4
+from crane_gym.models import crane1d, make_params, rk4
 
 DT = 0.05
 SUBSTEPS = 5
 
 
 class DrivenCrane:
-    """The 1D crane's plant under one drive (:class:`crane_gym.models.planar.PlanarPlant`,
+    """The 1D crane's plant under one drive (:class:`crane_gym.models.crane1d.Crane1DPlant`,
     :mod:`crane_gym.models.drives`), called on a state of shape (..., 4) and a command of
     shape (...,): the equations under test."""
 
@@ -38,7 +38,7 @@ class DrivenCrane:
         self.actuator = actuator
 
     def _plant(self, p):
-        plant = planar.PlanarPlant(p)
+        plant = crane1d.Crane1DPlant(p)
         return plant, plant.make_drives(self.actuator)
 
     def derivative(self, state, command, p):
@@ -218,7 +218,7 @@ def test_pendulum_energy_conserved_without_input(preset, substeps, trolley_speed
     states = simulate(
         "acceleration", p, [0.0, trolley_speed, math.radians(20.0), 0.0], 0.0, 60.0, DT, substeps
     )
-    energy = planar.pendulum_energy(states, p)
+    energy = crane1d.pendulum_energy(states, p)
     m, l, g = p.payload_mass, p.rope_length, p.gravity
     assert energy[0] == pytest.approx(m * g * l * (1.0 - math.cos(math.radians(20.0))), rel=1e-14)
     drift = np.max(np.abs(energy - energy[0])) / energy[0]
@@ -236,7 +236,7 @@ def test_total_energy_and_momentum_conserved_force_drive(preset, substeps):
     """
     p = make_params(preset, {"trolley_friction": 0.0, "pivot_damping": 0.0})
     states = simulate("force", p, [0.0, 0.2, math.radians(20.0), 0.0], 0.0, 60.0, DT, substeps)
-    energy = planar.total_energy(states, p)
+    energy = crane1d.total_energy(states, p)
     rest = -p.payload_mass * p.gravity * p.rope_length
     np.testing.assert_allclose(energy - rest, mechanical_energy(states, p), rtol=1e-9)
     drift = np.max(np.abs(energy - energy[0])) / (energy[0] - rest)
@@ -272,7 +272,7 @@ def simulate_with_dissipation(actuator, p, state0, seconds, substeps):
 def test_pivot_damping_dissipates_pendulum_energy():
     p = make_params("paper000", {"pivot_damping": 5.0})
     states, lost = simulate_with_dissipation("acceleration", p, [0.0, 0.0, math.radians(20.0), 0.0], 60.0, 5)
-    energy = planar.pendulum_energy(states, p)
+    energy = crane1d.pendulum_energy(states, p)
     assert np.all(np.diff(energy) < 0.0)
     assert energy[-1] < 0.3 * energy[0]
     # Energy balance: dE/dt = -c theta'^2.
@@ -290,7 +290,7 @@ def test_friction_and_pivot_damping_dissipate_total_energy(preset, overrides):
     p = make_params(preset, overrides)
     assert p.trolley_friction > 0 and p.pivot_damping > 0
     states, lost = simulate_with_dissipation("force", p, [0.0, 0.3, math.radians(20.0), -1.0], 20.0, 10)
-    energy = planar.total_energy(states, p)
+    energy = crane1d.total_energy(states, p)
     assert np.all(np.diff(energy) < 0.0)
     drop = energy[0] - energy
     assert drop[-1] > 0.5 * (energy[0] + p.payload_mass * p.gravity * p.rope_length)
@@ -413,14 +413,14 @@ def test_force_drive_inverse_dynamics(preset, overrides):
         (rng.uniform(-3, 3, n), rng.uniform(-1, 1, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-4, 4, n))
     )
     accel = rng.uniform(-2 * p.max_accel, 2 * p.max_accel, n)
-    force = planar.force_for_trolley_acceleration(states, accel, p)
+    force = crane1d.force_for_trolley_acceleration(states, accel, p)
     np.testing.assert_allclose(
-        planar.trolley_acceleration_under_force(states, force, p), accel, rtol=1e-11, atol=1e-12
+        crane1d.trolley_acceleration_under_force(states, force, p), accel, rtol=1e-11, atol=1e-12
     )
     force = rng.uniform(-p.max_force, p.max_force, n)
-    accel = planar.trolley_acceleration_under_force(states, force, p)
+    accel = crane1d.trolley_acceleration_under_force(states, force, p)
     np.testing.assert_allclose(
-        planar.force_for_trolley_acceleration(states, accel, p), force, rtol=1e-11, atol=1e-9 * p.max_force
+        crane1d.force_for_trolley_acceleration(states, accel, p), force, rtol=1e-11, atol=1e-9 * p.max_force
     )
     # The payload reaction matters: at large angles the map is not the rigid-body F / (M + m).
     assert np.max(np.abs(accel - force / (p.trolley_mass + p.payload_mass))) > 0.1 * p.max_accel
@@ -436,10 +436,10 @@ def test_swing_amplitude_small_angle_form(preset):
         theta = rng.uniform(-scale, scale, 100)
         theta_dot = rng.uniform(-scale, scale, 100) * omega
         linear = np.sqrt(theta**2 + (theta_dot / omega) ** 2)
-        amp = planar.swing_amplitude(theta, theta_dot, p.rope_length, p.gravity)
+        amp = crane1d.swing_amplitude(theta, theta_dot, p.rope_length, p.gravity)
         # Relative difference of second order in the amplitude.
         assert np.all(np.abs(amp - linear) <= 0.1 * linear**3 + 1e-15)
-    assert planar.swing_amplitude(0.0, 0.0, p.rope_length, p.gravity) == 0.0
+    assert crane1d.swing_amplitude(0.0, 0.0, p.rope_length, p.gravity) == 0.0
 
 
 @pytest.mark.parametrize("amplitude_deg", [0.5, 10.0, 45.0, 89.0, 150.0])
@@ -460,7 +460,7 @@ def test_swing_amplitude_constant_along_free_swing(amplitude_deg):
     )
     theta, theta_dot = sol.y
     assert np.min(theta) < -0.99 * amplitude  # it swung through
-    amp = planar.swing_amplitude(theta, theta_dot, p.rope_length, p.gravity)
+    amp = crane1d.swing_amplitude(theta, theta_dot, p.rope_length, p.gravity)
     np.testing.assert_allclose(amp, amplitude, rtol=1e-8, atol=1e-12)
 
 
@@ -476,7 +476,7 @@ def test_swing_amplitude_is_the_turning_angle():
     for _ in range(20):
         theta0 = rng.uniform(-1.2, 1.2)
         theta_dot0 = rng.uniform(-4.0, 4.0)
-        amp = planar.swing_amplitude(theta0, theta_dot0, p.rope_length, p.gravity)
+        amp = crane1d.swing_amplitude(theta0, theta_dot0, p.rope_length, p.gravity)
         if amp > 3.0:
             continue
         sol = solve_ivp(
