@@ -3,6 +3,6 @@
 (:func:`load_pretrained`). The benchmark against the classical baselines is
 :mod:`crane_lab.benchmark`, above this package."""
 
-from agents.pretrained import available, load_pretrained
+from agents.pretrained import available, load_pretrained, load_run
 
-__all__ = ["available", "load_pretrained"]
+__all__ = ["available", "load_pretrained", "load_run"]

@@ -84,6 +84,46 @@ def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None) ->
     return NormalizedPolicy(model, normalizer)
 
 
+def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
+    """A trained agent from a run folder of ``crane-gym train`` (its ``best_model.zip``, or
+    ``model.zip``) or from a model zip, with the ``vecnormalize.pkl`` statistics saved beside
+    it; the algorithm is read from the run's ``config.yml`` unless ``algo`` names it.
+
+    Raises
+    ------
+    ValueError
+        For a path with no model, or an unknown algorithm.
+    """
+    path = Path(path)
+    if path.is_dir():
+        zips = [path / n for n in ("best_model.zip", "model.zip") if (path / n).exists()]
+        if not zips:
+            raise ValueError(f"no best_model.zip or model.zip in the run folder {path}")
+        model_path = zips[0]
+    elif path.suffix == ".zip" and path.exists():
+        model_path = path
+    else:
+        raise ValueError(f"agent path must be a run folder or a model .zip, got {str(path)!r}")
+    folder = model_path.parent
+    if algo is None:
+        config = folder / "config.yml"
+        if not config.exists():
+            raise ValueError(
+                f"no config.yml beside {model_path.name} to tell the algorithm: pass it (--algo)"
+            )
+        algo = yaml.safe_load(config.read_text())["algo"]
+    algo = check_algo(algo)
+    model = algo_class(algo).load(model_path, device="cpu")
+    prefix = "best_" if model_path.name.startswith("best_") else ""
+    norm_path = folder / f"{prefix}vecnormalize.pkl"
+    normalizer = None
+    if norm_path.exists():
+        with norm_path.open("rb") as fh:
+            normalizer = pickle.load(fh)
+        normalizer.training = False
+    return NormalizedPolicy(model, normalizer)
+
+
 def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str, Any]], int]:
     """The env kwargs, reset options and base seed of a shipped agent's recorded score."""
     score = meta["score"]

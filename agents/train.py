@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import platform
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +46,17 @@ def algo_class(algo: str):
     from stable_baselines3 import PPO, SAC, TD3
 
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[check_algo(algo)]
+
+
+def fresh_run_dir(root: Path, name: str) -> Path:
+    """A new, empty run folder ``root/name``, or ``root/name_2``, ``name_3``... where an
+    earlier run's folder is there (a run never overwrites another)."""
+    candidate, k = root / name, 1
+    while candidate.exists() and any(candidate.iterdir()):
+        k += 1
+        candidate = root / f"{name}_{k}"
+    candidate.mkdir(parents=True, exist_ok=True)
+    return candidate
 
 
 def run_name(env_id: str, seed: int) -> str:
@@ -237,8 +249,17 @@ def train(
     demo_spec = config.get("demonstrations")
     if demo_spec is not None:
         demo_spec = check_demonstrations(demo_spec, algo)
-    run_dir = Path(log_folder) / algo / run_name(env_id, seed)
-    run_dir.mkdir(parents=True, exist_ok=True)
+    run_dir = fresh_run_dir(Path(log_folder) / algo, run_name(env_id, seed))
+    budget = int(config["n_timesteps"])
+    if algo == "ppo":
+        rollout = int(config.get("n_steps", 2048)) * int(config["n_envs"])
+        trained = -(-budget // rollout) * rollout
+        if trained != budget:
+            warnings.warn(
+                f"PPO collects whole rollouts of n_steps x n_envs = {rollout:,} steps: a budget of "
+                f"{budget:,} timesteps trains {trained:,}",
+                stacklevel=2,
+            )
     resolved = {"algo": algo, "env_id": env_id, "seed": seed, **config}
     (run_dir / "config.yml").write_text(yaml.safe_dump(resolved, sort_keys=False))
 

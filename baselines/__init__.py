@@ -38,6 +38,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import gymnasium as gym
+
 from baselines.anti_swing import AntiSwingController
 from baselines.axis_lqr import AxisLQR
 from baselines.lqr import LQRController
@@ -105,6 +107,38 @@ _FACTORIES: dict[str, tuple[tuple[str, ...], Callable[..., Any]]] = {
 REGISTRY: dict[str, Callable[..., Any]] = {n: _only(n, k, f) for n, (k, f) in _FACTORIES.items()}
 
 
+def check_unchanged_spaces(env: Any, who: str) -> None:
+    """Refuse an env whose wrappers change the observations or the actions.
+
+    A classical controller reads physical observations by name and sends normalized
+    actions in ``[-1, 1]`` (the unwrapped env's spaces); behind ``NormalizeObservation``,
+    ``RescaleAction`` or any observation or action wrapper it would silently act on the
+    wrong numbers.
+
+    Raises
+    ------
+    ValueError
+        Naming the first wrapper that changes them.
+    """
+    layer = env
+    while isinstance(layer, gym.Wrapper):
+        changes = []
+        if (
+            isinstance(layer, gym.ObservationWrapper)
+            or layer.observation_space != layer.env.observation_space
+        ):
+            changes.append("observations")
+        if isinstance(layer, gym.ActionWrapper) or layer.action_space != layer.env.action_space:
+            changes.append("actions")
+        if changes:
+            raise ValueError(
+                f"{who} reads the env's own observations and sends its own actions, but the wrapper "
+                f"{type(layer).__name__} changes its {' and '.join(changes)}; build the controller on "
+                f"the env inside that wrapper (e.g. env.unwrapped) and step the unwrapped env"
+            )
+        layer = layer.env
+
+
 def make(name: str, env: Any, **options: Any) -> Any:
     """Build the controller ``name`` for ``env``.
 
@@ -116,6 +150,7 @@ def make(name: str, env: Any, **options: Any) -> Any:
     """
     if name not in REGISTRY:
         raise ValueError(f"unknown controller {name!r}; allowed: {', '.join(REGISTRY)}")
+    check_unchanged_spaces(env, f"controller {name!r}")
     try:
         return REGISTRY[name](env, **options)
     except TypeError as exc:

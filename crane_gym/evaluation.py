@@ -55,6 +55,18 @@ def _as_list(options: dict | list | None, n: int) -> list[dict | None]:
     return options
 
 
+class _Normalized:
+    """``policy`` fed observations normalized by ``normalizer`` (its training statistics,
+    frozen)."""
+
+    def __init__(self, policy: Any, normalizer: Any) -> None:
+        self.policy, self.normalizer = policy, normalizer
+
+    def predict(self, observation: Any, **kwargs: Any) -> Any:
+        obs = np.asarray(self.normalizer.normalize_obs(np.asarray(observation, dtype=np.float32)))
+        return self.policy.predict(obs.astype(np.float32), **kwargs)
+
+
 def run_episode(policy: Policy, env: gym.Env, seed: int | None, options: dict | None) -> tuple[dict, dict]:
     """Roll out one episode; returns the trajectory and the reset info."""
     obs, reset_info = env.reset(seed=seed, options=options)
@@ -87,6 +99,7 @@ def evaluate(
     seed: int = 0,
     options: dict[str, Any] | list[dict[str, Any]] | None = None,
     progress: bool = False,
+    obs_normalizer: Any = None,
     **env_kwargs: Any,
 ) -> Evaluation:
     """Score ``policy`` on ``env`` with the crane metrics.
@@ -105,6 +118,13 @@ def evaluate(
         Reset options for every episode, or one per episode (a fixed task set).
     progress : bool
         Show a progress bar over episodes.
+    obs_normalizer : object, optional
+        The observation statistics the policy was trained under (an SB3 ``VecNormalize``,
+        or anything with ``normalize_obs``): the policy is fed normalized observations.
+        An SB3 model whose training env was a ``VecNormalize`` uses that one; one trained
+        under ``VecNormalize`` but loaded without it cannot be told apart from one trained
+        on raw observations, so pass its saved statistics here (``agents.load_pretrained``
+        and ``crane-gym evaluate --agent`` do).
 
     Returns
     -------
@@ -114,6 +134,15 @@ def evaluate(
         raise ValueError(f"n_episodes must be an integer >= 1, got {n_episodes!r}")
     if not callable(getattr(policy, "predict", None)):
         raise TypeError(f"policy must have a predict() method, got {type(policy).__name__}")
+    if obs_normalizer is None and callable(getattr(policy, "get_vec_normalize_env", None)):
+        obs_normalizer = policy.get_vec_normalize_env()  # the model's own training statistics
+    if obs_normalizer is not None:
+        if not callable(getattr(obs_normalizer, "normalize_obs", None)):
+            raise TypeError(
+                f"obs_normalizer must have normalize_obs() (e.g. an SB3 VecNormalize), got "
+                f"{type(obs_normalizer).__name__}"
+            )
+        policy = _Normalized(policy, obs_normalizer)
     if isinstance(env, str):
         env = gym.make(env, **env_kwargs)
     elif env_kwargs:

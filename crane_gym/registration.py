@@ -7,7 +7,9 @@ builds, and the factory of the batched core behind them
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import importlib
+from functools import partial
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 
@@ -35,12 +37,23 @@ ENVS: dict[str, EnvEntry] = {
 ENV_IDS = tuple(ENVS)
 
 
+def make_limited(env_class: str, **kwargs: Any) -> gym.Env:
+    """``gym.make``'s entry point of a crane env: the env class ``"module:Class"`` built with
+    ``kwargs`` and wrapped in Gymnasium's :class:`~gymnasium.wrappers.TimeLimit` at its own
+    time limit (``task.time_limit / dt`` steps, which depends on the arguments), so that
+    ``env.spec.max_episode_steps`` is set and wrappers such as
+    :class:`~gymnasium.wrappers.TimeAwareObservation` work. Both truncate at the same step."""
+    module, name = env_class.split(":")
+    env = getattr(importlib.import_module(module), name)(**kwargs)
+    return gym.wrappers.TimeLimit(env, env.unwrapped.core.max_steps)
+
+
 def register_envs() -> None:
     """Register every crane env id; calling it again changes nothing."""
     for env_id, entry in ENVS.items():
         if env_id not in gym.registry:
             gym.register(
                 id=env_id,
-                entry_point=f"crane_gym.envs.{entry.module}:{entry.stem}Env",
+                entry_point=partial(make_limited, f"crane_gym.envs.{entry.module}:{entry.stem}Env"),
                 vector_entry_point=f"crane_gym.envs.{entry.module}:{entry.stem}VectorEnv",
             )

@@ -22,6 +22,23 @@ time :math:`t_{end}`,
 For a settled episode :math:`t_{end}` is the transport time plus the hold, and the last
 term is at most the settled tolerances' worth; for a truncated one it prices the distance
 and swing still left.
+
+**A swing past the safety limit** (the task's ``swing_limit``) or a trolley farther from the
+target than the rail's length (``max_distance``) ends the episode (terminated) and costs
+what makes ending that way the worst outcome there is: the last step pays the rest of the
+time limit :math:`T` and the potential falls to the floor :math:`\Phi_{min}`, below that of
+every state an episode can reach (the rail's length as the position error, the longest
+rope, a swing amplitude of :math:`\pi`):
+
+.. math::
+
+    r_{end} = -\Delta t + \Phi_{min} - \Phi(s_{end-1}) - (T - t_{end}), \qquad
+    G_{crash} = \Phi_{min} - \Phi(s_0) - T .
+
+Every episode that carries on instead ends settled or truncated at :math:`T` with
+:math:`\Phi \ge \Phi_{min}`, so its return is at least :math:`G_{crash}`: ending early is
+never better than carrying on, and the optimal policy (minimum time, which never reaches
+the limit) is unchanged.
 """
 
 from __future__ import annotations
@@ -40,3 +57,15 @@ def potential(
 def expected_return(initial_potential: float, final_potential: float, end_time: float) -> float:
     """The closed-form return :math:`\\Phi(s_{end}) - \\Phi(s_0) - t_{end}`."""
     return final_potential - initial_potential - end_time
+
+
+def potential_floor(error_bound: float, length_bound: float, max_speed: float) -> float:
+    r""":math:`\Phi_{min}` [s]: the potential of the largest position error ``error_bound``
+    [m] on the longest rope ``length_bound`` [m] at a swing amplitude of pi, below the
+    potential of every state an episode can reach."""
+    return float(potential(error_bound, np.pi, length_bound, max_speed))
+
+
+def crash_return(initial_potential: float, floor: float, time_limit: float) -> float:
+    """The closed-form return of an episode ended by the swing limit, :math:`G_{crash}`."""
+    return floor - initial_potential - time_limit

@@ -4,11 +4,13 @@ settled."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from crane_gym.checks import as_real, coerce_numbers, finite_real, real_pair
 
 #: Reset options of the 1D transfer, with their units.
 TRANSFER_OPTIONS = {
@@ -19,10 +21,9 @@ TRANSFER_OPTIONS = {
 
 
 def _finite_float(name: str, value: Any) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"reset option {name!r} must be a number, got {value!r}") from None
+    out = as_real(value)
+    if out is None:
+        raise ValueError(f"reset option {name!r} must be a number (a real, not a bool), got {value!r}")
     if not math.isfinite(out):
         raise ValueError(f"reset option {name!r} must be finite, got {value!r}")
     return out
@@ -50,7 +51,9 @@ class TransferTask:
         Range of the transfer distance's magnitude [m] drawn at reset; the direction is
         drawn with equal probability.
     max_distance : float
-        Largest distance a reset option may ask for [m] (the rail's usable length).
+        Largest distance a reset option may ask for [m] (the rail's usable length); a
+        trolley that runs farther than this from the target ends the episode like a swing
+        past ``swing_limit`` (``info["termination"] == "travel_limit"``).
     position_tolerance : float
         Settled: ``|trolley x - target| <=`` this [m].
     speed_tolerance : float
@@ -61,6 +64,10 @@ class TransferTask:
         The settled conditions must hold this long before the episode terminates [s].
     time_limit : float
         The episode truncates at this time [s].
+    swing_limit : float
+        Safety limit on the swing amplitude [rad] (60 deg): a swing that reaches it ends the
+        episode, terminated with ``info["termination"] == "swing_limit"`` and the terminal
+        cost of :mod:`crane_gym.reward` (a start at or past it is refused).
     """
 
     distance_range: tuple[float, float] = (0.5, 2.5)
@@ -70,8 +77,17 @@ class TransferTask:
     swing_tolerance: float = math.radians(0.5)
     hold_time: float = 1.0
     time_limit: float = 40.0
+    swing_limit: float = math.radians(60.0)
 
     def __post_init__(self) -> None:
+        # Every setting is a finite real number, or a (low, high) pair of them for a range.
+        coerce_numbers(self)
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name.endswith("_range"):
+                object.__setattr__(self, f.name, real_pair(f.name, value, "task "))
+            else:
+                object.__setattr__(self, f.name, finite_real(f.name, value, "task "))
         lo, hi = self.distance_range
         if not (0.0 <= lo <= hi <= self.max_distance):
             raise ValueError(
@@ -84,6 +100,11 @@ class TransferTask:
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
         if not (math.isfinite(self.hold_time) and 0 <= self.hold_time < self.time_limit):
             raise ValueError(f"hold_time must be in [0, time_limit), got {self.hold_time!r}")
+        if not (self.swing_tolerance < self.swing_limit < math.pi / 2):
+            raise ValueError(
+                f"swing_limit must lie between swing_tolerance={self.swing_tolerance!r} and pi/2 rad "
+                f"(the rigid rope's range), got {self.swing_limit!r}"
+            )
 
     def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, float]:
         """Draw a task; entries given in ``options`` replace the drawn ones.
@@ -127,10 +148,10 @@ PLANE_TRANSFER_OPTIONS = {
 
 
 def _finite_pair(name: str, value: Any) -> tuple[float, float]:
-    try:
-        pair = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"reset option {name!r} must be a pair of numbers, got {value!r}") from None
+    raw = np.asarray(value) if not isinstance(value, str) else None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise ValueError(f"reset option {name!r} must be a pair of numbers, got {value!r}")
+    pair = raw.astype(float)
     if pair.shape != (2,) or not np.all(np.isfinite(pair)):
         raise ValueError(f"reset option {name!r} must be a pair of finite numbers, got {value!r}")
     return float(pair[0]), float(pair[1])

@@ -38,6 +38,16 @@ def distance_options(env_id: str, env_kwargs: dict[str, Any], distances: Sequenc
     return [{"distance": float(d)} for d in distances]
 
 
+def task_label(episode: dict[str, Any]) -> str:
+    """The task of an episode's metrics, as the per-episode listing shows it."""
+    if "task_distance" in episode:
+        return f"d={episode['task_distance']:+.2f} m"
+    if "task_target" in episode:
+        x, y = episode["task_target"]
+        return f"target=({x:+.2f}, {y:+.2f}) m"
+    return f"seed {episode['seed']}"
+
+
 def evaluate_policies(
     env_id: str,
     policies: Sequence[str],
@@ -45,9 +55,10 @@ def evaluate_policies(
     env_kwargs: dict[str, Any],
     seed: int = 0,
     progress: bool = True,
+    agents: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """Evaluate the named baseline policies on one task set; returns each one's
-    :class:`~crane_gym.evaluation.Evaluation` by name."""
+    """Evaluate the named baseline policies, and the trained ``agents`` (policies by name),
+    on one task set; returns each one's :class:`~crane_gym.evaluation.Evaluation` by name."""
     import gymnasium as gym
 
     import baselines
@@ -55,9 +66,9 @@ def evaluate_policies(
 
     options = distance_options(env_id, env_kwargs, distances)
     rows = {}
-    for name in policies:
+    for name in [*policies, *(agents or {})]:
         env = gym.make(env_id, **env_kwargs)
-        policy = baselines.make(name, env)
+        policy = (agents or {})[name] if name not in policies else baselines.make(name, env)
         result = crane_gym.evaluate(
             policy, env, n_episodes=len(options), seed=seed, options=options, progress=progress
         )
@@ -86,29 +97,54 @@ def applicable_policies(env_id: str, env_kwargs: dict[str, Any]) -> list[str]:
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from crane_gym.evaluation import format_table
+    from crane_gym.registration import ENV_IDS
 
+    if args.env not in ENV_IDS:
+        raise ValueError(f"unknown --env {args.env!r}; crane-gym's envs are: {', '.join(ENV_IDS)}")
     env_kwargs = dict(args.env_kwargs or {})
     for key in ("preset", "actuator", "dt"):
         if getattr(args, key) is not None:
             env_kwargs[key] = getattr(args, key)
-    policies = args.policies or applicable_policies(args.env, env_kwargs)
+    if args.distances is not None and args.env == "CraneGym/PathPendulum-v0":
+        raise ValueError(
+            "--distances does not apply to CraneGym/PathPendulum-v0: its path is fixed by the rig's "
+            "parameters (set them with --env-kwargs); use --episodes for the number of episodes"
+        )
+    distances = list(args.distances if args.distances is not None else DEFAULT_DISTANCES)
+    if args.env == "CraneGym/PathPendulum-v0":
+        distances = distances[: args.episodes] if args.episodes else distances
+    agents = {}
+    if args.agent or args.pretrained:
+        import agents as zoo
+
+        if args.agent:
+            agents[f"agent {args.agent}"] = zoo.load_run(args.agent, args.algo)
+        if args.pretrained:
+            agents[f"{args.pretrained} (pretrained)"] = zoo.load_pretrained(args.env, args.pretrained)
+    if args.policies:
+        policies = args.policies
+    elif agents:
+        policies = []
+    else:
+        policies = applicable_policies(args.env, env_kwargs)
     results = evaluate_policies(
-        args.env, policies, args.distances, env_kwargs, args.seed, not args.no_progress
+        args.env, policies, distances, env_kwargs, args.seed, not args.no_progress, agents
     )
-    print(f"\n{args.env} {json.dumps(env_kwargs)}; tasks: distances {list(args.distances)} m\n")
+    tasks = "seeded episodes" if args.env == "CraneGym/PathPendulum-v0" else f"distances {distances} m"
+    print(f"\n{args.env} {json.dumps(env_kwargs)}; tasks: {tasks}\n")
     print(format_table({name: r.summary for name, r in results.items()}))
     if args.plot:
         from crane_gym.render.plots import plot_trajectories
 
         first = {name: r.trajectories[0] for name, r in results.items()}
-        path = plot_trajectories(first, args.plot, f"{args.env}, distance {args.distances[0]} m")
+        path = plot_trajectories(first, args.plot, f"{args.env}, first task")
         print(f"\nplot of the first task written to {path}")
     if args.per_episode:
         for name, r in results.items():
             print(f"\n{name}:")
             for ep in r.episodes:
                 print(
-                    f"  d={ep['task_distance']:+.2f} m  transport {ep['transport_time']:.2f} s  "
+                    f"  {task_label(ep)}  transport {ep['transport_time']:.2f} s  "
                     f"residual {ep['residual_swing']:.3f} deg  max {ep['max_swing']:.2f} deg  "
                     f"error {ep['position_error'] * 100:.2f} cm  success {ep['success']}  "
                     f"return {ep['return']:.3f}"
@@ -144,7 +180,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         hyperparams=args.hyperparams,
     )
-    print(f"model, config and logs written to {run_dir}")
+    print(f"model, config and logs written to {run_dir} (a new folder: earlier runs are kept)")
     return 0
 
 
@@ -165,13 +201,24 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    import crane_gym
+
     parser = argparse.ArgumentParser(prog="crane-gym", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {crane_gym.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     ev = sub.add_parser("evaluate", help="score classical policies on a fixed task set and print a table")
     ev.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
     ev.add_argument("--policies", nargs="+", help="baseline names (default: all)")
+    ev.add_argument("--agent", metavar="PATH", help="also score a trained agent: a run folder or model zip")
+    ev.add_argument("--algo", help="the --agent's algorithm where its folder has no config.yml")
+    ev.add_argument("--pretrained", metavar="ALGO", help="also score the shipped agent of this algorithm")
+    ev.add_argument("--episodes", type=int, help="episodes on PathPendulum (default: 6)")
     ev.add_argument(
-        "--distances", nargs="+", type=float, default=list(DEFAULT_DISTANCES), help="transfer distances [m]"
+        "--distances",
+        nargs="+",
+        type=float,
+        default=None,
+        help=f"transfer distances [m] (default: {' '.join(map(str, DEFAULT_DISTANCES))})",
     )
     ev.add_argument("--preset", help="parameter preset, e.g. paper000")
     ev.add_argument("--actuator", choices=["acceleration", "velocity", "force"])
@@ -217,10 +264,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``crane-gym`` command."""
+    import gymnasium as gym
+
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, TypeError) as exc:
+    except (ValueError, TypeError, gym.error.Error) as exc:
         print(f"crane-gym: error: {exc}", file=sys.stderr)
         return 2
 

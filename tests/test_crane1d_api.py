@@ -119,7 +119,7 @@ def lockstep(actuator, seed, actions, task=None, options=None, num_envs=4):
     for i, env in enumerate(singles):
         obs, info = env.reset(seed=seed + i, options=options)
         assert np.array_equal(vobs[i], obs)
-        assert vinfo["distance"][i] == info["task"]["distance"]
+        assert vinfo["task"]["distance"][i] == info["task"]["distance"]
     done = np.zeros(num_envs, dtype=bool)
     history = []
     for k, a in enumerate(actions):
@@ -127,9 +127,11 @@ def lockstep(actuator, seed, actions, task=None, options=None, num_envs=4):
         for i, env in enumerate(singles):
             where = f"sub-env {i}, step {k + 1}"
             if done[i]:
-                obs, _ = env.reset()
+                obs, reset_info = env.reset()
                 reward, terminated, truncated = 0.0, False, False
-                assert not vinfo[f"_{INFO_KEYS[0]}"][i], where
+                # The autoreset step's info is the reset info, as SyncVectorEnv gives it.
+                assert not vinfo["_reward_time"][i], where
+                assert vinfo["_task"][i] and vinfo["time"][i] == reset_info["time"] == 0.0, where
             else:
                 obs, reward, terminated, truncated, info = env.step(a[i])
                 for key in INFO_KEYS:
@@ -167,7 +169,9 @@ def test_vector_env_next_step_autoreset_on_truncation(actuator):
     obs, reward, terminated, truncated, info = venv.step(actions[20])
     assert np.all(reward == 0.0)
     assert not np.any(terminated) and not np.any(truncated)
-    assert not np.any(info["_time"])
+    # The info of an autoreset step is the reset's, as SyncVectorEnv gives it.
+    assert np.all(info["_task"]) and np.all(info["time"] == 0.0)
+    assert not np.any(info["_reward_time"])
     for i in range(4):
         single = gym.make(ENV_ID, actuator=actuator, task=task)
         single.reset(seed=7 + i)
@@ -323,7 +327,8 @@ def test_registration_is_idempotent():
     assert not records, _messages(records)
     assert gym.spec(ENV_ID) is spec
     assert set(crane_gym.ENV_IDS) <= set(gym.registry)
-    assert spec.entry_point == "crane_gym.envs.crane1d:Crane1DEnv"
+    # gym.make builds the env and wraps it in TimeLimit at its own episode length.
+    assert spec.entry_point.args == ("crane_gym.envs.crane1d:Crane1DEnv",)
     assert spec.vector_entry_point == "crane_gym.envs.crane1d:Crane1DVectorEnv"
     assert isinstance(gym.make(ENV_ID).unwrapped, Crane1DEnv)
     venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")

@@ -158,7 +158,9 @@ def period_from_crossings(t, theta):
 
 
 def free_swing_through_env(preset, swing, seconds):
-    env = Crane1DEnv(preset=preset, actuator="acceleration", task={"time_limit": seconds + 1.0})
+    # The swing limit, a safety margin of the task, is lifted: the physics is tested to 60 deg.
+    task = {"time_limit": seconds + 1.0, "swing_limit": math.radians(89.0)}
+    env = Crane1DEnv(preset=preset, actuator="acceleration", task=task)
     env.reset(seed=0, options={"initial_swing": swing})
     t, theta = [0.0], [env.state_dict()["theta"]]
     for _ in range(int(round(seconds / env.dt))):
@@ -375,7 +377,8 @@ def test_derivative_matches_lagrange_equations(actuator, preset, overrides):
     ],
 )
 def test_env_matches_independent_reference(preset, actuator, overrides, action_scale):
-    env = Crane1DEnv(preset=preset, params=overrides, actuator=actuator)
+    # A long rail: the force-driven trolley under white noise may run past the 10 m one.
+    env = Crane1DEnv(preset=preset, params=overrides, actuator=actuator, task={"max_distance": 100.0})
     p = env.params
     rng = np.random.default_rng(12345)
     actions = (action_scale * rng.uniform(-1.0, 1.0, size=(600, 1))).astype(np.float32)

@@ -42,6 +42,8 @@ def actions(shape: tuple[int, ...], seed: int = 3, steps: int = STEPS) -> np.nda
 def rollout(env_id, backend, actuator, options, params=None, steps=STEPS, **kwargs):
     if actuator is not None:  # None: the env's only drive (paper 003's rig)
         kwargs["actuator"] = actuator
+        # A long rail: the hard excitation may run the force-driven trolley past the 10 m one.
+        kwargs.setdefault("task", {"max_distance": 50.0})
     env = gym.make(env_id, backend=backend, params=params, disable_env_checker=True, **kwargs)
     obs, _ = env.reset(seed=0, options=options)
     states, observations, rewards = [env.unwrapped.state_dict()], [obs], []

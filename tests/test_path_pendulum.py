@@ -203,7 +203,7 @@ def test_vector_env_equals_single_envs():
 
 def test_determinism_and_bad_input():
     def roll():
-        env = gym.make(ID, task={"move_time_range": (1.0, 4.0)})
+        env = gym.make(ID, task={"move_time_range": (1.0, 4.0), "max_distance": 3.0})
         env.reset(seed=4)
         return np.array([env.step(np.array([0.2], np.float32))[0] for _ in range(150)])
 

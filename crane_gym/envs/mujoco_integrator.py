@@ -15,15 +15,44 @@ body, the same force the analytic plant's generalized forces carry.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from crane_gym.models.plant import MAX_DAMPING_STEP
 from crane_gym.render.gl import select_gl_backend
 
 select_gl_backend()
 import mujoco  # noqa: E402
+
+#: MuJoCo's warnings of an unstable simulation (after which it resets the state).
+UNSTABLE = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+)
+
+
+def damping_rate(model: Any, data: Any) -> float:
+    """Fastest decay rate of the model's linear damping at its rest pose [1/s]: the largest
+    eigenvalue of ``M^-1 D``, ``M`` the mass matrix and ``D`` the joints' damping plus the
+    velocity servos' gains ``kv``. An explicit integrator needs ``h * rate`` well inside
+    its stability region, whatever the accuracy the swing needs."""
+    mujoco.mj_resetData(model, data)
+    mujoco.mj_forward(model, data)
+    mass = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    damping = np.diag(model.dof_damping.astype(float))
+    for a in range(model.nu):
+        kv = -model.actuator_biasprm[a, 2]  # a <velocity> servo's bias is -kv qdot
+        if model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE and kv > 0:
+            dof = model.jnt_dofadr[model.actuator_trnid[a, 0]]
+            damping[dof, dof] += kv * model.actuator_gear[a, 0] ** 2
+    if not damping.any():
+        return 0.0
+    return float(np.max(np.linalg.eigvals(np.linalg.solve(mass, damping)).real))
 
 
 class MujocoIntegrator:
@@ -51,9 +80,26 @@ class MujocoIntegrator:
         self.plant = core.plant
         self.model = mujoco.MjModel.from_xml_string(self.plant.mjcf(core.drives, core.dt / core.substeps))
         self.data = mujoco.MjData(self.model)
+        rate = damping_rate(self.model, self.data)
+        needed = math.ceil(core.dt * rate / MAX_DAMPING_STEP - 1e-9)
+        if needed > core.substeps:
+            # MuJoCo would find the step unstable and reset the state: take more steps where
+            # the substeps are the default, refuse where the user chose them.
+            if getattr(core, "substeps_given", True) or needed > 1000:
+                raise ValueError(
+                    f"the MuJoCo model's damping (fastest decay rate {rate:.4g} 1/s: pivot damping, "
+                    f"friction or servo gains) needs at least {needed} substeps per dt={core.dt} s to "
+                    f"stay stable, got substeps={core.substeps}"
+                    + ("" if needed <= 1000 else " (at most 1000): lower the damping or shorten dt")
+                )
+            core.substeps = needed
+            self.model = mujoco.MjModel.from_xml_string(self.plant.mjcf(core.drives, core.dt / needed))
+            self.data = mujoco.MjData(self.model)
         self.steps = core.substeps
         self.payload = self.model.body(self.plant.payload_body).id
         self.scratch: dict[str, Any] = {}
+        #: Whether MuJoCo has reported an unstable step (the state it reset is NaN here).
+        self.unstable = False
 
     def advance(self, core: Any, state: NDArray, command: NDArray, force: NDArray | None) -> NDArray:
         """States after one control period from ``state`` (n, k) under the held command
@@ -67,5 +113,11 @@ class MujocoIntegrator:
             if force is not None:
                 d.xfrc_applied[self.payload, :3] = force[i]
             plant.mujoco_advance(self, d, command[i])
+            if any(d.warning[w].number for w in UNSTABLE):
+                # MuJoCo found the step unstable and reset the state to the model's start:
+                # the crane did not teleport there, the simulation failed.
+                out[i] = np.nan
+                self.unstable = True
+                continue
             out[i] = plant.from_mujoco(d, self)
         return out

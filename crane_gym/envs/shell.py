@@ -21,7 +21,9 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
 
+from crane_gym.checks import as_integer
 from crane_gym.envs.transfer_core import TransferCore, check_actions
 from crane_gym.render.gl import has_display
 
@@ -142,6 +144,11 @@ class TransferEnv(CoreFace, gym.Env[np.ndarray, np.ndarray]):
         **kwargs: Any,
     ) -> None:
         _check_render_mode(render_mode, ("human", "rgb_array"))
+        for name, value in (("width", width), ("height", height)):
+            if not (as_integer(value) is not None and 1 <= value <= 8192):
+                raise ValueError(
+                    f"{name} (of rendered frames, pixels) must be an integer in [1, 8192], got {value!r}"
+                )
         if render_mode == "human":
             from crane_gym.render.viewer import check_human_display
 
@@ -201,33 +208,65 @@ class TransferVectorEnv(CoreFace, VectorEnv):
 
     Sub-env ``i`` reset with seed ``s`` draws exactly what a single env reset with seed
     ``s + i`` draws, so a vector env and ``num_envs`` single envs give identical
-    trajectories. Autoreset is ``AutoresetMode.NEXT_STEP``: the step after an episode ends
-    returns the reset observation, reward 0 and no termination for that sub-env. Reset
-    options apply to every sub-env. Info values are arrays with ``_key`` masks; the reset
-    info holds the drawn task's entries (e.g. ``distance``) as arrays.
+    trajectories; a later ``reset()`` without a seed continues each sub-env's seeded
+    generator, as :class:`~gymnasium.vector.SyncVectorEnv` does. ``autoreset_mode`` is
+    Gymnasium's ``AutoresetMode.NEXT_STEP`` (default: the step after an episode ends
+    returns the reset observation, reward 0, no termination, and the reset info for that
+    sub-env) or ``AutoresetMode.SAME_STEP`` (the ending step returns the reset observation
+    and the reset info, with the last observation and step info under ``final_obs`` and
+    ``final_info``). Reset options apply to every sub-env. Info values are arrays with
+    ``_key`` masks; a reset info holds the drawn task's entries (e.g. ``distance``) as
+    arrays beside the signals.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
     core_factory: ClassVar[Callable[..., TransferCore]]
 
     def __init__(
-        self, num_envs: int = 1, render_mode: str | None = None, backend: str = "analytic", **kwargs: Any
+        self,
+        num_envs: int = 1,
+        render_mode: str | None = None,
+        backend: str = "analytic",
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        **kwargs: Any,
     ) -> None:
-        if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
+        if not (isinstance(num_envs, (int, np.integer)) and not isinstance(num_envs, bool) and num_envs >= 1):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         _check_render_mode(render_mode)
+        modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            mode = None
+        if mode not in modes:
+            raise ValueError(
+                f"autoreset_mode must be one of {[m.value for m in modes]}, got {autoreset_mode!r}"
+            )
+        self.autoreset_mode = mode
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.num_envs = int(num_envs)
         self._core = _make_core(type(self).core_factory, backend, self.num_envs, kwargs)
         self.single_observation_space, self.single_action_space = _spaces(self._core)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.render_mode = render_mode
-        self._rngs: list[np.random.Generator] | None = None
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._started = False
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
 
     def state_dict(self, index: int = 0) -> dict[str, float]:
         """Physical state of sub-env ``index``."""
         return self._core.state_dict(index)
+
+    def _reset_rows(self, rows: NDArray, options: dict[str, Any] | None) -> dict[str, Any]:
+        """Reset the sub-envs ``rows`` (each from its own generator); their reset info."""
+        tasks = [self._core.reset_one(int(i), self._rngs[i], options) for i in rows]
+        signals = self._core.signals()
+        info: dict[str, Any] = (
+            {"task": {k: np.array([t[k] for t in tasks]) for k in tasks[0]}} if tasks else {}
+        )
+        info.update({k: v[rows] for k, v in signals.items()})
+        return info
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         if seed is None or isinstance(seed, (int, np.integer)):
@@ -236,25 +275,85 @@ class TransferVectorEnv(CoreFace, VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list must have num_envs={self.num_envs} entries, got {len(seeds)}")
-        self._rngs = [seeding.np_random(s)[0] for s in seeds]
-        self._np_random, self._np_random_seed = seeding.np_random(seeds[0])
-        tasks = [self._core.reset_one(i, rng, options) for i, rng in enumerate(self._rngs)]
+        for i, s in enumerate(seeds):
+            # An unseeded reset continues the sub-env's generator (fresh entropy only the first time).
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(s)[0]
+        if seeds[0] is not None or not self._started:
+            self._np_random, self._np_random_seed = seeding.np_random(seeds[0])
+        self._started = True
+        rows = np.arange(self.num_envs)
+        info = _merge({}, np.zeros(self.num_envs, dtype=bool), self._reset_rows(rows, options), rows >= 0)
         self._autoreset[:] = False
-        info = {**{k: np.array([t[k] for t in tasks]) for k in tasks[0]}, **self._core.signals()}
         return self._core.observe(), info
 
     def step(self, actions):
-        if self._rngs is None:
+        if not self._started:
             raise RuntimeError("call reset() before step()")
         u = check_actions(actions, self.action_space.shape)
-        reward, terminated, truncated, info = self._core.step(u)
-        resetting = self._autoreset
-        for i in np.flatnonzero(resetting):
-            self._core.reset_one(int(i), self._rngs[i], None)
-        reward[resetting] = 0.0
-        terminated[resetting] = False
-        truncated[resetting] = False
-        self._autoreset = terminated | truncated
-        # Sub-envs that were reset this step report no step info.
-        info = {**info, **{f"_{k}": ~resetting for k in info}}
-        return self._core.observe(), reward, terminated, truncated, info
+        core = self._core
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            rows = np.flatnonzero(self._autoreset)
+            reset_info = self._reset_rows(rows, None) if rows.size else {}
+            # The reset sub-envs sit out this step: their fresh start is what they return.
+            held = (core.state[rows].copy(), core.settled_steps[rows].copy(), core.phi[rows].copy())
+            reward, terminated, truncated, info = core.step(u)
+            if rows.size:
+                core.state[rows], core.settled_steps[rows], core.phi[rows] = held
+                core.steps[rows] = 0
+                reward[rows] = 0.0
+                terminated[rows] = False
+                truncated[rows] = False
+            obs = core.observe()
+            self._autoreset = terminated | truncated
+            stepped = ~self._autoreset_mask(rows)
+            return obs, reward, terminated, truncated, _merge(info, stepped, reset_info, ~stepped)
+        reward, terminated, truncated, info = core.step(u)
+        done = terminated | truncated
+        rows = np.flatnonzero(done)
+        if not rows.size:
+            return core.observe(), reward, terminated, truncated, _merge(info, ~done, {}, done)
+        final_obs = core.observe()  # before the reset below
+        final_info = _merge(info, done, {}, ~done)  # the ending step's info, where it ended
+        reset_info = self._reset_rows(rows, None)
+        out = _merge(info, ~done, reset_info, done)
+        final = np.empty(self.num_envs, dtype=object)
+        for i in rows:
+            final[i] = final_obs[i]
+        out.update({"final_obs": final, "_final_obs": done.copy(), "final_info": final_info})
+        out["_final_info"] = done.copy()
+        return core.observe(), reward, terminated, truncated, out
+
+    def _autoreset_mask(self, rows: NDArray) -> NDArray[np.bool_]:
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[rows] = True
+        return mask
+
+
+def _merge(
+    step_info: dict[str, Any], stepped: NDArray, reset_info: dict[str, Any], reset: NDArray
+) -> dict[str, Any]:
+    """One vector info from the step's (valid where ``stepped``) and a reset's (valid where
+    ``reset``, given for those rows only; a nested dict such as ``task`` stays nested), with
+    Gymnasium's ``_key`` masks, as :class:`~gymnasium.vector.SyncVectorEnv` builds them."""
+    out: dict[str, Any] = {}
+    for k, v in step_info.items():
+        out[k] = v
+        out[f"_{k}"] = stepped.copy()
+    rows = np.flatnonzero(reset)
+    for k, v in reset_info.items():
+        if isinstance(v, dict):
+            out[k] = _merge({}, np.zeros_like(reset), v, reset)
+            out[f"_{k}"] = reset.copy()
+            continue
+        v = np.asarray(v)
+        if k in out and out[k].shape[1:] == v.shape[1:] and out[k].dtype == v.dtype:
+            full = out[k].copy()
+            mask = stepped | reset
+        else:
+            full = np.zeros((len(reset), *v.shape[1:]), dtype=v.dtype)
+            mask = reset.copy()
+        full[rows] = v
+        out[k] = full
+        out[f"_{k}"] = mask
+    return out

@@ -22,20 +22,28 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from crane_gym.checks import as_integer, as_real
 from crane_gym.errors import SimulationDivergedError
 from crane_gym.models.drives import Drive, same_drive
 from crane_gym.models.integrators import rk4
-from crane_gym.models.plant import Plant
-from crane_gym.reward import potential
+from crane_gym.models.plant import Plant, substeps_for
+from crane_gym.reward import potential, potential_floor
 from crane_gym.tasks import TransferTask
 
+#: What ``info["termination"]`` says when an episode terminates (empty while it runs).
+TERMINATIONS = ("swing_limit", "travel_limit", "settled")
+TERMINATION_DTYPE = f"<U{max(map(len, TERMINATIONS))}"
 
-def check_period(dt: float, substeps: int) -> None:
-    """Validate the control period [s] and the physics sub-steps per period."""
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 1.0):
-        raise ValueError(f"dt (control period) must be a number in (0, 1] s, got {dt!r}")
-    if not (isinstance(substeps, (int, np.integer)) and 1 <= substeps <= 1000):
+
+def check_period(dt: Any, substeps: Any) -> tuple[float, int]:
+    """The control period [s] and the physics sub-steps per period, validated."""
+    real = as_real(dt)
+    if not (real is not None and math.isfinite(real) and 0 < real <= 1.0):
+        raise ValueError(f"dt (control period) must be a real number in (0, 1] s, got {dt!r}")
+    count = as_integer(substeps)
+    if not (count is not None and 1 <= count <= 1000):
         raise ValueError(f"substeps must be an integer in [1, 1000], got {substeps!r}")
+    return real, count
 
 
 def make_task(task_cls: type[TransferTask], task: dict[str, Any] | None) -> TransferTask:
@@ -50,7 +58,10 @@ def make_task(task_cls: type[TransferTask], task: dict[str, Any] | None) -> Tran
 
 def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     """Validate actions: the given shape, finite; values beyond [-1, 1] saturate."""
-    a = np.asarray(actions, dtype=np.float64)
+    raw = np.asarray(actions)
+    if raw.dtype.kind not in "iuf":
+        raise ValueError(f"action must be real numbers, got {raw.dtype} values: {actions!r}")
+    a = raw.astype(np.float64)
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got shape {a.shape}: {actions!r}")
     if not np.all(np.isfinite(a)):
@@ -146,9 +157,19 @@ class TransferCore:
         kinds = {d.kind for d in drives}
         if len(kinds) != 1:
             raise ValueError(f"drives must be all kinematic or all force drives, got {drives!r}")
-        if substeps is None and isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 1.0:
-            substeps = plant.default_substeps(dt)
-        check_period(dt, substeps)
+        #: Whether the caller chose ``substeps`` (an integrator may add steps to a default).
+        self.substeps_given = substeps is not None
+        if substeps is None:
+            dt, _ = check_period(dt, 1)
+            rate = max(d.rate for d in drives)  # a stiff servo needs steps of its own
+            substeps = max(plant.default_substeps(dt), substeps_for(dt, 0.0, rate))
+            if substeps > 1000:
+                raise ValueError(
+                    f"{type(plant).__name__} with these parameters needs {substeps} RK4 substeps per "
+                    f"dt={dt} s (over 1000) to resolve its swing and damping: check rope_length, "
+                    f"pivot_damping and servo_time_constant, or shorten dt"
+                )
+        dt, substeps = check_period(dt, substeps)
         self.plant = plant
         self.drives = drives
         self.params = plant.params
@@ -176,6 +197,12 @@ class TransferCore:
         self.integrator = make_integrator(integrator) if isinstance(integrator, str) else integrator
         self.backend = getattr(self.integrator, "name", type(self.integrator).__name__)
         self.integrator.attach(self)
+        bounds = dict(zip(self.observation_names, self.observation_bounds().tolist()))
+        #: The potential's floor (:func:`crane_gym.reward.potential_floor`): where an
+        #: episode ended by the swing or the travel limit leaves it.
+        self.potential_floor = potential_floor(
+            task.max_distance, bounds["rope_length"], self.params.max_speed
+        )
 
     @property
     def actuator(self) -> str:
@@ -257,15 +284,16 @@ class TransferCore:
             out["move_time"] = float(self.hold_time[i])
         return out
 
-    def signals(self) -> dict[str, NDArray]:
+    def signals(self, amplitude: NDArray | None = None) -> dict[str, NDArray]:
         """What the metrics read, per crane: ``time`` [s], ``position_error`` [m],
-        ``trolley_speed`` [m/s], ``swing_angle`` and ``swing_amplitude`` [rad]."""
+        ``trolley_speed`` [m/s], ``swing_angle`` and ``swing_amplitude`` [rad]
+        (``amplitude``, where the caller has it)."""
         return {
             "time": self.steps * self.dt,
             "position_error": self.position_error(),
             "trolley_speed": np.linalg.norm(self.trolley_velocity(), axis=1),
             "swing_angle": self.swing_angle(),
-            "swing_amplitude": self.swing_amplitude(),
+            "swing_amplitude": self.swing_amplitude() if amplitude is None else amplitude,
         }
 
     def _potential(self, sig: dict[str, NDArray]) -> NDArray[np.float64]:
@@ -277,7 +305,15 @@ class TransferCore:
     def reset_one(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
         """Start a new transfer for crane ``i``; returns the task drawn."""
         task = self.task.sample(rng, options)
-        self.state[i], self.target[i] = self.plant.start(task)
+        state, target = self.plant.start(task)
+        amplitude = float(self.plant.swing_amplitude(state[None, :])[0])
+        if not amplitude < self.task.swing_limit:
+            raise ValueError(
+                f"the start {', '.join(f'{k}={v!r}' for k, v in task.items() if 'swing' in k)} has a swing "
+                f"amplitude of {math.degrees(amplitude):.4g} deg; it must be below the task's swing_limit "
+                f"({math.degrees(self.task.swing_limit):.4g} deg)"
+            )
+        self.state[i], self.target[i] = state, target
         self.hold_time[i] = task.get("move_time", np.inf)
         self.steps[i] = 0
         self.settled_steps[i] = -1
@@ -294,34 +330,69 @@ class TransferCore:
 
     def step(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
         """Advance all cranes by one control period under normalized actions ``u``
-        (n, action_dim). Returns reward, terminated, truncated and per-crane info arrays."""
+        (n, action_dim). Returns reward, terminated, truncated and per-crane info arrays.
+
+        A crane whose swing reaches the task's ``swing_limit``, or whose trolley runs
+        farther than the rail's ``max_distance`` from the target, terminates with the
+        terminal cost of :mod:`crane_gym.reward` (``info["termination"]`` says why an
+        episode ended: ``"settled"``, ``"swing_limit"`` or ``"travel_limit"``; empty while
+        it runs).
+
+        Raises
+        ------
+        SimulationDivergedError
+            Only when the integration failed: a state that is not finite, that jumped past
+            the model's range in one step (the swing limit lies well inside it), or that
+            MuJoCo found unstable.
+        """
         new = self.integrator.advance(self, self.state, self.command(u), self._force())
         bad = ~np.all(np.isfinite(new), axis=1)
-        bad[~bad] = self.plant.out_of_model(new[~bad], self.dt)
+        amplitude = self.plant.swing_amplitude(np.where(bad[:, None], 0.0, new) if bad.any() else new)
+        # A step cannot carry a resolved swing from below the swing limit to beyond the
+        # model's range: a state out there is a blown-up step.
+        bad |= self.plant.out_of_model(new, self.dt, amplitude=amplitude)
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
+            unstable = (
+                "; MuJoCo reported the step unstable" if getattr(self.integrator, "unstable", False) else ""
+            )
             raise SimulationDivergedError(
                 f"simulation diverged at step {int(self.steps[i]) + 1} of crane {i}: state "
                 f"{dict(zip(self.state_names, self.state[i].tolist()))} became "
-                f"{new[i].tolist()} under action {u[i].tolist()} (finite with "
-                f"{self.plant.model_range} allowed); try a shorter dt or more substeps (now {self.substeps})"
+                f"{new[i].tolist()} under action {u[i].tolist()} (finite with {self.plant.model_range} "
+                f"allowed{unstable}"
+                f"); try a shorter dt or more substeps (now {self.substeps})"
             )
         self.state = new
         self.steps += 1
-        # One evaluation of the signals serves settling, reward and info.
-        sig = self.signals()
+        # One evaluation of the signals serves the limits, settling, reward and info.
+        sig = self.signals(amplitude)
         self._update_settling(np.arange(self.n), sig)
         phi = self._potential(sig)
         progress = phi - self.phi
         self.phi = phi
-        reward = progress - self.dt
-        terminated = self.settled_steps >= self.hold_steps
+        settled = self.settled_steps >= self.hold_steps
+        swing = sig["swing_amplitude"] >= self.task.swing_limit
+        travel = sig["position_error"] > self.task.max_distance
+        limit = swing | travel
+        terminal = np.zeros(self.n)
+        if limit.any():
+            # The potential falls to the floor and the rest of the time limit is charged.
+            rest = (self.max_steps - self.steps) * self.dt
+            terminal = np.where(limit, self.potential_floor - phi - rest, 0.0)
+        reward = progress - self.dt + terminal
+        terminated = settled | limit
         truncated = (self.steps >= self.max_steps) & ~terminated
+        termination = np.full(self.n, "", dtype=TERMINATION_DTYPE)
+        if terminated.any():
+            termination = np.select([swing, travel, settled], TERMINATIONS, termination)
         info = {
             **sig,
             "settled": self.settled_steps >= 0,
             "reward_time": np.full(self.n, -self.dt),
             "reward_progress": progress,
-            "is_success": terminated.copy(),
+            "reward_terminal": terminal,
+            "termination": termination,
+            "is_success": settled & ~limit,
         }
         return reward, terminated, truncated, info

@@ -265,10 +265,13 @@ class Crane2DPlant(Plant):
             s[:, ALPHA], s[:, ALPHA_DOT], s[:, BETA], s[:, BETA_DOT], self.swing_length, self.params.gravity
         )
 
-    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+    def out_of_model(
+        self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
+    ) -> NDArray:
         # Beyond 80 deg of beta the rope is nearly horizontal sideways, where the two-angle
         # representation approaches its singularity (beta = 90 deg).
-        return super().out_of_model(state, dt, speed_bound) | (np.abs(state[:, BETA]) >= BETA_LIMIT)
+        outside = super().out_of_model(state, dt, speed_bound, amplitude)
+        return outside | (np.abs(state[:, BETA]) >= BETA_LIMIT)
 
     def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
         p = self.params

@@ -57,6 +57,12 @@ class Drive:
     kind: ClassVar[str] = "kinematic"
 
     @property
+    def rate(self) -> float:
+        """The drive's own decay rate [1/s] (a servo's ``1 / time_constant``; 0 for a drive
+        with no lag), which an explicit integrator's step must resolve."""
+        return 0.0
+
+    @property
     def scale(self) -> float:
         """Physical command at action 1, in the command's units."""
         raise NotImplementedError
@@ -132,6 +138,10 @@ class ServoDrive(Drive):
     def scale(self) -> float:
         return self.max_speed
 
+    @property
+    def rate(self) -> float:
+        return 1.0 / self.time_constant
+
     def command(self, u: NDArray, q: NDArray, q_dot: NDArray, dt: float) -> NDArray:
         return u * self.max_speed
 
@@ -186,6 +196,10 @@ class HoistDrive(Drive):
     def __post_init__(self) -> None:
         if self.mode not in ("acceleration", "velocity"):
             raise ValueError(f"hoist drive mode must be 'acceleration' or 'velocity', got {self.mode!r}")
+
+    @property
+    def rate(self) -> float:
+        return 1.0 / self.time_constant if self.mode == "velocity" else 0.0
 
     @property
     def name(self) -> str:  # type: ignore[override]

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from crane_gym.checks import as_integer, as_real, coerce_numbers
 from crane_gym.models import mjcf
 from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive
@@ -68,7 +69,8 @@ class FlexibleRope:
     sling_fraction: float = 0.2
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.links, (int, np.integer)) and 1 <= self.links <= 20):
+        coerce_numbers(self)
+        if not (as_integer(self.links) is not None and 1 <= self.links <= 20):
             raise ValueError(f"rope links must be an integer in [1, 20], got {self.links!r}")
         checks = (
             ("hook_mass_ratio", lambda v: v >= 0, ">= 0"),
@@ -77,7 +79,7 @@ class FlexibleRope:
         )
         for name, ok, allowed in checks:
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and ok(value)):
+            if not (as_real(value) is not None and math.isfinite(value) and ok(value)):
                 raise ValueError(f"rope {name} must be a finite number {allowed}, got {value!r}")
 
 
@@ -221,10 +223,13 @@ class FlexiblePlant(Crane1DPlant):
         half = energy / (2.0 * self.params.gravity * self.hanging_moment)
         return 2.0 * np.arcsin(np.sqrt(np.minimum(half, 1.0)))
 
-    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+    def out_of_model(
+        self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
+    ) -> NDArray:
         meas = self.measure(state)
         chord = np.hypot(meas[:, 0], meas[:, 1])
-        out = super().out_of_model(state, dt) | (meas[:, 1] >= 0.0) | (chord < 0.5 * self.params.rope_length)
+        out = super().out_of_model(state, dt, amplitude=amplitude)
+        out |= (meas[:, 1] >= 0.0) | (chord < 0.5 * self.params.rope_length)
         # A force-driven trolley faster than the (generous) speed bound is outside the model.
         return out | (np.abs(state[:, 1]) > speed_bound)
 

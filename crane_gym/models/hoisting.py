@@ -285,15 +285,23 @@ class HoistPlant(Plant):
         travel [m]; beyond that margin the state is outside the model."""
         return self.params.hoist_max_speed * dt
 
-    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+    def out_of_model(
+        self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
+    ) -> NDArray:
         p, l, margin = self.params, state[:, self.L], self.margin(dt)
         outside = (l < p.min_rope_length - margin) | (l > p.max_rope_length + margin)
-        return super().out_of_model(state, dt, speed_bound) | outside
+        return super().out_of_model(state, dt, speed_bound, amplitude) | outside
 
     def default_substeps(self, dt: float) -> int:
         """Enough for ``h sqrt(g / min_rope_length) <= 0.025``, the fastest swing the hoist
         can reach."""
-        return substeps_for(dt, math.sqrt(self.params.gravity / self.params.min_rope_length))
+        return substeps_for(
+            dt, math.sqrt(self.params.gravity / self.params.min_rope_length), self.damping_rate()
+        )
+
+    def damping_rate(self) -> float:
+        """As the plant's, on the shortest rope the hoist reaches."""
+        return self._damping_rate(self.params.min_rope_length)
 
     def length_bounds(self, dt: float) -> tuple[float, float, float, float]:
         """Bounds of the rope length, hoist speed and length error, and of the swing rate
@@ -396,9 +404,11 @@ class Hoist2DPlant(HoistPlant):
             out[:, crane2d.BETA_DOT] += bdd
         return out
 
+    _DRIVEN = np.array([crane2d.X, crane2d.Y, HOIST2D_L])
+    _DRIVEN_RATES = np.array([crane2d.X_DOT, crane2d.Y_DOT, HOIST2D_L_DOT])
+
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
-        cols = [crane2d.X, crane2d.Y, HOIST2D_L]
-        return state[:, cols], state[:, [crane2d.X_DOT, crane2d.Y_DOT, HOIST2D_L_DOT]]
+        return state.take(self._DRIVEN, axis=1), state.take(self._DRIVEN_RATES, axis=1)
 
     def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
         self.check_lengths(sample)
@@ -414,8 +424,10 @@ class Hoist2DPlant(HoistPlant):
     def swing_amplitude(self, state: NDArray) -> NDArray:
         return hoist2d_swing_amplitude(state, self.params)
 
-    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
-        return super().out_of_model(state, dt, speed_bound) | (
+    def out_of_model(
+        self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
+    ) -> NDArray:
+        return super().out_of_model(state, dt, speed_bound, amplitude) | (
             np.abs(state[:, crane2d.BETA]) >= crane2d.BETA_LIMIT
         )
 

@@ -10,6 +10,8 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any, TypeVar
 
+from crane_gym.checks import as_real, coerce_numbers
+
 T = TypeVar("T")
 
 
@@ -47,13 +49,15 @@ def with_overrides(
 
 
 def _check_positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    real = as_real(value)
+    if not (real is not None and math.isfinite(real) and real > 0):
+        raise ValueError(f"{name} must be a finite real number > 0, got {value!r}")
 
 
 def _check_non_negative(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    real = as_real(value)
+    if not (real is not None and math.isfinite(real) and real >= 0):
+        raise ValueError(f"{name} must be a finite real number >= 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -106,6 +110,7 @@ class CraneParams:
     max_rope_length: float = 3.0
 
     def __post_init__(self) -> None:
+        coerce_numbers(self)
         for name in (
             "rope_length",
             "payload_mass",

@@ -36,9 +36,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crane_gym.checks import as_integer, coerce_numbers
 from crane_gym.models import crane2d, mjcf
 from crane_gym.models.drives import AccelerationDrive, Drive
-from crane_gym.models.parameters import replace_fields, with_overrides
+from crane_gym.models.parameters import _check_positive, replace_fields, with_overrides
 from crane_gym.models.plant import Plant
 
 ZETA, ZETA_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT = range(6)
@@ -88,6 +89,7 @@ class PathPendulumParams:
     max_accel: float = 5.0
 
     def __post_init__(self) -> None:
+        coerce_numbers(self)
         for name in (
             "radius",
             "path_angle",
@@ -97,10 +99,8 @@ class PathPendulumParams:
             "max_speed",
             "max_accel",
         ):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        if self.length_sign not in (1, -1):
+            _check_positive(name, getattr(self, name))
+        if as_integer(self.length_sign) not in (1, -1):
             raise ValueError(f"length_sign must be +1 or -1, got {self.length_sign!r}")
         if self.min_length <= 0.05 * self.base_length:
             travel = _TRAVEL_MAX if self.length_sign < 0 else -_TRAVEL_MIN
@@ -403,9 +403,12 @@ class PathPlant(Plant):
     def travel_bound(self, task: Any, speed: float) -> float:
         return self.params.path_length + speed * task.time_limit
 
-    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+    def out_of_model(
+        self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
+    ) -> NDArray:
         # Near |beta| = 90 deg the two-angle representation approaches its singularity.
-        return super().out_of_model(state, dt, speed_bound) | (np.abs(state[:, BETA]) >= crane2d.BETA_LIMIT)
+        outside = super().out_of_model(state, dt, speed_bound, amplitude)
+        return outside | (np.abs(state[:, BETA]) >= crane2d.BETA_LIMIT)
 
     def observation_bounds(self, drives: tuple[Drive, ...], task: Any, dt: float) -> NDArray:
         p = self.params

@@ -30,9 +30,18 @@ from crane_gym.models.drives import Drive
 MAX_STEP_PHASE = 0.025
 
 
-def substeps_for(dt: float, omega: float) -> int:
-    """RK4 steps per control period so that ``(dt / substeps) * omega <= MAX_STEP_PHASE``."""
-    return max(1, math.ceil(dt * omega / MAX_STEP_PHASE - 1e-9))
+#: Largest step times decay rate (damping, a servo's lag) given to RK4, whose stability
+#: limit on the real axis is 2.79: a margin of more than five.
+MAX_DAMPING_STEP = 0.5
+
+
+def substeps_for(dt: float, omega: float, rate: float = 0.0) -> int:
+    """RK4 steps per control period so that ``(dt / substeps) * omega <= MAX_STEP_PHASE``
+    (the swing resolved) and ``(dt / substeps) * rate <= MAX_DAMPING_STEP`` (the fastest
+    decay, ``rate`` [1/s], stable)."""
+    return max(
+        1, math.ceil(dt * omega / MAX_STEP_PHASE - 1e-9), math.ceil(dt * rate / MAX_DAMPING_STEP - 1e-9)
+    )
 
 
 class Plant:
@@ -118,7 +127,14 @@ class Plant:
         if drives[0].kind == "force":
             return self.derivative_forced(state, command, drives, external_force)
         qd = self.driven(state)[1]
-        accel = np.column_stack([d.acceleration(qd[:, k], command[:, k]) for k, d in enumerate(drives)])
+        accel = np.empty_like(qd)
+        k = 0
+        while k < len(drives):  # runs of one drive (a crane's trolley axes) in one call
+            j = k + 1
+            while j < len(drives) and drives[j] is drives[k]:
+                j += 1
+            accel[:, k:j] = drives[k].acceleration(qd[:, k:j], command[:, k:j])
+            k = j
         return self.derivative(state, accel, external_force)
 
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
@@ -159,12 +175,16 @@ class Plant:
         """Rope length, (n,) [m]."""
         return np.full(state.shape[0], self.params.rope_length)
 
-    def out_of_model(self, state: NDArray, dt: float, speed_bound: float = math.inf) -> NDArray:
+    def out_of_model(
+        self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
+    ) -> NDArray:
         """Which states have left the model's range. A swing amplitude of 90 deg or more
         would lift the payload above the pivot's level, where a real rope goes slack and a
         rigid-rope model no longer describes a crane; in practice it is also the mark of a
-        blown-up step. The bound keeps every observation inside the observation space."""
-        return self.swing_amplitude(state) >= np.pi / 2
+        blown-up step. The bound keeps every observation inside the observation space.
+        ``amplitude``: the states' swing amplitudes where the caller has them."""
+        amplitude = self.swing_amplitude(state) if amplitude is None else amplitude
+        return amplitude >= np.pi / 2
 
     def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
         """Largest speed of a driven coordinate reachable within the time limit [m/s]."""
@@ -193,8 +213,19 @@ class Plant:
         raise NotImplementedError
 
     def default_substeps(self, dt: float) -> int:
-        """RK4 steps per period that resolve the fastest swing (``h omega <= 0.025``)."""
-        return substeps_for(dt, self.params.omega)
+        """RK4 steps per period that resolve the fastest swing (``h omega <= 0.025``) and
+        keep the fastest decay stable (:meth:`damping_rate`)."""
+        return substeps_for(dt, self.params.omega, self.damping_rate())
+
+    def damping_rate(self) -> float:
+        """Upper bound of the plant's decay rates [1/s]: the pivot damping ``c / (m l^2)``
+        plus the trolley friction ``D / M``."""
+        return self._damping_rate(self.params.rope_length)
+
+    def _damping_rate(self, length: float) -> float:
+        p = self.params
+        rate = getattr(p, "pivot_damping", 0.0) / (p.payload_mass * length**2)
+        return rate + getattr(p, "trolley_friction", 0.0) / getattr(p, "trolley_mass", math.inf)
 
     # -- MuJoCo ------------------------------------------------------------------------------
     def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:

@@ -85,8 +85,9 @@ BAND = 0.02
 
 
 def _env(sample_time: float, duration: float) -> gym.Env:
-    # position_tolerance 1e-9: the episode never counts as settled and runs its full length.
-    task = {"time_limit": duration, "position_tolerance": 1e-9}
+    # position_tolerance 1e-9: the episode never counts as settled and runs its full length;
+    # the swing limit lifted to 89 deg: the paper's push releases the pendulum from 57.6 deg.
+    task = {"time_limit": duration, "position_tolerance": 1e-9, "swing_limit": math.radians(89.0)}
     return gym.make("CraneGym/Crane1D-v0", preset="paper001", params=MODEL_F, dt=sample_time, task=task)
 
 
