@@ -48,7 +48,7 @@ def run(env_id: str, kwargs: dict, algo: str, steps: int, seed: int = 0) -> str:
     if algo == "ppo":
         model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, seed=seed, device="cpu")
     else:
-        model = SAC("MlpPolicy", venv, learning_starts=1000, seed=seed, device="cpu")
+        model = SAC("MlpPolicy", venv, learning_starts=min(1000, steps // 4), seed=seed, device="cpu")
     endings = Endings()
     start = time.perf_counter()
     model.learn(steps, callback=endings)

@@ -198,7 +198,7 @@ def test_vector_env_equals_single_envs():
     kw = {"params": {"length_sign": -1}, "task": {"move_time_range": (1.5, 3.0)}}
     venv, _ = assert_vector_env_equals_single_envs(ID, steps=200, action_scale=0.3, **kw)
     _, vinfo = venv.reset(seed=7)
-    assert len(set(vinfo["move_time"])) == 3
+    assert len(set(vinfo["task"]["move_time"])) == 3
 
 
 def test_determinism_and_bad_input():
@@ -228,7 +228,7 @@ def test_determinism_and_bad_input():
         gym.make(ID, params={"base_length": 0.15, "length_sign": -1})
     with pytest.raises(ValueError, match="unknown parameter.*rope_length"):
         gym.make(ID, params={"rope_length": 1.0})
-    with pytest.raises(ValueError, match="radius must be a finite number > 0"):
+    with pytest.raises(ValueError, match="radius must be a finite real number > 0"):
         gym.make(ID, params={"radius": -0.1})
     with pytest.raises(ValueError, match="move_time_range must satisfy"):
         gym.make(ID, task={"move_time_range": (3.0, 1.0)})
