@@ -69,9 +69,16 @@ class Crane1DEnv(TransferEnv):
 
     * Termination: the payload is settled -- ``|x - x_t| <= 0.01 m``, ``|x'| <= 0.01 m/s``
       and swing amplitude ``<= 0.5 deg`` -- at every step over a hold of 1 s.
-    * Truncation: at ``task["time_limit"]`` (default 40 s).
-    * A non-finite state, or a swing amplitude of 90 deg or more (the rope would go slack),
-      raises :class:`crane_gym.errors.SimulationDivergedError`.
+    * Truncation: at ``task["time_limit"]`` (default 40 s), by the env and by the
+      ``TimeLimit`` that ``gym.make`` wraps it in at the same step.
+    * Termination at a limit: the swing amplitude reaches ``task["swing_limit"]`` (60 deg),
+      or the trolley runs farther than ``task["max_distance"]`` (10 m, the rail) from the
+      target; the last reward charges the rest of the time limit and the potential's floor
+      (:mod:`crane_gym.reward`), so this is the worst way an episode can end.
+      ``info["termination"]`` is ``"settled"``, ``"swing_limit"`` or ``"travel_limit"``.
+    * A failed integration -- a non-finite state, or a step past the model's range (a
+      swing amplitude of 90 deg, where the rope would go slack) -- raises
+      :class:`crane_gym.errors.SimulationDivergedError`.
 
     ## Arguments
 

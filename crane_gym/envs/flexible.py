@@ -45,9 +45,10 @@ class Crane1DFlexibleEnv(TransferEnv):
 
     ## Episode End
 
-    As ``CraneGym/Crane1D-v0``. Leaving the model (swing amplitude of 90 deg or more, the
-    payload at or above the pivot's height, or the chord shorter than half the rope: a
-    real rope would be slack) raises :class:`crane_gym.errors.SimulationDivergedError`.
+    As ``CraneGym/Crane1D-v0``, the swing and travel limits included. A step out of the
+    model (swing amplitude of 90 deg or more, the payload at or above the pivot's height,
+    or the chord shorter than half the rope: a real rope would be slack), or one MuJoCo
+    reports unstable, raises :class:`crane_gym.errors.SimulationDivergedError`.
 
     ## Arguments
 

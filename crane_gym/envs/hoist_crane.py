@@ -72,9 +72,13 @@ class HoistCraneEnv(TransferEnv):
 
     Termination when settled -- ``hypot(x - x_t, l - l_t) <= 0.01 m``,
     ``hypot(x', l') <= 0.01 m/s``, swing amplitude ``<= 0.5 deg`` -- held for 1 s;
-    truncation at ``task["time_limit"]`` (40 s). A non-finite state, a swing amplitude of
-    90 deg or more, or a rope length beyond its range by more than one period's hoist
-    travel raises :class:`crane_gym.errors.SimulationDivergedError`.
+    truncation at ``task["time_limit"]`` (40 s). A swing amplitude reaching
+    ``task["swing_limit"]`` (60 deg) or a trolley farther than ``task["max_distance"]`` from
+    the target terminates the episode at the terminal cost of :mod:`crane_gym.reward`
+    (``info["termination"]`` says which). A failed integration -- a non-finite state, or a
+    step past the model's range: a swing amplitude of 90 deg or a rope length beyond its
+    range by more than one period's hoist travel -- raises
+    :class:`crane_gym.errors.SimulationDivergedError`.
 
     ## Arguments
 

@@ -67,8 +67,12 @@ class PathPendulumEnv(TransferEnv):
     ## Episode End
 
     Termination when settled (arc error <= 2 mm, head speed <= 5 mm/s, swing amplitude
-    <= 0.5 deg, held 1 s); truncation at ``task["time_limit"]`` (10 s). A non-finite
-    state, a swing amplitude of 90 deg or more, or ``|beta| >= 80 deg`` raises
+    <= 0.5 deg, held 1 s); truncation at ``task["time_limit"]`` (10 s). A swing amplitude reaching
+    ``task["swing_limit"]`` (60 deg) or a head farther than ``task["max_distance"]`` from
+    the target terminates the episode at the terminal cost of :mod:`crane_gym.reward`
+    (``info["termination"]`` says which). A failed integration -- a non-finite state, or a
+    step past the model's range: a swing amplitude of 90 deg or
+    ``|beta| >= 80 deg`` -- raises
     :class:`crane_gym.errors.SimulationDivergedError`.
 
     ## Arguments
