@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
-import crane_gym  # noqa: F401
+import crane_gym
 
 ID = "CraneGym/Crane1D-v0"
 
@@ -80,3 +80,21 @@ def test_the_registered_time_limit_carries_the_episode_length():
         steps += 1
         assert not terminated
     assert steps == 800 and obs[-1] == 800
+
+
+def test_time_in_the_observation_as_an_option():
+    import baselines
+
+    env = gym.make(ID, observe_time=True)
+    assert env.unwrapped.observation_names[-1] == "time_left"
+    obs, _ = env.reset(seed=0)
+    assert obs[-1] == 1.0
+    for _ in range(400):
+        obs, *_ = env.step(np.zeros(1, np.float32))
+    assert obs[-1] == pytest.approx(0.5) and env.observation_space.contains(obs)
+    # Controllers read by name, so the extra entry changes nothing for them.
+    assert crane_gym.evaluate(baselines.make("zv", env), env, n_episodes=1).summary["success"] == 1.0
+    venv = gym.make_vec("CraneGym/Crane2D-v0", 2, vectorization_mode="vector_entry_point", observe_time=True)
+    assert venv.reset(seed=0)[0].shape == (2, 10)
+    with pytest.raises(ValueError, match="observe_time must be True or False"):
+        gym.make(ID, observe_time="yes")

@@ -173,4 +173,9 @@ def make_core(env_id: str, num: int = 1, **kwargs: Any) -> TransferCore:
     module, name = ENVS[env_id].factory.split(":")
     factory = getattr(importlib.import_module(module), name)
     spec_kwargs = dict(gym.spec(env_id).kwargs) if env_id in gym.registry else {}
-    return factory(num, **{**spec_kwargs, **kwargs})
+    kwargs = {**spec_kwargs, **kwargs}
+    observe_time = kwargs.pop("observe_time", False)
+    core = factory(num, **kwargs)
+    if observe_time:
+        core.observe_time()
+    return core

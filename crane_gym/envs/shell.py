@@ -50,7 +50,14 @@ def _make_core(
 ) -> TransferCore:
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
-    return factory(n, backend=backend, **kwargs)
+    kwargs = dict(kwargs)
+    observe_time = kwargs.pop("observe_time", False)
+    if not isinstance(observe_time, (bool, np.bool_)):
+        raise ValueError(f"observe_time must be True or False, got {observe_time!r}")
+    core = factory(n, backend=backend, **kwargs)
+    if observe_time:
+        core.observe_time()
+    return core
 
 
 class CoreFace:

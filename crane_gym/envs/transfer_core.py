@@ -176,6 +176,7 @@ class TransferCore:
         self.kind = plant.kind
         self.state_names = plant.state_names
         self.observation_names = plant.observation_names
+        self.observes_time = False
         self.action_dim = len(drives)
         self.dt = float(dt)
         self.substeps = int(substeps)
@@ -269,12 +270,24 @@ class TransferCore:
 
     def observation_bounds(self) -> NDArray:
         """Bounds ``high`` (``low = -high``) that no observation can exceed, shape (obs,)."""
-        return self.plant.observation_bounds(self.drives, self.task, self.dt)
+        high = self.plant.observation_bounds(self.drives, self.task, self.dt)
+        return np.append(high, 1.0) if self.observes_time else high
+
+    def observe_time(self) -> None:
+        """Append ``time_left``, the fraction of the time limit still left (1 at reset, 0 at
+        truncation), to the observation (``gym.make(..., observe_time=True)``): what a
+        policy needs to act on the deadline that truncates the episode."""
+        if not self.observes_time:
+            self.observes_time = True
+            self.observation_names = (*self.observation_names, "time_left")
 
     def observe(self) -> NDArray[np.float32]:
         """Observations, shape (n, obs), layout :attr:`observation_names`."""
         time_left = np.maximum(self.hold_time - self.steps * self.dt, 0.0)
-        return self.plant.observe(self.state, self.error_vector(), time_left).astype(np.float32)
+        obs = self.plant.observe(self.state, self.error_vector(), time_left)
+        if self.observes_time:
+            obs = np.column_stack([obs, 1.0 - self.steps / self.max_steps])
+        return obs.astype(np.float32)
 
     def state_dict(self, i: int) -> dict[str, float]:
         """Physical state of crane ``i`` by name, SI units, ``z`` up from the pivot."""
