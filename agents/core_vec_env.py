@@ -85,14 +85,17 @@ class CoreVecEnv(VecEnv):
         self._actions = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1), -1.0, 1.0)
 
     def step_wait(self):
-        rewards, terms, truncs = [], [], []
+        rewards, terms, truncs, successes, endings = [], [], [], [], []
         for k, core in enumerate(self.cores):
-            r, te, tr, _ = core.step(self._actions[k * self.per : (k + 1) * self.per])
+            r, te, tr, info = core.step(self._actions[k * self.per : (k + 1) * self.per])
             rewards.append(r)
             terms.append(te)
             truncs.append(tr)
+            successes.append(info["is_success"])
+            endings.append(info["termination"])
         reward = np.concatenate(rewards).astype(np.float32)
         terminated, truncated = np.concatenate(terms), np.concatenate(truncs)
+        success, termination = np.concatenate(successes), np.concatenate(endings)
         done = terminated | truncated
         self._returns += reward
         self._lengths += 1
@@ -102,7 +105,8 @@ class CoreVecEnv(VecEnv):
             infos[i] = {
                 "terminal_observation": obs[i].copy(),
                 "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
-                "is_success": bool(terminated[i]),
+                "is_success": bool(success[i]),
+                "termination": str(termination[i]),
                 "episode": {"r": float(self._returns[i]), "l": int(self._lengths[i])},
             }
             core, j = self._where(i)

@@ -161,3 +161,16 @@ def test_parameter_pool_draws_every_member_reproducibly():
     assert pool.observation_space.contains(obs)
     with pytest.raises(ValueError, match="param_pool"):
         ParameterPool("CraneGym/Crane1D-v0", {}, {"rope_length": []})
+
+
+def test_core_vec_env_reports_why_an_episode_ended():
+    # paper001 under random actions ends at the swing limit: a termination, not a success.
+    venv = CoreVecEnv("CraneGym/Crane1D-v0", 4, {"preset": "paper001"})
+    venv.seed(0)
+    venv.reset()
+    rng = np.random.default_rng(0)
+    seen = []
+    for _ in range(200):
+        _, _, dones, infos = venv.step(rng.uniform(-1, 1, (4, 1)))
+        seen += [(info["termination"], info["is_success"]) for done, info in zip(dones, infos) if done]
+    assert ("swing_limit", False) in seen
