@@ -188,3 +188,10 @@ def test_ppo_rounding_of_the_budget_is_said(tmp_path):
         run = train("ppo", ID, n_timesteps=500, log_folder=tmp_path, progress=False,
                     hyperparams={"eval_freq": 100_000})  # fmt: skip
     assert (run / "model.zip").exists()
+    # ... and crane-gym evaluate scores the trained run (with its VecNormalize statistics).
+    assert main(["evaluate", "--agent", str(run), "--distances", "1.0", "--no-progress"]) == 0
+
+
+def test_cli_agent_path_errors(tmp_path, capsys):
+    assert main(["evaluate", "--agent", str(tmp_path), "--distances", "1.0"]) == 2
+    assert "no best_model.zip or model.zip" in capsys.readouterr().err
