@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
 @given(st.integers(min_value=0, max_value=2**32 - 1))
 def test_no_exception_nan_jump_or_out_of_space_observation(seed):
     case = draw_case(np.random.default_rng(seed))

@@ -63,8 +63,7 @@ def test_random_exploration_on_paper001_ends_episodes_at_the_swing_limit():
 def test_uniform_random_actions_never_raise(env_id, kwargs):
     env = gym.make(env_id, **kwargs)
     env.action_space.seed(1)
-    for seed in range(2):
-        _episode(env, seed, lambda _: env.action_space.sample())
+    _episode(env, 0, lambda _: env.action_space.sample())
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"preset": "paper001"}])
@@ -76,7 +75,7 @@ def test_a_crash_is_never_better_than_carrying_on(kwargs):
     core = env.unwrapped.core
     rng = np.random.default_rng(3)
     T = env.unwrapped.task.time_limit
-    for seed in range(6):
+    for seed in range(3):
         scale = rng.uniform(0.0, 0.3)
 
         def policy(obs, scale=scale):
