@@ -45,10 +45,12 @@ def main() -> None:
                 )
                 continue
             cases += 1
-            steps += result["steps"]
+            before, steps = steps, steps + result["steps"]
             per_env[case["env_id"]] += result["steps"]
             endings.update(result["endings"])
             bar.update(result["steps"])
+            if steps // 100_000 > before // 100_000:  # a running account, should the run be cut short
+                print(f"... {steps:,} steps, {cases:,} cases, {len(failures)} broke the contract", flush=True)
     wall = time.perf_counter() - start
     print(f"steps {steps:,}, cases {cases:,}, episodes ended {sum(endings.values()):,}, wall {wall:.0f} s")
     print("steps per env: " + ", ".join(f"{k} {v:,}" for k, v in per_env.items()))
