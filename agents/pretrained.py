@@ -55,6 +55,16 @@ def metadata(env_id: str, algo: str, folder: str | Path | None = None) -> dict[s
     return json.loads(path.read_text())
 
 
+def _load_normalizer(path: Path) -> Any:
+    """The frozen ``VecNormalize`` statistics saved at ``path``, or ``None`` where there are none."""
+    if not path.exists():
+        return None
+    with path.open("rb") as fh:
+        normalizer = pickle.load(fh)
+    normalizer.training = False
+    return normalizer
+
+
 def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None) -> NormalizedPolicy:
     """A shipped agent as a policy whose ``predict()`` takes raw observations.
 
@@ -76,12 +86,7 @@ def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None) ->
     stem = _stem(env_id, meta["algo"])
     model = algo_class(meta["algo"]).load(folder / f"{stem}.zip", device="cpu")
     norm_path = folder / f"{stem}_vecnormalize.pkl"
-    normalizer = None
-    if norm_path.exists():
-        with norm_path.open("rb") as fh:
-            normalizer = pickle.load(fh)
-        normalizer.training = False
-    return NormalizedPolicy(model, normalizer)
+    return NormalizedPolicy(model, _load_normalizer(norm_path))
 
 
 def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
@@ -116,12 +121,7 @@ def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
     model = algo_class(algo).load(model_path, device="cpu")
     prefix = "best_" if model_path.name.startswith("best_") else ""
     norm_path = folder / f"{prefix}vecnormalize.pkl"
-    normalizer = None
-    if norm_path.exists():
-        with norm_path.open("rb") as fh:
-            normalizer = pickle.load(fh)
-        normalizer.training = False
-    return NormalizedPolicy(model, normalizer)
+    return NormalizedPolicy(model, _load_normalizer(norm_path))
 
 
 def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str, Any]], int]:

@@ -13,6 +13,7 @@ import importlib
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 
 from crane_gym.envs.transfer_core import TransferCore, make_task
 from crane_gym.models import gantry
@@ -173,8 +174,16 @@ def make_core(env_id: str, num: int = 1, **kwargs: Any) -> TransferCore:
     module, name = ENVS[env_id].factory.split(":")
     factory = getattr(importlib.import_module(module), name)
     spec_kwargs = dict(gym.spec(env_id).kwargs) if env_id in gym.registry else {}
-    kwargs = {**spec_kwargs, **kwargs}
+    return build_core(factory, num, {**spec_kwargs, **kwargs})
+
+
+def build_core(factory: Any, num: int, kwargs: dict[str, Any]) -> TransferCore:
+    """``factory(num, **kwargs)``, with the env-level option ``observe_time`` (append the
+    time left to the observation) taken out of ``kwargs`` and applied to the core."""
+    kwargs = dict(kwargs)
     observe_time = kwargs.pop("observe_time", False)
+    if not isinstance(observe_time, (bool, np.bool_)):
+        raise ValueError(f"observe_time must be True or False, got {observe_time!r}")
     core = factory(num, **kwargs)
     if observe_time:
         core.observe_time()

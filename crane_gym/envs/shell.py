@@ -24,6 +24,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from crane_gym.checks import as_integer
+from crane_gym.envs.factories import build_core
 from crane_gym.envs.transfer_core import TransferCore, check_actions
 from crane_gym.render.gl import has_display
 
@@ -50,14 +51,7 @@ def _make_core(
 ) -> TransferCore:
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
-    kwargs = dict(kwargs)
-    observe_time = kwargs.pop("observe_time", False)
-    if not isinstance(observe_time, (bool, np.bool_)):
-        raise ValueError(f"observe_time must be True or False, got {observe_time!r}")
-    core = factory(n, backend=backend, **kwargs)
-    if observe_time:
-        core.observe_time()
-    return core
+    return build_core(factory, n, {**kwargs, "backend": backend})
 
 
 class CoreFace:
