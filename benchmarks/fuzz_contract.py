@@ -43,6 +43,7 @@ def main() -> None:
                 failures.append(
                     (case["env_id"], case["kwargs"], case["seed"], f"{type(exc).__name__}: {exc}"[:300])
                 )
+                print("broke the contract:", failures[-1], flush=True)
                 continue
             cases += 1
             before, steps = steps, steps + result["steps"]

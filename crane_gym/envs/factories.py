@@ -178,13 +178,18 @@ def make_core(env_id: str, num: int = 1, **kwargs: Any) -> TransferCore:
 
 
 def build_core(factory: Any, num: int, kwargs: dict[str, Any]) -> TransferCore:
-    """``factory(num, **kwargs)``, with the env-level option ``observe_time`` (append the
-    time left to the observation) taken out of ``kwargs`` and applied to the core."""
+    """``factory(num, **kwargs)``, with the env-level options taken out of ``kwargs`` and
+    applied to the core: ``observe_time`` (append the time left to the observation) and
+    ``fast`` (``False``: step the numpy reference instead of the compiled kernels,
+    :mod:`crane_gym.fast`)."""
     kwargs = dict(kwargs)
-    observe_time = kwargs.pop("observe_time", False)
-    if not isinstance(observe_time, (bool, np.bool_)):
-        raise ValueError(f"observe_time must be True or False, got {observe_time!r}")
+    options = {name: kwargs.pop(name, default) for name, default in (("observe_time", False), ("fast", True))}
+    for name, value in options.items():
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValueError(f"{name} must be True or False, got {value!r}")
     core = factory(num, **kwargs)
-    if observe_time:
+    if not options["fast"]:
+        core.fast = None
+    if options["observe_time"]:
         core.observe_time()
     return core

@@ -178,13 +178,19 @@ class TransferEnv(CoreFace, gym.Env[np.ndarray, np.ndarray]):
     def step(self, action):
         if self._needs_reset:
             raise RuntimeError("call reset() before step(), and again after an episode ends")
-        u = check_actions(action, self.action_space.shape)
-        reward, terminated, truncated, info = self._core.step(u[None, :])
-        self._needs_reset = bool(terminated[0] or truncated[0])
-        info = {k: (v[0].item() if isinstance(v[0], np.generic) else v[0]) for k, v in info.items()}
+        core = self._core
+        if core.fast is not None and type(action) is np.ndarray and action.dtype.kind == "f":
+            # The compiled step checks finiteness and saturates; only the shape is left.
+            if action.shape != self.action_space.shape:
+                check_actions(action, self.action_space.shape)
+            u = action.astype(np.float64).reshape(1, -1)
+        else:
+            u = check_actions(action, self.action_space.shape)[None, :]
+        obs, reward, terminated, truncated, info = core.step_one(u)
+        self._needs_reset = terminated or truncated
         if self.render_mode == "human":
             self.render()
-        return self._core.observe()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+        return obs, reward, terminated, truncated, info
 
     def render(self):
         """The present frame (``"rgb_array"``), or draw it in the window (``"human"``)."""

@@ -24,6 +24,8 @@ from numpy.typing import NDArray
 
 from crane_gym.checks import as_integer, as_real
 from crane_gym.errors import SimulationDivergedError
+from crane_gym.fast import BAD_ACTION, OK, FastStep, kernel_module
+from crane_gym.fast.transfer import OUT_FIELDS
 from crane_gym.models.drives import Drive, same_drive
 from crane_gym.models.integrators import rk4
 from crane_gym.models.plant import Plant, substeps_for
@@ -33,6 +35,8 @@ from crane_gym.tasks import TransferTask
 #: What ``info["termination"]`` says when an episode terminates (empty while it runs).
 TERMINATIONS = ("swing_limit", "travel_limit", "settled")
 TERMINATION_DTYPE = f"<U{max(map(len, TERMINATIONS))}"
+_TERMINATION_NAMES = ("", *TERMINATIONS)
+_TERMINATION_ARRAY = np.array(_TERMINATION_NAMES, dtype=TERMINATION_DTYPE)
 
 
 def check_period(dt: Any, substeps: Any) -> tuple[float, int]:
@@ -133,6 +137,10 @@ class TransferCore:
     integrator : str or object
         ``"analytic"`` (RK4), ``"mujoco"``, or an object with ``attach(core)`` and
         ``advance(core, state, command, force)``.
+    fast : bool
+        Step with the plant's compiled kernels (:mod:`crane_gym.fast`) where it has them
+        and the backend is analytic (default); ``False`` steps the numpy reference, which
+        defines the results (the two are held identical by the tests).
 
     Attributes
     ----------
@@ -150,6 +158,7 @@ class TransferCore:
         dt: float,
         substeps: int | None = None,
         integrator: Any = "analytic",
+        fast: bool = True,
     ) -> None:
         drives = tuple(drives)
         if len(drives) != plant.target_dim:
@@ -186,12 +195,16 @@ class TransferCore:
         self.n = n
         self.state = np.tile(plant.rest_state(), (n, 1))
         self.target = np.zeros((n, plant.target_dim))
-        self.steps = np.zeros(n, dtype=np.int64)
-        self.settled_steps = np.full(n, -1, dtype=np.int64)
-        self.phi = np.zeros(n)
-        #: Time from which each crane's drives brake and hold, ignoring the action [s]
-        #: (a task's ``move_time``; infinite otherwise).
-        self.hold_time = np.full(n, np.inf)
+        #: Per crane: steps taken, and consecutive settled steps (-1: not settled); the
+        #: rows of one array so that a compiled step takes them at once.
+        self.counts = np.zeros((2, n), dtype=np.int64)
+        self.counts[1] = -1
+        self.steps, self.settled_steps = self.counts
+        #: Per crane: the potential, and the time from which its drives brake and hold,
+        #: ignoring the action [s] (a task's ``move_time``; infinite otherwise).
+        self.episode = np.zeros((2, n))
+        self.episode[1] = np.inf
+        self.phi, self.hold_time = self.episode
         self.external_force = np.zeros((n, 3))
         self._force_driven = drives[0].kind == "force"
         self._uniform = same_drive(drives)
@@ -204,6 +217,12 @@ class TransferCore:
         self.potential_floor = potential_floor(
             task.max_distance, bounds["rope_length"], self.params.max_speed
         )
+        #: The compiled step (:class:`crane_gym.fast.FastStep`), or ``None`` where the
+        #: core steps the numpy reference.
+        self.fast: FastStep | None = None
+        module = kernel_module(self) if fast and self.backend == "analytic" else None
+        if module is not None:
+            self.fast = FastStep(self, module)
 
     @property
     def actuator(self) -> str:
@@ -280,9 +299,13 @@ class TransferCore:
         if not self.observes_time:
             self.observes_time = True
             self.observation_names = (*self.observation_names, "time_left")
+            if self.fast is not None:
+                self.fast.resize_obs(self)
 
     def observe(self) -> NDArray[np.float32]:
         """Observations, shape (n, obs), layout :attr:`observation_names`."""
+        if self.fast is not None:
+            return self.fast.observe(self).copy()
         time_left = np.maximum(self.hold_time - self.steps * self.dt, 0.0)
         obs = self.plant.observe(self.state, self.error_vector(), time_left)
         if self.observes_time:
@@ -358,6 +381,67 @@ class TransferCore:
             the model's range in one step (the swing limit lies well inside it), or that
             MuJoCo found unstable.
         """
+        if self.fast is None:
+            return self.step_reference(u)
+        fast = self.fast
+        code = fast(self, u)
+        if code != OK:
+            self._fast_failed(code, u)
+        out = fast.out
+        terminated, truncated = out[1] != 0.0, out[2] != 0.0
+        info = {name: out[k].copy() for k, name in enumerate(OUT_FIELDS) if k > 3}
+        for name in ("settled", "is_success"):
+            info[name] = info[name] != 0.0
+        info["termination"] = _TERMINATION_ARRAY[out[3].astype(np.intp)]
+        return out[0].copy(), terminated, truncated, info
+
+    def step_one(self, u: NDArray[np.float64]) -> tuple[NDArray, float, bool, bool, dict[str, Any]]:
+        """:meth:`step` of a one-crane core (``u`` of shape (1, axes)) as the single env
+        returns it: observation, reward, terminated, truncated and info of plain Python
+        values."""
+        fast = self.fast
+        if fast is None:
+            reward, terminated, truncated, info = self.step_reference(u)
+            info = {k: (v[0].item() if isinstance(v[0], np.generic) else v[0]) for k, v in info.items()}
+            return self.observe()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+        code = fast(self, u)
+        if code != OK:
+            self._fast_failed(code, u)
+        v = fast.out[:, 0].tolist()
+        info = {
+            "time": v[4],
+            "position_error": v[5],
+            "trolley_speed": v[6],
+            "swing_angle": v[7],
+            "swing_amplitude": v[8],
+            "settled": v[9] != 0.0,
+            "reward_time": v[10],
+            "reward_progress": v[11],
+            "reward_terminal": v[12],
+            "termination": _TERMINATION_NAMES[int(v[3])],
+            "is_success": v[13] != 0.0,
+        }
+        return fast.obs[0].copy(), v[0], v[1] != 0.0, v[2] != 0.0, info
+
+    def _fast_failed(self, code: int, u: NDArray) -> None:
+        if code == BAD_ACTION:
+            raise ValueError(f"action must be finite, got {u.tolist()}")
+        self._diverged(code, self.fast.bad.copy(), u)
+
+    def _diverged(self, i: int, new: NDArray, u: NDArray) -> None:
+        unstable = (
+            "; MuJoCo reported the step unstable" if getattr(self.integrator, "unstable", False) else ""
+        )
+        raise SimulationDivergedError(
+            f"simulation diverged at step {int(self.steps[i]) + 1} of crane {i}: state "
+            f"{dict(zip(self.state_names, self.state[i].tolist()))} became "
+            f"{new.tolist()} under action {u[i].tolist()} (finite with {self.plant.model_range} "
+            f"allowed{unstable}"
+            f"); try a shorter dt or more substeps (now {self.substeps})"
+        )
+
+    def step_reference(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, dict[str, NDArray]]:
+        """:meth:`step` by the numpy reference: the definition the compiled step is held to."""
         new = self.integrator.advance(self, self.state, self.command(u), self._force())
         bad = ~np.all(np.isfinite(new), axis=1)
         amplitude = self.plant.swing_amplitude(np.where(bad[:, None], 0.0, new) if bad.any() else new)
@@ -366,16 +450,7 @@ class TransferCore:
         bad |= self.plant.out_of_model(new, self.dt, amplitude=amplitude)
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
-            unstable = (
-                "; MuJoCo reported the step unstable" if getattr(self.integrator, "unstable", False) else ""
-            )
-            raise SimulationDivergedError(
-                f"simulation diverged at step {int(self.steps[i]) + 1} of crane {i}: state "
-                f"{dict(zip(self.state_names, self.state[i].tolist()))} became "
-                f"{new[i].tolist()} under action {u[i].tolist()} (finite with {self.plant.model_range} "
-                f"allowed{unstable}"
-                f"); try a shorter dt or more substeps (now {self.substeps})"
-            )
+            self._diverged(i, new[i], u)
         self.state = new
         self.steps += 1
         # One evaluation of the signals serves the limits, settling, reward and info.
@@ -383,7 +458,7 @@ class TransferCore:
         self._update_settling(np.arange(self.n), sig)
         phi = self._potential(sig)
         progress = phi - self.phi
-        self.phi = phi
+        self.phi[:] = phi
         settled = self.settled_steps >= self.hold_steps
         swing = sig["swing_amplitude"] >= self.task.swing_limit
         travel = sig["position_error"] > self.task.max_distance
