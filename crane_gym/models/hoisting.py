@@ -281,9 +281,12 @@ class HoistPlant(Plant):
         return state[:, self.L].copy()
 
     def margin(self, dt: float) -> float:
-        """A hoist braking at the end of its range may overrun it by at most one period's
-        travel [m]; beyond that margin the state is outside the model."""
-        return self.params.hoist_max_speed * dt
+        """How far a hoist braking at the end of its range may overrun it [m]: one period's
+        travel at full speed (the speed window is applied once per period), plus what a
+        velocity servo travels while its lag decays (``v_max tau``); beyond that margin
+        the state is outside the model."""
+        p = self.params
+        return p.hoist_max_speed * (dt + p.servo_time_constant)
 
     def out_of_model(
         self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
