@@ -101,7 +101,8 @@ class CoreVecEnv(VecEnv):
         self._lengths += 1
         obs = self._observe()
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
-        for i in np.flatnonzero(done):
+        ended = np.flatnonzero(done)
+        for i in ended:
             infos[i] = {
                 "terminal_observation": obs[i].copy(),
                 "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
@@ -109,11 +110,12 @@ class CoreVecEnv(VecEnv):
                 "termination": str(termination[i]),
                 "episode": {"r": float(self._returns[i]), "l": int(self._lengths[i])},
             }
-            core, j = self._where(i)
-            core.reset_one(j, self._rngs[i], None)
-            self._returns[i] = 0.0
-            self._lengths[i] = 0
-        if done.any():
+        if ended.size:
+            for k, core in enumerate(self.cores):  # only the finished cranes, as one batch per core
+                mine = ended[(ended >= k * self.per) & (ended < (k + 1) * self.per)]
+                core.reset_rows(mine - k * self.per, [self._rngs[i] for i in mine], None)
+            self._returns[ended] = 0.0
+            self._lengths[ended] = 0
             obs = self._observe()
         return obs, reward, done, infos
 

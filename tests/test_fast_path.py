@@ -44,8 +44,9 @@ CASES = [
     ("CraneGym/HoistCrane-v0", {"backend": "mujoco"}, False),
     ("CraneGym/PathPendulum-v0", {}, True),
     ("CraneGym/PathPendulum-v0", {"backend": "mujoco"}, False),
-    ("CraneGym/Crane1DFlexible-v0", {}, True),
-    ("CraneGym/Crane1DFlexible-v0", {"actuator": "velocity"}, True),
+    # The flexible rope steps the numpy reference: its kernels are not written yet.
+    ("CraneGym/Crane1DFlexible-v0", {}, False),
+    ("CraneGym/Crane1DFlexible-v0", {"actuator": "velocity"}, False),
 ]
 
 N = 6

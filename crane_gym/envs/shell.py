@@ -267,12 +267,12 @@ class TransferVectorEnv(CoreFace, VectorEnv):
 
     def _reset_rows(self, rows: NDArray, options: dict[str, Any] | None) -> dict[str, Any]:
         """Reset the sub-envs ``rows`` (each from its own generator); their reset info."""
-        tasks = [self._core.reset_one(int(i), self._rngs[i], options) for i in rows]
-        signals = self._core.signals()
+        core = self._core
+        tasks = core.reset_rows(rows, [self._rngs[i] for i in rows], options)
         info: dict[str, Any] = (
             {"task": {k: np.array([t[k] for t in tasks]) for k in tasks[0]}} if tasks else {}
         )
-        info.update({k: v[rows] for k, v in signals.items()})
+        info.update(core.signals_of(core.state[rows], core.target[rows], core.steps[rows]))
         return info
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):

@@ -324,39 +324,72 @@ class TransferCore:
         """What the metrics read, per crane: ``time`` [s], ``position_error`` [m],
         ``trolley_speed`` [m/s], ``swing_angle`` and ``swing_amplitude`` [rad]
         (``amplitude``, where the caller has it)."""
+        return self.signals_of(self.state, self.target, self.steps, amplitude)
+
+    def signals_of(
+        self, state: NDArray, target: NDArray, steps: NDArray, amplitude: NDArray | None = None
+    ) -> dict[str, NDArray]:
+        """:meth:`signals` of the given states, targets and step counts (some cranes' rows)."""
+        plant = self.plant
         return {
-            "time": self.steps * self.dt,
-            "position_error": self.position_error(),
-            "trolley_speed": np.linalg.norm(self.trolley_velocity(), axis=1),
-            "swing_angle": self.swing_angle(),
-            "swing_amplitude": self.swing_amplitude() if amplitude is None else amplitude,
+            "time": steps * self.dt,
+            "position_error": np.linalg.norm(plant.error(state, target), axis=1),
+            "trolley_speed": np.linalg.norm(plant.velocity(state), axis=1),
+            "swing_angle": plant.swing_angle(state),
+            "swing_amplitude": plant.swing_amplitude(state) if amplitude is None else amplitude,
         }
 
-    def _potential(self, sig: dict[str, NDArray]) -> NDArray[np.float64]:
-        return potential(
-            sig["position_error"], sig["swing_amplitude"], self.rope_length(), self.params.max_speed
-        )
+    def _potential(self, sig: dict[str, NDArray], rope_length: NDArray | None = None) -> NDArray[np.float64]:
+        rope_length = self.rope_length() if rope_length is None else rope_length
+        return potential(sig["position_error"], sig["swing_amplitude"], rope_length, self.params.max_speed)
 
     # -- episodes ----------------------------------------------------------------------------
     def reset_one(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
         """Start a new transfer for crane ``i``; returns the task drawn."""
-        task = self.task.sample(rng, options)
-        state, target = self.plant.start(task)
-        amplitude = float(self.plant.swing_amplitude(state[None, :])[0])
-        if not amplitude < self.task.swing_limit:
+        return self.reset_rows(np.array([i]), [rng], options)[0]
+
+    def reset_rows(
+        self, rows: NDArray, rngs: list[np.random.Generator], options: dict[str, Any] | None
+    ) -> list[dict[str, Any]]:
+        """Start new transfers for the cranes ``rows``, each drawn from its own generator
+        (``rngs``, one per row, so that a sub-env draws what a single env seeded alike
+        draws); returns the tasks drawn. Only those rows change: the start states, the
+        signals, the settling counters and the potential are computed for them alone, as
+        arrays (the draws and the plant's start state are the only steps per row).
+
+        Raises
+        ------
+        ValueError
+            When a start's swing amplitude is at or past the task's ``swing_limit`` (nothing
+            is changed then).
+        """
+        rows = np.asarray(rows, dtype=np.intp)
+        tasks = [self.task.sample(rng, options) for rng in rngs]
+        starts = [self.plant.start(task) for task in tasks]
+        if not tasks:
+            return tasks
+        state = np.array([s for s, _ in starts])
+        target = np.array([t for _, t in starts])
+        amplitude = self.plant.swing_amplitude(state)
+        bad = np.flatnonzero(~(amplitude < self.task.swing_limit))
+        if bad.size:
+            task, amp = tasks[bad[0]], float(amplitude[bad[0]])
             raise ValueError(
                 f"the start {', '.join(f'{k}={v!r}' for k, v in task.items() if 'swing' in k)} has a swing "
-                f"amplitude of {math.degrees(amplitude):.4g} deg; it must be below the task's swing_limit "
+                f"amplitude of {math.degrees(amp):.4g} deg; it must be below the task's swing_limit "
                 f"({math.degrees(self.task.swing_limit):.4g} deg)"
             )
-        self.state[i], self.target[i] = state, target
-        self.hold_time[i] = task.get("move_time", np.inf)
-        self.steps[i] = 0
-        self.settled_steps[i] = -1
-        sig = self.signals()
-        self._update_settling(np.array([i]), sig)
-        self.phi[i] = self._potential(sig)[i]
-        return task
+        self.state[rows], self.target[rows] = state, target
+        self.hold_time[rows] = [task.get("move_time", np.inf) for task in tasks]
+        self.steps[rows] = 0
+        self.settled_steps[rows] = -1
+        sig = self.signals_of(state, target, self.steps[rows], amplitude)
+        settled = self.task.in_settled_set(
+            sig["position_error"], sig["trolley_speed"], sig["swing_amplitude"]
+        )
+        self.settled_steps[rows] = np.where(settled, 0, -1)
+        self.phi[rows] = self._potential(sig, self.plant.rope_length(state))
+        return tasks
 
     def _update_settling(self, idx: NDArray[np.int64], sig: dict[str, NDArray]) -> None:
         settled = self.task.in_settled_set(

@@ -27,7 +27,6 @@ KERNEL_MODULES = {
     "HoistPlant": "hoist",
     "Hoist2DPlant": "hoist2d",
     "PathPlant": "path",
-    "FlexiblePlant": "flexible",
 }
 
 
