@@ -154,3 +154,28 @@ def test_fast_divergence_raises_with_the_state():
     env.core.state[0, 3] = np.inf  # a blown-up state: the next step cannot be finite
     with pytest.raises(SimulationDivergedError, match="diverged at step 1 of crane 0"):
         env.step(np.array([0.0], dtype=np.float32))
+
+
+@pytest.mark.parametrize("env_id", ["CraneGym/Crane1D-v0", "CraneGym/HoistCrane-v0"])
+def test_a_large_batch_split_over_threads_equals_the_reference(env_id, monkeypatch):
+    import crane_gym.fast
+
+    monkeypatch.setattr(crane_gym.fast, "THREADS", 3)
+    n = 3 * crane_gym.fast.MIN_ROWS_PER_THREAD + 5  # three uneven chunks
+    envs = [
+        gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", fast=f)
+        for f in (True, False)
+    ]
+    outs = [env.reset(seed=1) for env in envs]
+    _assert_same(outs[0], outs[1], "reset")
+    rng = np.random.default_rng(2)
+    for k in range(30):
+        actions = _actions(rng, envs[0].action_space, k)
+        outs = [env.step(actions) for env in envs]
+        _assert_same(outs[0], outs[1], f"step {k}")
+    # A crane that diverges in the last chunk is the one the error names.
+    for env in envs:
+        env.unwrapped.core.state[n - 2, :] = np.inf
+    for env in envs:
+        with np.errstate(all="ignore"), pytest.raises(SimulationDivergedError, match=f"of crane {n - 2}:"):
+            env.step(np.zeros(envs[0].action_space.shape, dtype=np.float32))

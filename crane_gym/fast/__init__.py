@@ -11,6 +11,8 @@ and backend and requires identical observations, rewards, flags and info.
 from __future__ import annotations
 
 import importlib
+import os
+from concurrent.futures import ThreadPoolExecutor
 from types import ModuleType
 from typing import Any
 
@@ -46,6 +48,32 @@ def kernel_module(core: Any) -> ModuleType | None:
     return module if module.supports(core) else None
 
 
+def _thread_count() -> int:
+    value = os.environ.get("CRANE_GYM_NUM_THREADS")
+    if value is not None:
+        if not value.isdigit() or int(value) < 1:
+            raise ValueError(f"CRANE_GYM_NUM_THREADS must be a positive integer, got {value!r}")
+        return int(value)
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+#: Threads a large batch is split over (the kernels release the GIL and every crane's row
+#: is independent, so the results do not depend on it): every CPU this process may use, or
+#: the environment variable ``CRANE_GYM_NUM_THREADS`` (set it to 1 where many processes
+#: step envs side by side, e.g. under ``SubprocVecEnv``).
+THREADS = _thread_count()
+#: Cranes per thread below which a batch is stepped in the calling thread.
+MIN_ROWS_PER_THREAD = 256
+_pool: ThreadPoolExecutor | None = None
+
+
+def _executor() -> ThreadPoolExecutor:
+    global _pool
+    if _pool is None:
+        _pool = ThreadPoolExecutor(max_workers=THREADS, thread_name_prefix="crane-gym")
+    return _pool
+
+
 class FastStep:
     """A core's compiled step: the kernels, their parameter and task vectors, and the
     buffers they write (``out``, one row per :data:`~crane_gym.fast.transfer.OUT_FIELDS`
@@ -76,6 +104,18 @@ class FastStep:
         }
         self.task[:] = [values[k] for k in TASK_FIELDS]
 
+    def __getstate__(self) -> dict[str, Any]:
+        # Modules and compiled functions are not pickled: the module is imported again.
+        state = dict(self.__dict__)
+        state["module"] = self.module.__name__
+        del state["kernel"], state["observe_kernel"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.module = importlib.import_module(state["module"])
+        self.kernel, self.observe_kernel = self.module.step, self.module.observe
+
     def resize_obs(self, core: Any) -> None:
         """(Re)allocate the observation buffer for the core's observation layout."""
         self.obs = np.zeros((core.n, len(core.observation_names)), dtype=np.float32)
@@ -84,19 +124,50 @@ class FastStep:
     def __call__(self, core: Any, u: np.ndarray) -> int:
         """Step every crane of ``core`` under the actions ``u`` (n, axes), in place; the
         kernel's return code."""
-        return self.kernel(
-            core.state,
-            core.target,
-            u,
-            core.external_force,
-            core.counts,
-            core.episode,
-            self.params,
-            self.task,
-            self.out,
-            self.obs,
-            self.bad,
-        )
+        c = core
+        n = c.n
+        chunks = min(THREADS, n // MIN_ROWS_PER_THREAD)
+        if chunks <= 1:
+            return self.kernel(
+                c.state,
+                c.target,
+                u,
+                c.external_force,
+                c.counts,
+                c.episode,
+                self.params,
+                self.task,
+                self.out,
+                self.obs,
+                self.bad,
+            )
+        edges = [n * k // chunks for k in range(chunks + 1)]
+        bads = [self.bad.copy() for _ in range(chunks)]
+        jobs = [
+            _executor().submit(
+                self.kernel,
+                c.state[lo:hi],
+                c.target[lo:hi],
+                u[lo:hi],
+                c.external_force[lo:hi],
+                c.counts[:, lo:hi],
+                c.episode[:, lo:hi],
+                self.params,
+                self.task,
+                self.out[:, lo:hi],
+                self.obs[lo:hi],
+                bad,
+            )
+            for lo, hi, bad in zip(edges[:-1], edges[1:], bads)
+        ]
+        codes = [job.result() for job in jobs]
+        if BAD_ACTION in codes:
+            return BAD_ACTION
+        for lo, code, bad in zip(edges, codes, bads):
+            if code != OK:  # the first crane that diverged
+                self.bad[:] = bad
+                return lo + code
+        return OK
 
     def observe(self, core: Any) -> np.ndarray:
         """Observations of every crane, float32 (the buffer, rewritten in place)."""

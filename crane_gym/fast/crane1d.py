@@ -112,7 +112,7 @@ def command(u: float, xd: float, hold: bool, pp: np.ndarray) -> float:
     return u * pp[FMAX]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def observe(y, target, counts, episode, pp, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``)."""
     for i in range(y.shape[0]):
@@ -125,7 +125,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
             obs[i, 5] = time_fraction(i, counts, task)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     """One control period of every crane: command, RK4, divergence check, bookkeeping
     (:func:`crane_gym.fast.transfer.book`) and observation. Returns

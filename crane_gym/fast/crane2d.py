@@ -136,7 +136,7 @@ def amplitude_of(a: float, ad: float, b: float, bd: float, pp: np.ndarray) -> fl
     return 2.0 * math.asin(math.sqrt(min(half, 1.0)))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def observe(y, target, counts, episode, pp, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``Crane2DPlant.observe``)."""
     for i in range(y.shape[0]):
@@ -153,7 +153,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
             obs[i, 9] = time_fraction(i, counts, task)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     """One control period of every crane (``TransferCore.step_reference``): command, RK4,
     divergence check (not finite, or ``Crane2DPlant.out_of_model``: an amplitude of 90 deg

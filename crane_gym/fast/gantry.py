@@ -208,7 +208,7 @@ def command(u: float, qd: float, hold: bool, tmax: float, pp: np.ndarray) -> flo
     return u * tmax
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def observe(y, target, counts, episode, pp, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``Crane2DPlant.observe``)."""
     for i in range(y.shape[0]):
@@ -225,7 +225,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
             obs[i, 9] = time_fraction(i, counts, task)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     """One control period of every crane: commands, RK4, divergence check
     (``Crane2DPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`)

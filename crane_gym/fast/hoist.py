@@ -190,7 +190,7 @@ def amplitude_of(th: float, thd: float, l: float, g: float) -> float:
     return 2.0 * math.asin(math.sqrt(min(half, 1.0)))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def observe(y, target, counts, episode, pp, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``HoistPlant.observe``)."""
     for i in range(y.shape[0]):
@@ -205,7 +205,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
             obs[i, 7] = time_fraction(i, counts, task)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     """One control period of every crane: commands, RK4, divergence check
     (``HoistPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`) and

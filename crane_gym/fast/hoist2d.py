@@ -91,7 +91,7 @@ def derivative(
     return xd, ax, yd, ay, ad, add, bd, bdd, ld, ah
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def observe(y, target, counts, episode, pp, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``Hoist2DPlant.observe``)."""
     for i in range(y.shape[0]):
@@ -110,7 +110,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
             obs[i, 11] = time_fraction(i, counts, task)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     """One control period of every crane: commands, RK4, divergence check
     (``Hoist2DPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`) and

@@ -154,7 +154,7 @@ def observe_row(i, z, zd, a, ad, b, bd, target, counts, episode, pp, task, obs) 
         obs[i, 9] = time_fraction(i, counts, task)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def observe(y, target, counts, episode, pp, task, obs) -> None:
     """Observations of every rig (``TransferCore.observe``)."""
     for i in range(y.shape[0]):
@@ -163,7 +163,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
         )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     """One control period of every rig: command, RK4, divergence check
     (``PathPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`) and
