@@ -4,7 +4,8 @@ extreme action sequences, until at least ``--steps`` steps.
 
 Run: ``python benchmarks/fuzz_contract.py [--steps 1000000] [--seed 0]``. Prints the steps,
 episodes and cases run, how the episodes ended, and every case that broke the contract (an
-exception, a NaN or out-of-space observation, a state jump, a non-finite reward).
+exception, a NaN or out-of-space observation, a state jump, a non-finite reward), and the
+cases refused at ``gym.make`` with a clear error (``env_fuzz.REFUSALS``).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ def main() -> None:
     endings: collections.Counter[str] = collections.Counter()
     per_env: collections.Counter[str] = collections.Counter()
     failures = []
+    refused = []
     start = time.perf_counter()
     with tqdm(total=args.steps, unit="step", disable=args.no_progress) as bar:
         while steps < args.steps:
@@ -45,17 +47,27 @@ def main() -> None:
                 )
                 print("broke the contract:", failures[-1], flush=True)
                 continue
+            if result["refused"]:
+                refused.append((case["env_id"], case["kwargs"], result["refused"][:160]))
+                continue
             cases += 1
             before, steps = steps, steps + result["steps"]
             per_env[case["env_id"]] += result["steps"]
             endings.update(result["endings"])
             bar.update(result["steps"])
             if steps // 100_000 > before // 100_000:  # a running account, should the run be cut short
-                print(f"... {steps:,} steps, {cases:,} cases, {len(failures)} broke the contract", flush=True)
+                print(
+                    f"... {steps:,} steps, {cases:,} cases, {len(refused)} refused, "
+                    f"{len(failures)} broke the contract",
+                    flush=True,
+                )
     wall = time.perf_counter() - start
     print(f"steps {steps:,}, cases {cases:,}, episodes ended {sum(endings.values()):,}, wall {wall:.0f} s")
     print("steps per env: " + ", ".join(f"{k} {v:,}" for k, v in per_env.items()))
     print("episode endings: " + ", ".join(f"{k} {v:,}" for k, v in endings.most_common()))
+    print(f"cases refused at gym.make with a clear error: {len(refused)}")
+    for r in refused[:10]:
+        print("  ", r)
     print(f"cases that broke the contract: {len(failures)}")
     for failure in failures:
         print("  ", failure)

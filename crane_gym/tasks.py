@@ -20,6 +20,11 @@ TRANSFER_OPTIONS = {
 }
 
 
+#: The default swing limit [rad]; its 30 deg below the model's 90 deg are what a drive may
+#: change the swing by within one control period (an env whose drive can do more is refused).
+DEFAULT_SWING_LIMIT = math.radians(60.0)
+
+
 def _finite_float(name: str, value: Any) -> float:
     out = as_real(value)
     if out is None:
@@ -67,7 +72,10 @@ class TransferTask:
     swing_limit : float
         Safety limit on the swing amplitude [rad] (60 deg): a swing that reaches it ends the
         episode, terminated with ``info["termination"] == "swing_limit"`` and the terminal
-        cost of :mod:`crane_gym.reward` (a start at or past it is refused).
+        cost of :mod:`crane_gym.reward` (a start at or past it is refused). A drive that can
+        change the swing by more than 90 deg minus the lower of this and 60 deg within one
+        control period is refused when the env is made; a limit lifted above 60 deg keeps
+        its guarantee only where the drive is gentler than that.
     """
 
     distance_range: tuple[float, float] = (0.5, 2.5)
@@ -77,7 +85,7 @@ class TransferTask:
     swing_tolerance: float = math.radians(0.5)
     hold_time: float = 1.0
     time_limit: float = 40.0
-    swing_limit: float = math.radians(60.0)
+    swing_limit: float = DEFAULT_SWING_LIMIT
 
     def __post_init__(self) -> None:
         # Every setting is a finite real number, or a (low, high) pair of them for a range.

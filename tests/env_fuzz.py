@@ -18,7 +18,8 @@ import crane_gym  # noqa: F401
 from crane_gym.errors import SimulationDivergedError
 
 #: The documented parameter ranges the contract holds over (SI units), for the trolley
-#: cranes: every value in these ranges builds an env that steps without an exception.
+#: cranes: every value in these ranges either builds an env that steps without an exception
+#: or is refused when the env is made, with a ValueError that says why (:data:`REFUSALS`).
 PARAM_RANGES: dict[str, tuple[float, float]] = {
     "rope_length": (0.2, 5.0),
     "payload_mass": (1.0, 2000.0),
@@ -34,13 +35,8 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
 #: (env id, fixed gym.make arguments, drives, whether the parameters are drawn, backends).
 FAMILIES: list[tuple[str, dict[str, Any], tuple[str, ...], bool, tuple[str, ...]]] = [
     ("CraneGym/Crane1D-v0", {}, ("acceleration", "velocity", "force"), True, ("analytic", "mujoco")),
-    (
-        "CraneGym/Crane1D-v0",
-        {"preset": "paper001"},
-        ("acceleration", "velocity", "force"),
-        False,
-        ("analytic",),
-    ),
+    # paper001's light rig with the velocity servo is refused (test_contract_input.py).
+    ("CraneGym/Crane1D-v0", {"preset": "paper001"}, ("acceleration", "force"), False, ("analytic",)),
     ("CraneGym/Crane2D-v0", {}, ("acceleration", "velocity"), True, ("analytic", "mujoco")),
     ("CraneGym/Crane2D-v0", {"preset": "paper002"}, ("torque", "acceleration"), False, ("analytic",)),
     ("CraneGym/HoistCrane-v0", {}, ("acceleration", "velocity"), False, ("analytic", "mujoco")),
@@ -48,6 +44,10 @@ FAMILIES: list[tuple[str, dict[str, Any], tuple[str, ...], bool, tuple[str, ...]
     ("CraneGym/PathPendulum-v0", {}, (None,), False, ("analytic", "mujoco")),
 ]
 FLEXIBLE = ("CraneGym/Crane1DFlexible-v0", {}, ("acceleration", "velocity", "force"), True, ("mujoco",))
+#: What a refusal at ``gym.make`` says: a drive that can swing the payload from below the
+#: swing limit past the model's range within one control period, or damping MuJoCo cannot
+#: integrate stably within the substep limit.
+REFUSALS = ("within one control period", "substeps per dt")
 #: Parameters a hoisting crane's task does not constrain (its rope length is the hoist's).
 HOIST_FREE = ("payload_mass", "max_speed", "max_accel", "servo_time_constant", "pivot_damping")
 
@@ -106,7 +106,12 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         reward, a jump of the driven coordinates, or a divergence under the default
         substeps.
     """
-    env = gym.make(case["env_id"], **case["kwargs"])
+    try:
+        env = gym.make(case["env_id"], **case["kwargs"])
+    except ValueError as exc:
+        if not any(reason in str(exc) for reason in REFUSALS):
+            raise
+        return {"steps": 0, "endings": [], "refused": str(exc)}
     base = env.unwrapped
     core = base.core
     shape = env.action_space.shape
@@ -139,4 +144,4 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
             obs, _ = env.reset()
             assert env.observation_space.contains(obs), ("reset", obs)
     env.close()
-    return {"steps": steps, "endings": endings}
+    return {"steps": steps, "endings": endings, "refused": None}

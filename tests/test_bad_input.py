@@ -107,8 +107,9 @@ def test_step_before_reset_is_an_error():
 
 
 def test_diverging_simulation_is_reported_not_returned_as_nan():
-    # One RK4 step per 1 s period on a 1 mm rope is far outside the integrator's stability.
-    env = gym.make(ENV_ID, params={"rope_length": 1e-3}, dt=1.0, substeps=1).unwrapped
+    # One RK4 step per 1 s period on a 1 mm rope is far outside the integrator's stability
+    # (a weak drive, so that the env is not refused for swinging the payload in one period).
+    env = gym.make(ENV_ID, params={"rope_length": 1e-3, "max_accel": 1e-4}, dt=1.0, substeps=1).unwrapped
     env.reset(seed=0, options={"initial_swing": 1.0})
     with pytest.raises(SimulationDivergedError, match="diverged.*substeps"):
         for _ in range(200):

@@ -4,6 +4,8 @@ are reported, not thrown."""
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -195,3 +197,25 @@ def test_ppo_rounding_of_the_budget_is_said(tmp_path):
 def test_cli_agent_path_errors(tmp_path, capsys):
     assert main(["evaluate", "--agent", str(tmp_path), "--distances", "1.0"]) == 2
     assert "no best_model.zip or model.zip" in capsys.readouterr().err
+
+
+def test_a_drive_that_can_swing_the_payload_past_the_model_in_one_period_is_refused():
+    # paper001's light rig (0.3 m rope) with its 0.1 s velocity servo: a reversal of the
+    # speed reference changes the swing amplitude by up to ~31 deg within one 50 ms period,
+    # more than the 30 deg between the swing limit and the model's 90 deg.
+    with pytest.raises(ValueError, match=r"up to 30.7 deg within one control period of dt=0.05 s"):
+        gym.make("CraneGym/Crane1D-v0", preset="paper001", actuator="velocity")
+    # Each remedy the message names makes it acceptable.
+    for kwargs in (
+        {"params": {"servo_time_constant": 0.15}},
+        {"dt": 0.04},
+        {"task": {"swing_limit": math.radians(55.0)}},
+    ):
+        gym.make("CraneGym/Crane1D-v0", preset="paper001", actuator="velocity", **kwargs).reset(seed=0)
+    # A force drive strong enough to do the same on a light trolley (the fuzz found it).
+    with pytest.raises(ValueError, match="force drive can change the swing amplitude"):
+        gym.make(
+            "CraneGym/Crane1D-v0",
+            actuator="force",
+            params={"trolley_mass": 31.3, "payload_mass": 2.3, "max_force": 3064.0},
+        )

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 def test_no_exception_nan_jump_or_out_of_space_observation(seed):
     case = draw_case(np.random.default_rng(seed))
     result = run_case(case)
-    assert result["steps"] == len(case["actions"])
+    assert result["refused"] or result["steps"] == len(case["actions"])
 
 
 @settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)

@@ -159,8 +159,10 @@ def period_from_crossings(t, theta):
 
 def free_swing_through_env(preset, swing, seconds):
     # The swing limit, a safety margin of the task, is lifted: the physics is tested to 60 deg.
+    # A weak drive (the trolley stays at rest anyway), so that a limit this close to 90 deg is
+    # not refused for what the drive could do within one period.
     task = {"time_limit": seconds + 1.0, "swing_limit": math.radians(89.0)}
-    env = Crane1DEnv(preset=preset, actuator="acceleration", task=task)
+    env = Crane1DEnv(preset=preset, actuator="acceleration", params={"max_accel": 0.05}, task=task)
     env.reset(seed=0, options={"initial_swing": swing})
     t, theta = [0.0], [env.state_dict()["theta"]]
     for _ in range(int(round(seconds / env.dt))):
@@ -372,7 +374,9 @@ def test_derivative_matches_lagrange_equations(actuator, preset, overrides):
         # at 4th order: the integrator's resolution, not the equations); half range keeps
         # the swing within ~50 deg.
         ("paper001", "acceleration", {}, 0.5),
-        ("paper001", "velocity", {}, 0.5),
+        # paper001's rig with its 0.1 s servo is refused (its speed can swing the payload
+        # 31 deg within a period); a 0.15 s servo is allowed.
+        ("paper001", "velocity", {"servo_time_constant": 0.15}, 0.5),
         ("paper001", "force", {"pivot_damping": 0.002}, 0.5),
     ],
 )

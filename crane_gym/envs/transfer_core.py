@@ -30,7 +30,7 @@ from crane_gym.models.drives import Drive, same_drive
 from crane_gym.models.integrators import rk4
 from crane_gym.models.plant import Plant, substeps_for
 from crane_gym.reward import potential, potential_floor
-from crane_gym.tasks import TransferTask
+from crane_gym.tasks import DEFAULT_SWING_LIMIT, TransferTask
 
 #: What ``info["termination"]`` says when an episode terminates (empty while it runs).
 TERMINATIONS = ("swing_limit", "travel_limit", "settled")
@@ -179,6 +179,19 @@ class TransferCore:
                     f"pivot_damping and servo_time_constant, or shorten dt"
                 )
         dt, substeps = check_period(dt, substeps)
+        # A drive must not carry a swing from below the limit past the model's 90 deg within
+        # one period; a limit lifted above the default is the user's own margin to keep.
+        jump = plant.period_swing_change(drives, dt)
+        if not jump < math.pi / 2 - min(task.swing_limit, DEFAULT_SWING_LIMIT):
+            raise ValueError(
+                f"{type(plant).__name__} with the {drives[0].name} drive can change the swing amplitude "
+                f"by up to {math.degrees(jump):.3g} deg within one control period of dt={dt} s, so a swing "
+                f"below the swing limit ({math.degrees(min(task.swing_limit, DEFAULT_SWING_LIMIT)):.3g} "
+                f"deg) could pass the model's 90 deg before the limit ends the episode: lower the drive's "
+                f"limits (max_accel, "
+                f"max_force or max_speed, or a slower servo_time_constant), shorten dt, or lower the "
+                f"task's swing_limit"
+            )
         self.plant = plant
         self.drives = drives
         self.params = plant.params
@@ -199,12 +212,10 @@ class TransferCore:
         #: rows of one array so that a compiled step takes them at once.
         self.counts = np.zeros((2, n), dtype=np.int64)
         self.counts[1] = -1
-        self.steps, self.settled_steps = self.counts
         #: Per crane: the potential, and the time from which its drives brake and hold,
         #: ignoring the action [s] (a task's ``move_time``; infinite otherwise).
         self.episode = np.zeros((2, n))
         self.episode[1] = np.inf
-        self.phi, self.hold_time = self.episode
         self.external_force = np.zeros((n, 3))
         self._force_driven = drives[0].kind == "force"
         self._uniform = same_drive(drives)
@@ -223,6 +234,44 @@ class TransferCore:
         module = kernel_module(self) if fast and self.backend == "analytic" else None
         if module is not None:
             self.fast = FastStep(self, module)
+
+    # Views of the rows of ``counts`` and ``episode`` (properties, so that a pickled and
+    # restored core keeps them the rows of one array).
+    @property
+    def steps(self) -> NDArray[np.int64]:
+        """Steps taken by each crane in its episode."""
+        return self.counts[0]
+
+    @steps.setter
+    def steps(self, value: NDArray) -> None:
+        self.counts[0] = value
+
+    @property
+    def settled_steps(self) -> NDArray[np.int64]:
+        """Consecutive steps each crane has been settled (-1: not settled)."""
+        return self.counts[1]
+
+    @settled_steps.setter
+    def settled_steps(self, value: NDArray) -> None:
+        self.counts[1] = value
+
+    @property
+    def phi(self) -> NDArray[np.float64]:
+        """Each crane's potential (:func:`crane_gym.reward.potential`) [s]."""
+        return self.episode[0]
+
+    @phi.setter
+    def phi(self, value: NDArray) -> None:
+        self.episode[0] = value
+
+    @property
+    def hold_time(self) -> NDArray[np.float64]:
+        """Time from which each crane's drives brake and hold [s] (``inf``: never)."""
+        return self.episode[1]
+
+    @hold_time.setter
+    def hold_time(self, value: NDArray) -> None:
+        self.episode[1] = value
 
     @property
     def actuator(self) -> str:

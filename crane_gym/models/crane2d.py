@@ -232,6 +232,9 @@ class Crane2DPlant(Plant):
         """Length of the simple pendulum the swing amplitude is measured on [m]."""
         return self.params.rope_length
 
+    def shortest_swing_length(self) -> float:
+        return self.swing_length
+
     def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
         drive = trolley_drive(self.check_actuator(actuator), self.params)
         return drive, drive

@@ -67,6 +67,12 @@ class Drive:
         """Physical command at action 1, in the command's units."""
         raise NotImplementedError
 
+    def speed_change(self, dt: float) -> float:
+        """Largest change of the coordinate's speed within one control period [m/s] (a
+        kinematic drive's; a force drive's depends on its plant,
+        :meth:`crane_gym.models.plant.Plant.period_swing_change`)."""
+        raise NotImplementedError(f"the {self.name!r} drive's speed change depends on its plant")
+
     def command(self, u: NDArray, q: NDArray, q_dot: NDArray, dt: float) -> NDArray:
         """Physical command held over the next control period, for actions ``u`` and the
         coordinate's present position ``q`` and rate ``q_dot`` (arrays of one shape)."""
@@ -124,6 +130,9 @@ class AccelerationDrive(Drive):
     def brake(self, q_dot: NDArray, dt: float) -> NDArray:
         return np.clip(-q_dot / dt, -self.max_accel, self.max_accel)
 
+    def speed_change(self, dt: float) -> float:
+        return min(self.max_accel * dt, 2.0 * self.max_speed)
+
 
 @dataclass(frozen=True)
 class ServoDrive(Drive):
@@ -162,6 +171,10 @@ class ServoDrive(Drive):
 
     def brake(self, q_dot: NDArray, dt: float) -> NDArray:
         return np.zeros_like(q_dot)
+
+    def speed_change(self, dt: float) -> float:
+        # From -v_max towards a +v_max reference: 2 v_max (1 - exp(-dt / tau)).
+        return 2.0 * self.max_speed * -math.expm1(-dt / self.time_constant)
 
 
 def hoist_speed_window(

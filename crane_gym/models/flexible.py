@@ -233,6 +233,15 @@ class FlexiblePlant(Crane1DPlant):
         # A force-driven trolley faster than the (generous) speed bound is outside the model.
         return out | (np.abs(state[:, 1]) > speed_bound)
 
+    def period_swing_change(self, drives: tuple[Drive, ...], dt: float) -> float:
+        # The force drive's acceleration as the rigid crane's (all the hanging mass at the
+        # hook), not the deliberately generous speed bound below.
+        if drives[0].kind != "force":
+            return super().period_swing_change(drives, dt)
+        p = self.params
+        accel = (p.max_force + self.hanging_mass * 3.0 * p.gravity) / p.trolley_mass
+        return accel * dt / math.sqrt(p.gravity * self.shortest_swing_length())
+
     def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
         p = self.params
         if drives[0].kind != "force":

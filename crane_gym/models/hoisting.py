@@ -280,6 +280,9 @@ class HoistPlant(Plant):
     def rope_length(self, state: NDArray) -> NDArray:
         return state[:, self.L].copy()
 
+    def shortest_swing_length(self) -> float:
+        return self.params.min_rope_length
+
     def margin(self, dt: float) -> float:
         """How far a hoist braking at the end of its range may overrun it [m]: one period's
         travel at full speed (the speed window is applied once per period), plus what a

@@ -365,6 +365,9 @@ class PathPlant(Plant):
     drive_names = ("acceleration",)
     model_range = "swing amplitude below 90 deg and |beta| below 80 deg"
 
+    def shortest_swing_length(self) -> float:
+        return self.params.min_length
+
     def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
         self.check_actuator(actuator)
         return (AccelerationDrive(self.params.max_accel, self.params.max_speed),)

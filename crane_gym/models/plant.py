@@ -186,6 +186,28 @@ class Plant:
         amplitude = self.swing_amplitude(state) if amplitude is None else amplitude
         return amplitude >= np.pi / 2
 
+    def shortest_swing_length(self) -> float:
+        """Length of the shortest pendulum the payload swings on [m] (the fastest swing)."""
+        return self.params.rope_length
+
+    def period_swing_change(self, drives: tuple[Drive, ...], dt: float) -> float:
+        r"""Largest change of the swing amplitude the drives can cause within one control
+        period [rad]: a change :math:`\Delta v` of the pivot's speed changes the swing rate
+        by :math:`\Delta v / l` and the amplitude by :math:`\Delta v / \sqrt{g l}`, on the
+        shortest pendulum. A force drive's :math:`\Delta v` is its largest acceleration
+        (:meth:`speed_bound` per second) times ``dt``; the hoist does not swing the payload
+        sideways."""
+        change = 0.0
+        for drive, axis in zip(drives, self.axes):
+            if axis == "l":
+                continue
+            if drive.kind == "force":
+                dv = (self.speed_bound(drives, 1.0) - self.speed_bound(drives, 0.0)) * dt
+            else:
+                dv = drive.speed_change(dt)
+            change = max(change, dv)
+        return change / math.sqrt(self.params.gravity * self.shortest_swing_length())
+
     def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
         """Largest speed of a driven coordinate reachable within the time limit [m/s]."""
         return self.params.max_speed
