@@ -34,7 +34,10 @@ class CoreVecEnv(VecEnv):
         Number of cranes; with a pool, split evenly over the pool's members (so it must be
         a multiple of the number of combinations).
     env_kwargs : dict
-        ``gym.make`` kwargs of the env (``preset``, ``params``, ``actuator``, ``dt``, ``task``).
+        ``gym.make`` kwargs of the env (``preset``, ``params``, ``actuator``, ``dt``, ``task``,
+        ``backend``, ``observe_time``, ``fast``); the rendering ones are refused (the batched
+        core does not render). Reset options come through SB3's ``set_options`` and apply
+        to the next ``reset()``, as with ``DummyVecEnv``.
     pool : dict, optional
         ``{parameter: [values]}``; one core per combination.
     """
@@ -43,6 +46,12 @@ class CoreVecEnv(VecEnv):
         self, env_id: str, num_envs: int, env_kwargs: dict[str, Any], pool: dict[str, list] | None = None
     ) -> None:
         kwargs = dict(env_kwargs)
+        for name in ("render_mode", "width", "height"):
+            if name in kwargs:
+                raise ValueError(
+                    f"CoreVecEnv steps the batched core, which does not render ({name!r} given): record "
+                    f"videos with a single env, gym.make(env_id, render_mode='rgb_array')"
+                )
         base = dict(kwargs.pop("params", None) or {})
         combos = pool_combinations(pool)
         if num_envs < 1 or num_envs % len(combos):
@@ -75,8 +84,9 @@ class CoreVecEnv(VecEnv):
             if seed is not None:
                 self._rngs[i] = seeding.np_random(int(seed))[0]
             core, j = self._where(i)
-            core.reset_one(j, self._rngs[i], None)
+            core.reset_one(j, self._rngs[i], self._options[i] or None)
         self._seeds = []
+        self._reset_options()
         self._returns[:] = 0.0
         self._lengths[:] = 0
         return self._observe()

@@ -62,11 +62,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=["ppo", "sac"])
+    parser.add_argument("--skip", type=int, default=0, help="skip the first SKIP cases (resume a run)")
     args = parser.parse_args()
     print("| env | algorithm | timesteps | wall | episode endings |")
     print("|---|---|---|---|---|")
     for algo in args.algos:
-        for env_id, kwargs in CASES:
+        for env_id, kwargs in CASES[args.skip :]:
             print(run(env_id, kwargs, algo, args.steps), flush=True)
 
 

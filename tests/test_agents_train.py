@@ -174,3 +174,17 @@ def test_core_vec_env_reports_why_an_episode_ended():
         _, _, dones, infos = venv.step(rng.uniform(-1, 1, (4, 1)))
         seen += [(info["termination"], info["is_success"]) for done, info in zip(dones, infos) if done]
     assert ("swing_limit", False) in seen
+
+
+def test_core_vec_env_takes_the_backend_and_reset_options_and_refuses_rendering():
+    venv = CoreVecEnv("CraneGym/Crane1D-v0", 2, {"backend": "mujoco"})
+    assert all(core.backend == "mujoco" for core in venv.cores)
+    venv = CoreVecEnv("CraneGym/Crane1D-v0", 2, {})
+    venv.set_options({"distance": 1.25})
+    obs = venv.reset()
+    index = venv.cores[0].observation_names.index("position_error")
+    np.testing.assert_allclose(obs[:, index], -1.25)
+    obs = venv.reset()  # the options held for one reset, as with DummyVecEnv
+    assert not np.allclose(obs[:, index], -1.25)
+    with pytest.raises(ValueError, match="does not render.*render_mode='rgb_array'"):
+        CoreVecEnv("CraneGym/Crane1D-v0", 2, {"render_mode": "rgb_array"})
