@@ -149,25 +149,56 @@ def test_swing_limit_is_validated():
 
 
 # -- MuJoCo's instability reset is divergence, not a teleport -----------------------------
-def _bang_bang(env, steps=400):
+def _bang_bang(env, steps=400, period=20):
     env.reset(seed=0)
     for k in range(steps):
         _, _, terminated, truncated, info = env.step(
-            np.array([1.0 if (k // 20) % 2 == 0 else -1.0], np.float32)
+            np.array([1.0 if (k // period) % 2 == 0 else -1.0], np.float32)
         )
         if terminated or truncated:
             return info
     return info
 
 
-def test_mujoco_reporting_an_unstable_step_raises_instead_of_resetting_the_crane():
+def _fast_flexible_chain():
+    return gym.make("CraneGym/Crane1DFlexible-v0", actuator="velocity", params={"max_speed": 1.0},
+                    task={"swing_limit": math.radians(89.0)})  # fmt: skip
+
+
+def test_mujoco_reporting_an_unstable_step_raises_instead_of_resetting_the_crane(monkeypatch):
+    from crane_gym.envs import mujoco_integrator
     from crane_gym.errors import SimulationDivergedError
 
     # Before: MuJoCo reset the chain to rest at the start, the env carried on and paid +1.355.
-    env = gym.make("CraneGym/Crane1DFlexible-v0", actuator="velocity", params={"max_speed": 1.0},
-                   task={"swing_limit": math.radians(89.0)})  # fmt: skip
+    # With no retries at shorter steps, the unstable period is reported.
+    monkeypatch.setattr(mujoco_integrator, "REFINEMENTS", (1,))
+    env = _fast_flexible_chain()
     with pytest.raises(SimulationDivergedError, match="MuJoCo reported the step unstable"):
         _bang_bang(env)
+
+
+@pytest.mark.parametrize("retries", [False, True])
+def test_an_unstable_period_is_retried_with_shorter_steps(retries, monkeypatch):
+    from crane_gym.envs import mujoco_integrator
+    from crane_gym.errors import SimulationDivergedError
+
+    # A heavy load on a fast servo (the fuzz found it): MuJoCo finds some periods unstable
+    # at the model's step, and they go through at a shorter one.
+    params = {
+        "max_accel": 0.10716367446911963,
+        "trolley_mass": 1493.569513993394,
+        "payload_mass": 1378.3408844124822,
+        "servo_time_constant": 0.023678185283739998,
+        "max_speed": 1.0446278190617668,
+    }
+    env = gym.make("CraneGym/Crane1DFlexible-v0", actuator="velocity", params=params)
+    if not retries:
+        monkeypatch.setattr(mujoco_integrator, "REFINEMENTS", (1,))
+        with pytest.raises(SimulationDivergedError, match="MuJoCo reported the step unstable"):
+            _bang_bang(env, 200, period=12)
+        return
+    _bang_bang(env, 200, period=12)
+    assert np.all(np.isfinite(env.unwrapped.core.state))
 
 
 def test_the_same_bang_bang_ends_at_the_swing_limit_under_the_default_task():

@@ -35,6 +35,12 @@ UNSTABLE = (
 )
 
 
+#: A control period MuJoCo finds unstable is tried again with steps this many times shorter
+#: (the model's stability limit depends on the state: a fast swing of short links can pass
+#: it where the hanging rest is far inside), and reported only when every try fails.
+REFINEMENTS = (1, 2, 4, 8, 16)
+
+
 def damping_rate(model: Any, data: Any) -> float:
     """Fastest decay rate of the model's linear damping at its rest pose [1/s]: the largest
     eigenvalue of ``M^-1 D``, ``M`` the mass matrix and ``D`` the joints' damping plus the
@@ -105,19 +111,31 @@ class MujocoIntegrator:
         """States after one control period from ``state`` (n, k) under the held command
         and external force."""
         out = np.empty_like(state)
-        m, d, plant = self.model, self.data, self.plant
         for i in range(state.shape[0]):
-            mujoco.mj_resetData(m, d)
-            plant.to_mujoco(state[i], d, self)
-            d.ctrl[:] = plant.mujoco_ctrl(command[i])
-            if force is not None:
-                d.xfrc_applied[self.payload, :3] = force[i]
-            plant.mujoco_advance(self, d, command[i])
-            if any(d.warning[w].number for w in UNSTABLE):
-                # MuJoCo found the step unstable and reset the state to the model's start:
+            for refine in REFINEMENTS:
+                if self._period(state[i], command[i], None if force is None else force[i], refine):
+                    out[i] = self.plant.from_mujoco(self.data, self)
+                    break
+            else:
+                # MuJoCo found every try unstable and reset the state to the model's start:
                 # the crane did not teleport there, the simulation failed.
                 out[i] = np.nan
                 self.unstable = True
-                continue
-            out[i] = plant.from_mujoco(d, self)
         return out
+
+    def _period(self, state: NDArray, command: NDArray, force: NDArray | None, refine: int) -> bool:
+        """One crane's control period in steps ``refine`` times shorter than the model's;
+        whether MuJoCo found it stable."""
+        m, d, plant = self.model, self.data, self.plant
+        timestep, steps = m.opt.timestep, self.steps
+        m.opt.timestep, self.steps = timestep / refine, steps * refine
+        try:
+            mujoco.mj_resetData(m, d)
+            plant.to_mujoco(state, d, self)
+            d.ctrl[:] = plant.mujoco_ctrl(command)
+            if force is not None:
+                d.xfrc_applied[self.payload, :3] = force
+            plant.mujoco_advance(self, d, command)
+        finally:
+            m.opt.timestep, self.steps = timestep, steps
+        return not any(d.warning[w].number for w in UNSTABLE)
