@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_gym.tasks import TransferTask, _finite_float, _finite_pair, check_options
+from crane_gym.tasks import TransferTask, _finite_float, _finite_pair, check_options, uniform_draws
 
 #: Reset options of the path task, with their units.
 PATH_OPTIONS = {
@@ -84,3 +84,13 @@ class PathTask(TransferTask):
                 f"got {task['initial_swing']}"
             )
         return task
+
+    def sample_rows(self, rngs: list[np.random.Generator]) -> dict[str, np.ndarray]:
+        """Draw a task for each generator, without options, as columns (:meth:`sample`'s)."""
+        lo, hi = self.move_time_range
+        zeros = np.zeros((len(rngs), 2))
+        return {
+            "move_time": lo + (hi - lo) * uniform_draws(rngs, 1)[:, 0],
+            "initial_swing": zeros,
+            "initial_swing_rate": zeros.copy(),
+        }

@@ -34,6 +34,20 @@ def _finite_float(name: str, value: Any) -> float:
     return out
 
 
+def uniform_draws(rngs: list[np.random.Generator], count: int) -> NDArray[np.float64]:
+    """``count`` doubles in [0, 1) from each generator, (len(rngs), count): what ``count``
+    calls of ``rng.uniform`` or ``rng.random`` consume (``rng.uniform(lo, hi)`` is
+    ``lo + (hi - lo) * rng.random()`` bit for bit), so a batch draw continues every
+    generator exactly as one draw at a time does. The one step per generator: each sub-env
+    has its own."""
+    return np.array([rng.random(count) for rng in rngs]).reshape(len(rngs), count)
+
+
+def _uniform(bounds: tuple[float, float], u: NDArray) -> NDArray:
+    lo, hi = bounds
+    return lo + (hi - lo) * u
+
+
 def check_options(options: Any, allowed: dict[str, str]) -> dict[str, Any]:
     """Reset options as a dict, refusing unknown keys with the allowed ones and their units."""
     options = {} if options is None else options
@@ -136,6 +150,18 @@ class TransferTask:
             )
         return task
 
+    def sample_rows(self, rngs: list[np.random.Generator]) -> dict[str, NDArray]:
+        """Draw a task for each generator, without options, as columns (one array per
+        entry, a row per generator): exactly what :meth:`sample` draws from each."""
+        u = uniform_draws(rngs, 2)
+        sign = np.where(u[:, 1] < 0.5, 1.0, -1.0)
+        zeros = np.zeros(len(rngs))
+        return {
+            "distance": sign * _uniform(self.distance_range, u[:, 0]),
+            "initial_swing": zeros,
+            "initial_swing_rate": zeros.copy(),
+        }
+
     def in_settled_set(
         self, position_error: ArrayLike, speed: ArrayLike, swing_amplitude: ArrayLike
     ) -> NDArray[np.bool_]:
@@ -197,6 +223,29 @@ class PlaneTransferTask(TransferTask):
             )
         return task
 
+    def sample_rows(self, rngs: list[np.random.Generator]) -> dict[str, NDArray]:
+        """Draw a task for each generator, without options, as columns (:meth:`sample`'s)."""
+        return _plane_rows(self, uniform_draws(rngs, 2))
+
+
+def _plane_rows(spec: TransferTask, u: NDArray) -> dict[str, NDArray]:
+    """:class:`PlaneTransferTask`'s draws from the doubles ``u[:, :2]``."""
+    radius = _uniform(spec.distance_range, u[:, 0])
+    heading = _uniform((-math.pi, math.pi), u[:, 1])
+    zeros = np.zeros((len(u), 2))
+    return {
+        "target": np.column_stack((radius * np.cos(heading), radius * np.sin(heading))),
+        "initial_swing": zeros,
+        "initial_swing_rate": zeros.copy(),
+    }
+
+
+def _length_rows(spec: HoistTransferTask, task: dict[str, NDArray], u: NDArray) -> dict[str, NDArray]:
+    """Add :func:`_sample_lengths`' draws from the doubles ``u[:, -2:]``."""
+    task["initial_length"] = _uniform(spec.initial_length_range, u[:, -2])
+    task["target_length"] = _uniform(spec.target_length_range, u[:, -1])
+    return task
+
 
 #: Reset options of the transfer with hoisting, with their units.
 HOIST_TRANSFER_OPTIONS = {
@@ -240,6 +289,18 @@ class HoistTransferTask(TransferTask):
         base = {k: v for k, v in options.items() if k in TRANSFER_OPTIONS}
         return _sample_lengths(super().sample(rng, base), self, rng, options)
 
+    def sample_rows(self, rngs: list[np.random.Generator]) -> dict[str, NDArray]:
+        """Draw a task for each generator, without options, as columns (:meth:`sample`'s)."""
+        u = uniform_draws(rngs, 4)
+        sign = np.where(u[:, 1] < 0.5, 1.0, -1.0)
+        zeros = np.zeros(len(rngs))
+        task = {
+            "distance": sign * _uniform(self.distance_range, u[:, 0]),
+            "initial_swing": zeros,
+            "initial_swing_rate": zeros.copy(),
+        }
+        return _length_rows(self, task, u)
+
 
 #: Reset options of the transfer in the plane with hoisting, with their units.
 HOIST_PLANE_TRANSFER_OPTIONS = {
@@ -273,3 +334,8 @@ class HoistPlaneTransferTask(HoistTransferTask):
         options = check_options(options, HOIST_PLANE_TRANSFER_OPTIONS)
         base = {k: v for k, v in options.items() if k in PLANE_TRANSFER_OPTIONS}
         return _sample_lengths(PlaneTransferTask.sample(self, rng, base), self, rng, options)
+
+    def sample_rows(self, rngs: list[np.random.Generator]) -> dict[str, NDArray]:
+        """Draw a task for each generator, without options, as columns (:meth:`sample`'s)."""
+        u = uniform_draws(rngs, 4)
+        return _length_rows(self, _plane_rows(self, u), u)

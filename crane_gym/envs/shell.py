@@ -269,9 +269,7 @@ class TransferVectorEnv(CoreFace, VectorEnv):
         """Reset the sub-envs ``rows`` (each from its own generator); their reset info."""
         core = self._core
         tasks = core.reset_rows(rows, [self._rngs[i] for i in rows], options)
-        info: dict[str, Any] = (
-            {"task": {k: np.array([t[k] for t in tasks]) for k in tasks[0]}} if tasks else {}
-        )
+        info: dict[str, Any] = {"task": tasks} if tasks else {}
         info.update(core.signals_of(core.state[rows], core.target[rows], core.steps[rows]))
         return info
 

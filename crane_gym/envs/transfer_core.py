@@ -395,16 +395,20 @@ class TransferCore:
     # -- episodes ----------------------------------------------------------------------------
     def reset_one(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
         """Start a new transfer for crane ``i``; returns the task drawn."""
-        return self.reset_rows(np.array([i]), [rng], options)[0]
+        task = self.task.sample(rng, options)
+        self._start(np.array([i]), {k: np.array([v]) for k, v in task.items()}, [task])
+        return task
 
     def reset_rows(
         self, rows: NDArray, rngs: list[np.random.Generator], options: dict[str, Any] | None
-    ) -> list[dict[str, Any]]:
+    ) -> dict[str, NDArray]:
         """Start new transfers for the cranes ``rows``, each drawn from its own generator
         (``rngs``, one per row, so that a sub-env draws what a single env seeded alike
-        draws); returns the tasks drawn. Only those rows change: the start states, the
-        signals, the settling counters and the potential are computed for them alone, as
-        arrays (the draws and the plant's start state are the only steps per row).
+        draws); returns the tasks drawn, in columns (one array per entry, a row per crane).
+        Only those rows change, and everything is computed for them as arrays: the draws
+        (:meth:`~crane_gym.tasks.TransferTask.sample_rows`; with ``options``, one draw per
+        row), the start states (:meth:`~crane_gym.models.plant.Plant.start_rows`), the
+        signals, the settling counters and the potential.
 
         Raises
         ------
@@ -413,32 +417,37 @@ class TransferCore:
             is changed then).
         """
         rows = np.asarray(rows, dtype=np.intp)
-        tasks = [self.task.sample(rng, options) for rng in rngs]
-        starts = [self.plant.start(task) for task in tasks]
-        if not tasks:
-            return tasks
-        state = np.array([s for s, _ in starts])
-        target = np.array([t for _, t in starts])
+        if not rows.size:
+            return {}
+        if options:
+            tasks = [self.task.sample(rng, options) for rng in rngs]
+            columns = {k: np.array([t[k] for t in tasks]) for k in tasks[0]}
+        else:
+            columns = self.task.sample_rows(rngs)
+        self._start(rows, columns)
+        return columns
+
+    def _start(self, rows: NDArray, columns: dict[str, NDArray], tasks: list | None = None) -> None:
+        state, target = self.plant.start_rows(columns)
         amplitude = self.plant.swing_amplitude(state)
         bad = np.flatnonzero(~(amplitude < self.task.swing_limit))
         if bad.size:
-            task, amp = tasks[bad[0]], float(amplitude[bad[0]])
+            k, amp = int(bad[0]), float(amplitude[bad[0]])
+            task = tasks[k] if tasks else {key: v[k] for key, v in columns.items()}
             raise ValueError(
-                f"the start {', '.join(f'{k}={v!r}' for k, v in task.items() if 'swing' in k)} has a swing "
-                f"amplitude of {math.degrees(amp):.4g} deg; it must be below the task's swing_limit "
+                f"the start {', '.join(f'{key}={v!r}' for key, v in task.items() if 'swing' in key)} has a "
+                f"swing amplitude of {math.degrees(amp):.4g} deg; it must be below the task's swing_limit "
                 f"({math.degrees(self.task.swing_limit):.4g} deg)"
             )
         self.state[rows], self.target[rows] = state, target
-        self.hold_time[rows] = [task.get("move_time", np.inf) for task in tasks]
+        self.hold_time[rows] = columns.get("move_time", np.inf)
         self.steps[rows] = 0
-        self.settled_steps[rows] = -1
         sig = self.signals_of(state, target, self.steps[rows], amplitude)
         settled = self.task.in_settled_set(
             sig["position_error"], sig["trolley_speed"], sig["swing_amplitude"]
         )
         self.settled_steps[rows] = np.where(settled, 0, -1)
         self.phi[rows] = self._potential(sig, self.plant.rope_length(state))
-        return tasks
 
     def _update_settling(self, idx: NDArray[np.int64], sig: dict[str, NDArray]) -> None:
         settled = self.task.in_settled_set(

@@ -284,6 +284,11 @@ class Crane1DPlant(Plant):
             np.array([sample["distance"]]),
         )
 
+    def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
+        state = np.zeros((len(tasks["distance"]), 4))
+        state[:, THETA], state[:, THETA_DOT] = tasks["initial_swing"], tasks["initial_swing_rate"]
+        return state, np.asarray(tasks["distance"], dtype=float)[:, None].copy()
+
     def swing_angle(self, state: NDArray) -> NDArray:
         return np.abs(state[:, THETA])
 

@@ -259,6 +259,13 @@ class Crane2DPlant(Plant):
         state[ALPHA : BETA_DOT + 1] = (a, ad, b, bd)
         return state, np.array(sample["target"], dtype=float)
 
+    def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
+        swing, rate = np.asarray(tasks["initial_swing"]), np.asarray(tasks["initial_swing_rate"])
+        state = np.tile(self.rest_state(), (len(swing), 1))
+        state[:, ALPHA], state[:, ALPHA_DOT] = swing[:, 0], rate[:, 0]
+        state[:, BETA], state[:, BETA_DOT] = swing[:, 1], rate[:, 1]
+        return state, np.array(tasks["target"], dtype=float)
+
     def swing_angle(self, state: NDArray) -> NDArray:
         return swing_angle(state[:, ALPHA], state[:, BETA])
 

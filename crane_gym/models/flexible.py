@@ -178,6 +178,11 @@ class FlexiblePlant(Crane1DPlant):
         state[2], state[3] = sample["initial_swing"], sample["initial_swing_rate"]
         return state, np.array([sample["distance"]])
 
+    def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
+        state = np.zeros((len(tasks["distance"]), len(self.state_names)))
+        state[:, 2], state[:, 3] = tasks["initial_swing"], tasks["initial_swing_rate"]
+        return state, np.asarray(tasks["distance"], dtype=float)[:, None].copy()
+
     def _probe_at(self, state: NDArray) -> Any:
         """The probe data posed at one state row, velocities relative to the trolley."""
         d = self._probe

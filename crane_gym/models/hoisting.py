@@ -263,6 +263,23 @@ class HoistPlant(Plant):
                     f"(min_rope_length, max_rope_length), got {sample[key]}"
                 )
 
+    def check_length_rows(self, tasks: dict[str, NDArray]) -> None:
+        """:meth:`check_lengths` of tasks in columns (naming the first bad value)."""
+        p = self.params
+        for key in ("initial_length", "target_length"):
+            values = np.asarray(tasks[key])
+            bad = np.flatnonzero(~((p.min_rope_length <= values) & (values <= p.max_rope_length)))
+            if bad.size:
+                self.check_lengths({k: tasks[k][bad[0]] for k in ("initial_length", "target_length")})
+
+    def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
+        self.check_length_rows(tasks)
+        n = len(tasks["distance"])
+        state = np.zeros((n, 6))
+        state[:, THETA], state[:, THETA_DOT] = tasks["initial_swing"], tasks["initial_swing_rate"]
+        state[:, self.L] = tasks["initial_length"]
+        return state, np.column_stack((tasks["distance"], tasks["target_length"])).astype(float)
+
     def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
         self.check_lengths(sample)
         swing = (sample["initial_swing"], sample["initial_swing_rate"])
@@ -415,6 +432,15 @@ class Hoist2DPlant(HoistPlant):
 
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
         return state.take(self._DRIVEN, axis=1), state.take(self._DRIVEN_RATES, axis=1)
+
+    def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
+        self.check_length_rows(tasks)
+        swing, rate = np.asarray(tasks["initial_swing"]), np.asarray(tasks["initial_swing_rate"])
+        state = np.zeros((len(swing), 10))
+        state[:, 4], state[:, 5], state[:, 6], state[:, 7] = swing[:, 0], rate[:, 0], swing[:, 1], rate[:, 1]
+        state[:, 8] = tasks["initial_length"]
+        target = np.column_stack((np.asarray(tasks["target"], dtype=float), tasks["target_length"]))
+        return state, target
 
     def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
         self.check_lengths(sample)

@@ -394,6 +394,13 @@ class PathPlant(Plant):
         (a, b), (ad, bd) = sample["initial_swing"], sample["initial_swing_rate"]
         return np.array([0.0, 0.0, a, ad, b, bd]), np.array([self.params.path_angle])
 
+    def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
+        swing, rate = np.asarray(tasks["initial_swing"]), np.asarray(tasks["initial_swing_rate"])
+        state = np.column_stack(
+            (np.zeros(len(swing)), np.zeros(len(swing)), swing[:, 0], rate[:, 0], swing[:, 1], rate[:, 1])
+        )
+        return state, np.full((len(swing), 1), float(self.params.path_angle))
+
     def swing_angle(self, state: NDArray) -> NDArray:
         return crane2d.swing_angle(state[:, ALPHA], state[:, BETA])
 
