@@ -2,7 +2,8 @@
 
 Run: ``python benchmarks/step_speed.py [--quick] [--no-sb3]`` (prints tables; not part of the
 test suite). Every figure is a median of ``--repeats`` windows, and every crane's figure is
-divided by CartPole's measured in the same run the same way:
+divided by CartPole's measured the same way in turns with it (a shared machine's speed
+drifts by as much as 2x over minutes):
 
 * **single env**: ``gym.make(id)`` with its wrappers, random actions, ``reset()`` when an
   episode ends (``CartPole-v1`` the same way);
@@ -13,6 +14,8 @@ divided by CartPole's measured in the same run the same way:
   every few dozen steps;
 * **memory**: the peak of Python allocations (``tracemalloc``) of building the 4096-crane
   vector env and stepping it, per crane;
+* the MuJoCo cases (the ``mujoco`` backend, the flexible rope) step one crane at a time, so
+  their vector figures are of 64 sub-envs over the first 20 steps, and their memory of 64;
 * **SB3 PPO**: env-steps per second of ``PPO.learn`` (n_steps 128, batch 2048, 1 epoch,
   16 envs) through the batched adapter (:class:`agents.core_vec_env.CoreVecEnv`) and
   through ``make_vec_env`` (16 single envs), beside CartPole through ``make_vec_env``;
@@ -78,14 +81,19 @@ def single_rate(env_id: str, kwargs: dict, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def vector_rate(env_id: str, kwargs: dict, num_envs: int, window: int) -> float:
+def uses_mujoco(env_id: str, kwargs: dict) -> bool:
+    """Whether a case steps MuJoCo (its backend, or the flexible rope, which only MuJoCo has)."""
+    return kwargs.get("backend") == "mujoco" or "Flexible" in env_id
+
+
+def vector_rate(env_id: str, kwargs: dict, num_envs: int, window: int, straddle: bool = True) -> float:
     """Env-steps/s of the native vector env over ``window`` steps that straddle the end of
-    every sub-env's episode (CartPole: any ``window`` steps)."""
+    every sub-env's episode (CartPole, and with ``straddle=False``: the first ``window``)."""
     env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     limit = getattr(env.unwrapped, "core", None)
-    lead = limit.max_steps - window // 2 if limit is not None else 0
+    lead = limit.max_steps - window // 2 if limit is not None and straddle else 0
     for a in _random_actions(env.action_space, lead, rng):
         env.step(a)
     actions = _random_actions(env.action_space, window, rng)
@@ -135,6 +143,13 @@ def median(repeats: int, fn, *args) -> float:
     return statistics.median(fn(*args) for _ in range(repeats))
 
 
+def paired(repeats: int, crane, cart) -> tuple[float, float]:
+    """Medians of ``crane()`` and ``cart()`` measured in turns, so that a drift of the
+    machine's speed (a shared virtual machine's is large) affects both alike."""
+    pairs = [(crane(), cart()) for _ in range(repeats)]
+    return statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer steps and sizes (a smoke run)")
@@ -148,31 +163,45 @@ def main() -> None:
     reps = 1 if args.quick else args.repeats
     print(f"machine: {os.cpu_count()} CPUs, Python {sys.version.split()[0]}, numpy {np.__version__}")
 
-    cart_single = median(reps, single_rate, CARTPOLE, {}, steps * 4)
-    cart_vec = {n: median(reps, vector_rate, CARTPOLE, {}, n, window[n]) for n in sizes}
-    print(
-        f"\nCartPole-v1: single {cart_single:,.0f} steps/s; vector "
-        + ", ".join(f"{n}: {v:,.0f}" for n, v in cart_vec.items())
-        + " env-steps/s"
-    )
+    def cart_single() -> float:
+        return single_rate(CARTPOLE, {}, steps * 4)
+
+    def cart_vector(n: int) -> float:
+        return vector_rate(CARTPOLE, {}, n, window[n])
 
     head = ["env", "single [steps/s]", "x CartPole"]
     for n in sizes:
         head += [f"vector {n} [env-steps/s]", "x CartPole"]
     head.append("memory [KiB/crane]")
     print("\n| " + " | ".join(head) + " |\n|" + "---|" * len(head))
+    carts: dict[str, list[float]] = {"single": []}
     for env_id, kwargs in CASES:
-        mujoco = kwargs.get("backend") == "mujoco"
-        rate = median(reps, single_rate, env_id, kwargs, steps // (10 if mujoco else 1))
-        cells = [_label(env_id, kwargs), f"{rate:,.0f}", f"{rate / cart_single:.2f}"]
+        # MuJoCo steps one crane at a time: a short window from the start, 64 sub-envs only.
+        mujoco = uses_mujoco(env_id, kwargs)
+        rate, cart = paired(
+            reps,
+            lambda e=env_id, k=kwargs, m=mujoco: single_rate(e, k, steps // (10 if m else 1)),
+            cart_single,
+        )
+        carts["single"].append(cart)
+        cells = [_label(env_id, kwargs), f"{rate:,.0f}", f"{rate / cart:.2f}"]
         for n in sizes:
             if mujoco and n > 64:
                 cells += ["-", "-"]
                 continue
-            v = median(reps, vector_rate, env_id, kwargs, n, window[n])
-            cells += [f"{v:,.0f}", f"{v / cart_vec[n]:.3f}"]
-        mem = "-" if mujoco else f"{memory_per_env(env_id, kwargs) / 1024:.2f}"
+            v, cart = paired(
+                reps,
+                lambda e=env_id, k=kwargs, n=n, m=mujoco: vector_rate(e, k, n, 20 if m else window[n], not m),
+                lambda n=n: cart_vector(n),
+            )
+            carts.setdefault(str(n), []).append(cart)
+            cells += [f"{v:,.0f}", f"{v / cart:.3f}"]
+        mem = f"{memory_per_env(env_id, kwargs, 64 if mujoco else 4096) / 1024:.2f}"
         print("| " + " | ".join(cells + [mem]) + " |", flush=True)
+    print(
+        "\nCartPole-v1 beside them (each crane's ratio is to the CartPole measured in turns with it): "
+        + "; ".join(f"{k} {min(v):,.0f}-{max(v):,.0f}" for k, v in carts.items())
+    )
 
     if not args.no_first_step:
         print("\n| env | first make + reset + step in a fresh process [s] |\n|---|---|")
