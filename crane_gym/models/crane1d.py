@@ -278,12 +278,6 @@ class Crane1DPlant(Plant):
         drive's inverse, :func:`force_for_trolley_acceleration`)."""
         return force_for_trolley_acceleration(state, accel, self.params)
 
-    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
-        return (
-            np.array([0.0, 0.0, sample["initial_swing"], sample["initial_swing_rate"]]),
-            np.array([sample["distance"]]),
-        )
-
     def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
         state = np.zeros((len(tasks["distance"]), 4))
         state[:, THETA], state[:, THETA_DOT] = tasks["initial_swing"], tasks["initial_swing_rate"]

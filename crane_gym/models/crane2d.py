@@ -253,12 +253,6 @@ class Crane2DPlant(Plant):
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
         return state[:, X : Y + 1 : 2], state[:, X_DOT : Y_DOT + 1 : 2]
 
-    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
-        (a, b), (ad, bd) = sample["initial_swing"], sample["initial_swing_rate"]
-        state = self.rest_state()
-        state[ALPHA : BETA_DOT + 1] = (a, ad, b, bd)
-        return state, np.array(sample["target"], dtype=float)
-
     def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
         swing, rate = np.asarray(tasks["initial_swing"]), np.asarray(tasks["initial_swing_rate"])
         state = np.tile(self.rest_state(), (len(swing), 1))

@@ -172,13 +172,8 @@ class FlexiblePlant(Crane1DPlant):
             )
         return substeps
 
-    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
-        # The chain hangs straight at the initial angle, turning as one rigid rope.
-        state = np.zeros(len(self.state_names))
-        state[2], state[3] = sample["initial_swing"], sample["initial_swing_rate"]
-        return state, np.array([sample["distance"]])
-
     def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
+        # The chain hangs straight at the initial angle, turning as one rigid rope.
         state = np.zeros((len(tasks["distance"]), len(self.state_names)))
         state[:, 2], state[:, 3] = tasks["initial_swing"], tasks["initial_swing_rate"]
         return state, np.asarray(tasks["distance"], dtype=float)[:, None].copy()

@@ -280,14 +280,6 @@ class HoistPlant(Plant):
         state[:, self.L] = tasks["initial_length"]
         return state, np.column_stack((tasks["distance"], tasks["target_length"])).astype(float)
 
-    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
-        self.check_lengths(sample)
-        swing = (sample["initial_swing"], sample["initial_swing_rate"])
-        return (
-            np.array([0.0, 0.0, *swing, sample["initial_length"], 0.0]),
-            np.array([sample["distance"], sample["target_length"]]),
-        )
-
     def swing_angle(self, state: NDArray) -> NDArray:
         return np.abs(state[:, THETA])
 
@@ -441,14 +433,6 @@ class Hoist2DPlant(HoistPlant):
         state[:, 8] = tasks["initial_length"]
         target = np.column_stack((np.asarray(tasks["target"], dtype=float), tasks["target_length"]))
         return state, target
-
-    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
-        self.check_lengths(sample)
-        (a, b), (ad, bd) = sample["initial_swing"], sample["initial_swing_rate"]
-        return (
-            np.array([0.0, 0.0, 0.0, 0.0, a, ad, b, bd, sample["initial_length"], 0.0]),
-            np.array([*sample["target"], sample["target_length"]]),
-        )
 
     def swing_angle(self, state: NDArray) -> NDArray:
         return crane2d.swing_angle(state[:, crane2d.ALPHA], state[:, crane2d.BETA])

@@ -390,10 +390,6 @@ class PathPlant(Plant):
     def error(self, state: NDArray, target: NDArray) -> NDArray:
         return self.params.radius * (state[:, ZETA : ZETA + 1] - target)
 
-    def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
-        (a, b), (ad, bd) = sample["initial_swing"], sample["initial_swing_rate"]
-        return np.array([0.0, 0.0, a, ad, b, bd]), np.array([self.params.path_angle])
-
     def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
         swing, rate = np.asarray(tasks["initial_swing"]), np.asarray(tasks["initial_swing_rate"])
         state = np.column_stack(

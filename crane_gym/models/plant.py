@@ -143,16 +143,15 @@ class Plant:
 
     # -- the transfer's geometry -------------------------------------------------------------
     def start(self, sample: dict[str, Any]) -> tuple[NDArray, NDArray]:
-        """The state a transfer starts from and its target, for a drawn task."""
-        raise NotImplementedError
+        """The state a transfer starts from and its target, for a drawn task
+        (:meth:`start_rows` of one row)."""
+        state, target = self.start_rows({k: np.array([v]) for k, v in sample.items()})
+        return state[0], target[0]
 
     def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
-        """:meth:`start` of many tasks at once: ``tasks`` in columns (one array per entry, a
-        row per crane); the states (n, states) and targets (n, target_dim). Plants
-        override it with array arithmetic; this default starts one row at a time."""
-        n = len(next(iter(tasks.values())))
-        starts = [self.start({k: v[i] for k, v in tasks.items()}) for i in range(n)]
-        return np.array([s for s, _ in starts]), np.array([t for _, t in starts])
+        """The states transfers start from, (n, states), and their targets, (n, target_dim),
+        for drawn tasks in columns (one array per entry, a row per crane)."""
+        raise NotImplementedError
 
     def rest_state(self) -> NDArray:
         """The state of a crane that has not been reset: hanging at rest at the origin."""
