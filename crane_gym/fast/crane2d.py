@@ -153,6 +153,29 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
             obs[i, 9] = time_fraction(i, counts, task)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def finish_row(i, x, xd, yy, yd, a, ad, b, bd, cos_ab, amplitude, l, target, counts, episode, task, out, obs):
+    """Crane ``i``'s bookkeeping and observation after its step (``step_reference``'s
+    signals, :func:`~crane_gym.fast.transfer.book`, ``Crane2DPlant.observe``), from its
+    new state and ``cos_ab = cos(alpha) cos(beta)``; shared with the gantry's kernel."""
+    ex = x - target[i, 0]
+    ey = yy - target[i, 1]
+    angle = math.acos(min(max(cos_ab, -1.0), 1.0))
+    speed = math.sqrt(xd * xd + yd * yd)
+    book(i, math.sqrt(ex * ex + ey * ey), speed, angle, amplitude, l, counts, episode, task, out)
+    obs[i, 0] = ex
+    obs[i, 1] = ey
+    obs[i, 2] = xd
+    obs[i, 3] = yd
+    obs[i, 4] = a
+    obs[i, 5] = ad
+    obs[i, 6] = b
+    obs[i, 7] = bd
+    obs[i, 8] = l
+    if task[OBSERVE_TIME] != 0.0:
+        obs[i, 9] = time_fraction(i, counts, task)
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     """One control period of every crane (``TransferCore.step_reference``): command, RK4,
@@ -255,32 +278,26 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
             return i
         y[i, 0], y[i, 1], y[i, 2], y[i, 3] = x, xd, yy, yd
         y[i, 4], y[i, 5], y[i, 6], y[i, 7] = a, ad, b, bd
-        ex = x - target[i, 0]
-        ey = yy - target[i, 1]
-        angle = math.acos(min(max(math.cos(a) * math.cos(b), -1.0), 1.0))
-        book(
+        finish_row(
             i,
-            math.sqrt(ex * ex + ey * ey),
-            math.sqrt(xd * xd + yd * yd),
-            angle,
+            x,
+            xd,
+            yy,
+            yd,
+            a,
+            ad,
+            b,
+            bd,
+            math.cos(a) * math.cos(b),
             amplitude,
             l,
+            target,
             counts,
             episode,
             task,
             out,
+            obs,
         )
-        obs[i, 0] = ex
-        obs[i, 1] = ey
-        obs[i, 2] = xd
-        obs[i, 3] = yd
-        obs[i, 4] = a
-        obs[i, 5] = ad
-        obs[i, 6] = b
-        obs[i, 7] = bd
-        obs[i, 8] = l
-        if task[OBSERVE_TIME] != 0.0:
-            obs[i, 9] = time_fraction(i, counts, task)
     return OK
 
 

@@ -18,11 +18,11 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast.crane2d import finish_row
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
     OK,
-    book,
     clip_action,
     forced,
     holding,
@@ -304,32 +304,9 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
             return i
         y[i, 0], y[i, 1], y[i, 2], y[i, 3] = x, xd, yy, yd
         y[i, 4], y[i, 5], y[i, 6], y[i, 7], y[i, 8] = a, ad, b, bd, phi
-        ex = x - target[i, 0]
-        ey = yy - target[i, 1]
-        angle = math.acos(min(max(ca * cb, -1.0), 1.0))
-        book(
-            i,
-            math.sqrt(ex * ex + ey * ey),
-            math.sqrt(xd * xd + yd * yd),
-            angle,
-            amplitude,
-            l,
-            counts,
-            episode,
-            task,
-            out,
+        finish_row(
+            i, x, xd, yy, yd, a, ad, b, bd, ca * cb, amplitude, l, target, counts, episode, task, out, obs
         )
-        obs[i, 0] = ex
-        obs[i, 1] = ey
-        obs[i, 2] = xd
-        obs[i, 3] = yd
-        obs[i, 4] = a
-        obs[i, 5] = ad
-        obs[i, 6] = b
-        obs[i, 7] = bd
-        obs[i, 8] = l
-        if task[OBSERVE_TIME] != 0.0:
-            obs[i, 9] = time_fraction(i, counts, task)
     return OK
 
 
