@@ -83,7 +83,9 @@ class FastStep:
         self.module = module
         self.kernel = module.step
         self.observe_kernel = module.observe
-        self.params = module.params_vector(core)
+        #: The parameter table the kernels read: one row shared by every crane, or one row
+        #: per crane (:meth:`vary`) where each has its own parameters.
+        self.params = module.params_vector(core)[None, :]
         self.task = np.zeros(len(TASK_FIELDS))
         self.out = np.zeros((len(OUT_FIELDS), core.n))
         self.bad = np.zeros(len(core.state_names))
@@ -116,6 +118,14 @@ class FastStep:
         self.module = importlib.import_module(state["module"])
         self.kernel, self.observe_kernel = self.module.step, self.module.observe
 
+    def vary(self, core: Any, rows: np.ndarray, cores: list[Any]) -> None:
+        """Give the cranes ``rows`` the parameters of the one-crane ``cores`` (one each, the
+        same plant with other parameters): the table grows to one row per crane."""
+        if self.params.shape[0] != core.n:
+            self.params = np.repeat(self.params, core.n, axis=0)
+        for row, one in zip(rows.tolist(), cores):
+            self.params[row] = self.module.params_vector(one)
+
     def resize_obs(self, core: Any) -> None:
         """(Re)allocate the observation buffer for the core's observation layout."""
         self.obs = np.zeros((core.n, len(core.observation_names)), dtype=np.float32)
@@ -143,6 +153,8 @@ class FastStep:
             )
         edges = [n * k // chunks for k in range(chunks + 1)]
         bads = [self.bad.copy() for _ in range(chunks)]
+        table = self.params
+        per_row = table.shape[0] > 1
         jobs = [
             _executor().submit(
                 self.kernel,
@@ -152,7 +164,7 @@ class FastStep:
                 c.external_force[lo:hi],
                 c.counts[:, lo:hi],
                 c.episode[:, lo:hi],
-                self.params,
+                table[lo:hi] if per_row else table,
                 self.task,
                 self.out[:, lo:hi],
                 self.obs[lo:hi],

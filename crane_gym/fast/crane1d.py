@@ -21,6 +21,7 @@ from crane_gym.fast.transfer import (
     clip_action,
     forced,
     holding,
+    row_params,
     time_fraction,
 )
 
@@ -113,9 +114,10 @@ def command(u: float, xd: float, hold: bool, pp: np.ndarray) -> float:
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def observe(y, target, counts, episode, pp, task, obs) -> None:
+def observe(y, target, counts, episode, params, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``)."""
     for i in range(y.shape[0]):
+        pp = row_params(params, i)
         obs[i, 0] = y[i, 0] - target[i, 0]
         obs[i, 1] = y[i, 1]
         obs[i, 2] = y[i, 2]
@@ -126,7 +128,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
+def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane: command, RK4, divergence check, bookkeeping
     (:func:`crane_gym.fast.transfer.book`) and observation. Returns
     :data:`~crane_gym.fast.transfer.OK`, ``BAD_ACTION`` (a non-finite action; nothing
@@ -136,14 +138,15 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     for i in range(n):
         if not abs(u[i, 0]) < math.inf:
             return BAD_ACTION
-    dt = pp[DT]
-    sub = int(pp[SUBSTEPS])
+    dt = params[0, DT]
+    sub = int(params[0, SUBSTEPS])
     h = dt / sub
     half = 0.5 * h
     w = h / 6.0
-    g, l = pp[G], pp[L]
-    omega2 = g / l
     for i in range(n):
+        pp = row_params(params, i)
+        g, l = pp[G], pp[L]
+        omega2 = g / l
         x, xd, th, thd = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
         fx, fz = force[i, 0], force[i, 2]
         pushed = forced(force, i)

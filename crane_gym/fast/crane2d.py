@@ -28,6 +28,7 @@ from crane_gym.fast.transfer import (
     clip_action,
     forced,
     holding,
+    row_params,
     time_fraction,
 )
 from crane_gym.models.crane2d import BETA_LIMIT
@@ -137,9 +138,10 @@ def amplitude_of(a: float, ad: float, b: float, bd: float, pp: np.ndarray) -> fl
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def observe(y, target, counts, episode, pp, task, obs) -> None:
+def observe(y, target, counts, episode, params, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``Crane2DPlant.observe``)."""
     for i in range(y.shape[0]):
+        pp = row_params(params, i)
         obs[i, 0] = y[i, 0] - target[i, 0]
         obs[i, 1] = y[i, 2] - target[i, 1]
         obs[i, 2] = y[i, 1]
@@ -177,7 +179,7 @@ def finish_row(i, x, xd, yy, yd, a, ad, b, bd, cos_ab, amplitude, l, target, cou
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
+def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane (``TransferCore.step_reference``): command, RK4,
     divergence check (not finite, or ``Crane2DPlant.out_of_model``: an amplitude of 90 deg
     or more, or ``|beta| >= BETA_LIMIT``), bookkeeping
@@ -193,13 +195,14 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     pushed = False
     for i in range(n):
         pushed |= forced(force, i)
-    dt = pp[DT]
-    sub = int(pp[SUBSTEPS])
+    dt = params[0, DT]
+    sub = int(params[0, SUBSTEPS])
     h = dt / sub
     half = 0.5 * h
     w = h / 6.0
-    l = pp[L]
     for i in range(n):
+        pp = row_params(params, i)
+        l = pp[L]
         x, xd, yy, yd = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
         a, ad, b, bd = y[i, 4], y[i, 5], y[i, 6], y[i, 7]
         fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]

@@ -26,6 +26,7 @@ from crane_gym.fast.transfer import (
     clip_action,
     forced,
     holding,
+    row_params,
     time_fraction,
 )
 from crane_gym.models.crane2d import BETA_LIMIT
@@ -209,9 +210,10 @@ def command(u: float, qd: float, hold: bool, tmax: float, pp: np.ndarray) -> flo
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def observe(y, target, counts, episode, pp, task, obs) -> None:
+def observe(y, target, counts, episode, params, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``Crane2DPlant.observe``)."""
     for i in range(y.shape[0]):
+        pp = row_params(params, i)
         obs[i, 0] = y[i, 0] - target[i, 0]
         obs[i, 1] = y[i, 2] - target[i, 1]
         obs[i, 2] = y[i, 1]
@@ -226,7 +228,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
+def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane: commands, RK4, divergence check
     (``Crane2DPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`)
     and observation (``TransferCore.step_reference``). Returns
@@ -237,13 +239,14 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     for i in range(n):
         if not ((abs(u[i, 0]) < math.inf) & (abs(u[i, 1]) < math.inf)):
             return BAD_ACTION
-    dt = pp[DT]
-    sub = int(pp[SUBSTEPS])
+    dt = params[0, DT]
+    sub = int(params[0, SUBSTEPS])
     h = dt / sub
     half = 0.5 * h
     w = h / 6.0
-    l, ls, g4 = pp[L], pp[SWING_LENGTH], 4.0 * pp[G]
     for i in range(n):
+        pp = row_params(params, i)
+        l, ls, g4 = pp[L], pp[SWING_LENGTH], 4.0 * pp[G]
         x, xd, yy, yd = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
         a, ad, b, bd, phi = y[i, 4], y[i, 5], y[i, 6], y[i, 7], y[i, 8]
         fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]

@@ -28,7 +28,16 @@ import math
 import numpy as np
 from numba import njit
 
-from crane_gym.fast.transfer import BAD_ACTION, OBSERVE_TIME, OK, book, clip_action, forced, time_fraction
+from crane_gym.fast.transfer import (
+    BAD_ACTION,
+    OBSERVE_TIME,
+    OK,
+    book,
+    clip_action,
+    forced,
+    row_params,
+    time_fraction,
+)
 from crane_gym.models import crane2d
 from crane_gym.models.drives import AccelerationDrive, HoistDrive, ServoDrive
 
@@ -191,7 +200,7 @@ def amplitude_of(th: float, thd: float, l: float, g: float) -> float:
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def observe(y, target, counts, episode, pp, task, obs) -> None:
+def observe(y, target, counts, episode, params, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``HoistPlant.observe``)."""
     for i in range(y.shape[0]):
         obs[i, 0] = y[i, 0] - target[i, 0]
@@ -206,7 +215,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
+def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane: commands, RK4, divergence check
     (``HoistPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`) and
     observation (``TransferCore.step_reference``). Returns
@@ -217,13 +226,14 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     for i in range(n):
         if not (abs(u[i, 0]) < math.inf and abs(u[i, 1]) < math.inf):
             return BAD_ACTION
-    dt = pp[DT]
-    sub = int(pp[SUBSTEPS])
+    dt = params[0, DT]
+    sub = int(params[0, SUBSTEPS])
     h = dt / sub
     half = 0.5 * h
     w = h / 6.0
-    g = pp[G]
     for i in range(n):
+        pp = row_params(params, i)
+        g = pp[G]
         x, xd, th, thd, l, ld = y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5]
         fx, fz = force[i, 0], force[i, 2]
         pushed = forced(force, i)

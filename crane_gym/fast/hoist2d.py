@@ -46,7 +46,16 @@ from crane_gym.fast.hoist import (
     supports,
     trolley_command,
 )
-from crane_gym.fast.transfer import BAD_ACTION, OBSERVE_TIME, OK, book, clip_action, forced, time_fraction
+from crane_gym.fast.transfer import (
+    BAD_ACTION,
+    OBSERVE_TIME,
+    OK,
+    book,
+    clip_action,
+    forced,
+    row_params,
+    time_fraction,
+)
 
 __all__ = ["PARAM_FIELDS", "observe", "params_vector", "step", "supports"]
 
@@ -92,7 +101,7 @@ def derivative(
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def observe(y, target, counts, episode, pp, task, obs) -> None:
+def observe(y, target, counts, episode, params, task, obs) -> None:
     """Observations of every crane (``TransferCore.observe``, ``Hoist2DPlant.observe``)."""
     for i in range(y.shape[0]):
         obs[i, 0] = y[i, 0] - target[i, 0]
@@ -111,7 +120,7 @@ def observe(y, target, counts, episode, pp, task, obs) -> None:
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
+def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane: commands, RK4, divergence check
     (``Hoist2DPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`) and
     observation (``TransferCore.step_reference``). Returns
@@ -122,13 +131,14 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     for i in range(n):
         if not (abs(u[i, 0]) < math.inf and abs(u[i, 1]) < math.inf and abs(u[i, 2]) < math.inf):
             return BAD_ACTION
-    dt = pp[DT]
-    sub = int(pp[SUBSTEPS])
+    dt = params[0, DT]
+    sub = int(params[0, SUBSTEPS])
     h = dt / sub
     half = 0.5 * h
     w = h / 6.0
-    g = pp[G]
     for i in range(n):
+        pp = row_params(params, i)
+        g = pp[G]
         x, xd, yy, yd = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
         a, ad, b, bd = y[i, 4], y[i, 5], y[i, 6], y[i, 7]
         l, ld = y[i, 8], y[i, 9]

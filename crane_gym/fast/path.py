@@ -26,6 +26,7 @@ from crane_gym.fast.transfer import (
     clip_action,
     forced,
     holding,
+    row_params,
     time_fraction,
     time_left,
 )
@@ -155,16 +156,17 @@ def observe_row(i, z, zd, a, ad, b, bd, target, counts, episode, pp, task, obs) 
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def observe(y, target, counts, episode, pp, task, obs) -> None:
+def observe(y, target, counts, episode, params, task, obs) -> None:
     """Observations of every rig (``TransferCore.observe``)."""
     for i in range(y.shape[0]):
+        pp = row_params(params, i)
         observe_row(
             i, y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5], target, counts, episode, pp, task, obs
         )
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
+def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every rig: command, RK4, divergence check
     (``PathPlant.out_of_model``), bookkeeping (:func:`crane_gym.fast.transfer.book`) and
     observation (``TransferCore.step_reference``). Returns
@@ -175,13 +177,14 @@ def step(y, target, u, force, counts, episode, pp, task, out, obs, bad) -> int:
     for i in range(n):
         if not abs(u[i, 0]) < math.inf:
             return BAD_ACTION
-    dt = pp[DT]
-    sub = int(pp[SUBSTEPS])
+    dt = params[0, DT]
+    sub = int(params[0, SUBSTEPS])
     h = dt / sub
     half = 0.5 * h
     w = h / 6.0
-    R_, g = pp[R], pp[G]
     for i in range(n):
+        pp = row_params(params, i)
+        R_, g = pp[R], pp[G]
         z, zd, a, ad, b, bd = y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5]
         fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]
         pushed = forced(force, i)

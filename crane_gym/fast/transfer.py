@@ -106,6 +106,13 @@ def forced(force: np.ndarray, i: int) -> bool:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def row_params(params: np.ndarray, i: int) -> np.ndarray:
+    """Crane ``i``'s parameter vector: ``params`` holds one row for every crane, or one row
+    per crane where the parameters differ between them (randomized per episode)."""
+    return params[i] if params.shape[0] > 1 else params[0]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def clip_action(u: float) -> float:
     """An action saturated to [-1, 1] (``np.clip``)."""
     return min(max(u, -1.0), 1.0)
