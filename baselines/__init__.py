@@ -1,7 +1,12 @@
 """Classical crane controllers as policies with Stable-Baselines3's ``predict()``.
 
-``baselines.make(name, env, **options)`` builds one from the env's parameters (or from
-``nominal=`` overrides, for model-mismatch studies). Names that fit several cranes build
+``baselines.make(name, env, **options)`` builds one from the env's nominal parameters
+(``env.unwrapped.nominal_params``; or from ``nominal=`` overrides, for model-mismatch
+studies), never from the true ones an env's ``conditions`` draw, and it reads only the
+observation. Where the conditions draw the rope length of a 1D or 2D crane, or measure it
+with an error, the controller is redesigned at each episode's start on the rope length
+the observation shows (:class:`baselines.measured.MeasuredRopeLength`), as a crane's
+drive knows the hook's height from its hoist encoder. Names that fit several cranes build
 the version for the env given: on ``CraneGym/Crane1D-v0`` (and its flexible-rope
 variant) the 1D controller, on ``CraneGym/Crane2D-v0`` and ``CraneGym/HoistCrane-v0`` the
 multi-axis one. A controller whose method does not cover the env raises ``ValueError``
@@ -44,6 +49,7 @@ from baselines.anti_swing import AntiSwingController
 from baselines.axis_lqr import AxisLQR
 from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
+from baselines.measured import MeasuredRopeLength
 from baselines.open_loop import PlannedTransfer
 from baselines.partial_state_feedback import PartialStateFeedback
 from baselines.residual_vibration import ResidualVibrationInput
@@ -77,7 +83,7 @@ def _shaped(shaper: str | None, cruise_fraction: float = 1.0) -> Callable[..., A
 
     def build(env: Any, **options: Any) -> Any:
         if cruise_fraction != 1.0:
-            options.setdefault("cruise_speed", cruise_fraction * env.unwrapped.params.max_speed)
+            options.setdefault("cruise_speed", cruise_fraction * env.unwrapped.nominal_params.max_speed)
         cls = PlannedTransfer if _is_1d(env) else ShapedTransfer
         return cls(env, shaper=shaper, **options)
 
@@ -152,9 +158,24 @@ def make(name: str, env: Any, **options: Any) -> Any:
         raise ValueError(f"unknown controller {name!r}; allowed: {', '.join(REGISTRY)}")
     check_unchanged_spaces(env, f"controller {name!r}")
     try:
+        if _rope_length_unknown(env, options):
+            return MeasuredRopeLength(REGISTRY[name], env, **options)
         return REGISTRY[name](env, **options)
     except TypeError as exc:
         raise ValueError(f"bad options for controller {name!r}: {exc}") from None
+
+
+def _rope_length_unknown(env: Any, options: dict[str, Any]) -> bool:
+    """Whether the rope length of the env's crane is a parameter the conditions draw or
+    measure with an error (so the controller must take it from the observation at each
+    start, :class:`baselines.measured.MeasuredRopeLength`), and the user did not fix the
+    design's own."""
+    base = env.unwrapped
+    spec = getattr(base, "conditions", None)
+    if spec is None or crane_kind(env) not in ("1d", "2d") or "rope_length" in (options.get("nominal") or {}):
+        return False
+    measured_badly = spec.sensor is not None and spec.sensor.rope_length_error > 0
+    return ("rope_length" in spec.randomize or measured_badly) and "rope_length" in base.observation_names
 
 
 __all__ = ["REGISTRY", "PlannedTransfer", "ShapedTransfer", "make"]

@@ -153,7 +153,7 @@ class AntiSwingController(Policy):
             raise ValueError(
                 f"anti_swing commands the trolley speed and needs actuator='velocity', got {base.actuator!r}"
             )
-        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.dt = float(base.dt)
         self._obs = trolley_index(env)[0]
         if self.dt > self.design.period / 8:

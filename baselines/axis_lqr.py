@@ -45,7 +45,7 @@ class AxisLQR(Policy):
     def __init__(self, env: Any, nominal: dict[str, Any] | None = None, lengths: int = 12) -> None:
         base = env.unwrapped
         name, self.hoisting, self.axes = axis_layout(env, "AxisLQR", "Crane2D or HoistCrane")
-        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.dt = base.dt
         self._trolley = trolley_index(env)
         self._hoist = hoist_index(env, self.hoisting)

@@ -112,7 +112,7 @@ class LQRController(Policy):
         govern: bool = True,
     ) -> None:
         base = env.unwrapped
-        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.drive = Crane1DPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
         self._obs = trolley_index(env)[0]

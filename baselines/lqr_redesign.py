@@ -317,7 +317,7 @@ class LQRDigitalRedesign(Policy):
         _check_choice("design_model", design_model, DESIGN_MODELS)
         if reference is not None and not callable(reference):
             raise ValueError(f"reference must be a callable t -> offset [m] or None, got {reference!r}")
-        self.params: CraneParams = base.params.replace(**nominal) if nominal else base.params
+        self.params: CraneParams = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.plant = crane1d.Crane1DPlant(self.params)
         self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = float(base.dt)

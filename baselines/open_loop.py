@@ -48,7 +48,7 @@ class PlannedTransfer(Policy):
         tracking_bandwidth: float | None = None,
     ) -> None:
         base = env.unwrapped
-        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.plant = Crane1DPlant(self.design)
         self.drive = self.plant.make_drives(base.actuator)[0]
         self.dt = base.dt

@@ -120,7 +120,7 @@ class PartialStateFeedback(Policy):
         feedback: bool = True,
     ) -> None:
         base = env.unwrapped
-        if base.actuator != "torque" or not isinstance(base.params, gantry.GantryCraneParams):
+        if base.actuator != "torque" or not isinstance(base.nominal_params, gantry.GantryCraneParams):
             raise ValueError(
                 "partial_state_feedback needs Crane2D with preset='paper002' and actuator='torque', "
                 f"got actuator {base.actuator!r}"
@@ -128,7 +128,7 @@ class PartialStateFeedback(Policy):
         for name, value in (("accel_time", accel_time), ("cruise_time", cruise_time), ("q_period", q_period)):
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0 s, got {value!r}")
-        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.dt = base.dt
         obs_index = trolley_index(env)
         self._errors, self._swing = obs_index[:, 0], obs_index[:, 2:].ravel()

@@ -458,7 +458,7 @@ class ResidualVibrationInput(Policy):
         self.kind = kind
         names = ("time_left",) if kind == "path" else ("position_error", "rope_length", "length_error")
         self._obs = observation_index(env, *names)
-        self.params = base.params.replace(**nominal) if nominal else base.params
+        self.params = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.dt = base.dt
         self.iterations, self.relinearize, self.jacobian = iterations, relinearize, jacobian
         self.move_time = move_time

@@ -148,7 +148,7 @@ class ShapedTransfer(Policy):
         drive, self.hoisting, self.axes = axis_layout(env, "ShapedTransfer", cranes)
         if shaper is not None and shaper not in SHAPER_DESIGNS:
             raise ValueError(f"unknown shaper {shaper!r}; allowed: None, {', '.join(SHAPER_DESIGNS)}")
-        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.drive = drive
         # The design model's drives: every axis's inverse comes from them.
         self.drives = type(base.plant)(self.design).make_drives(drive)

@@ -235,7 +235,7 @@ class TimeOptimalTransfer(Policy):
 
     def __init__(self, env: Any, nominal: dict[str, Any] | None = None) -> None:
         base = env.unwrapped
-        self.design = base.params.replace(**nominal) if nominal else base.params
+        self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.drive = Crane1DPlant(self.design).make_drives(base.actuator)[0]
         self.dt = base.dt
         self._obs = trolley_index(env)[0]

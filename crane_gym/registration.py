@@ -16,11 +16,13 @@ import gymnasium as gym
 
 class EnvEntry(NamedTuple):
     """Where a crane env lives: its module under :mod:`crane_gym.envs`, its class name stem
-    (``<stem>Env``, ``<stem>VectorEnv``) and its core factory (``module:function``)."""
+    (``<stem>Env``, ``<stem>VectorEnv``), its core factory (``module:function``) and the
+    arguments the id fixes (``None``: none)."""
 
     module: str
     stem: str
     factory: str
+    kwargs: dict[str, Any] | None = None
 
 
 ENVS: dict[str, EnvEntry] = {
@@ -33,6 +35,26 @@ ENVS: dict[str, EnvEntry] = {
     "CraneGym/Crane1DFlexible-v0": EnvEntry(
         "flexible", "Crane1DFlexible", "crane_gym.envs.factories:crane1d_flexible"
     ),
+    # The robust suite (crane_gym.conditions.robust): the same cranes under real operating
+    # conditions; the 1D crane on its force drive, where the payload's mass changes the motion.
+    "CraneGym/Crane1DRobust-v0": EnvEntry(
+        "crane1d",
+        "Crane1D",
+        "crane_gym.envs.factories:crane1d",
+        {"actuator": "force", "conditions": "robust"},
+    ),
+    "CraneGym/Crane2DRobust-v0": EnvEntry(
+        "crane2d", "Crane2D", "crane_gym.envs.factories:crane2d", {"conditions": "robust"}
+    ),
+    "CraneGym/HoistCraneRobust-v0": EnvEntry(
+        "hoist_crane", "HoistCrane", "crane_gym.envs.factories:hoist_crane", {"conditions": "robust"}
+    ),
+}
+#: The robust suite's ids, each beside its nominal id.
+ROBUST_IDS = {
+    "CraneGym/Crane1D-v0": "CraneGym/Crane1DRobust-v0",
+    "CraneGym/Crane2D-v0": "CraneGym/Crane2DRobust-v0",
+    "CraneGym/HoistCrane-v0": "CraneGym/HoistCraneRobust-v0",
 }
 ENV_IDS = tuple(ENVS)
 
@@ -56,4 +78,5 @@ def register_envs() -> None:
                 id=env_id,
                 entry_point=partial(make_limited, f"crane_gym.envs.{entry.module}:{entry.stem}Env"),
                 vector_entry_point=f"crane_gym.envs.{entry.module}:{entry.stem}VectorEnv",
+                kwargs=dict(entry.kwargs or {}),
             )

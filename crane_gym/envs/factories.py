@@ -181,8 +181,10 @@ def build_core(factory: Any, num: int, kwargs: dict[str, Any]) -> TransferCore:
     """``factory(num, **kwargs)``, with the env-level options taken out of ``kwargs`` and
     applied to the core: ``observe_time`` (append the time left to the observation) and
     ``fast`` (``False``: step the numpy reference instead of the compiled kernels,
-    :mod:`crane_gym.fast`)."""
+    :mod:`crane_gym.fast`) and ``conditions`` (the operating conditions,
+    :mod:`crane_gym.conditions`: a dict, or the name of a documented set)."""
     kwargs = dict(kwargs)
+    conditions = kwargs.pop("conditions", None)
     options = {name: kwargs.pop(name, default) for name, default in (("observe_time", False), ("fast", True))}
     for name, value in options.items():
         if not isinstance(value, (bool, np.bool_)):
@@ -192,4 +194,6 @@ def build_core(factory: Any, num: int, kwargs: dict[str, Any]) -> TransferCore:
         core.fast = None
     if options["observe_time"]:
         core.observe_time()
+    if conditions is not None:
+        core.set_conditions(conditions)
     return core

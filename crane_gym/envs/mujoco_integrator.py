@@ -111,7 +111,11 @@ class MujocoIntegrator:
         """States after one control period from ``state`` (n, k) under the held command
         and external force."""
         out = np.empty_like(state)
+        nominal = (self.model, self.data, self.plant)
+        varied = getattr(core, "conditions", None) is not None and core.conditions.plants is not None
         for i in range(state.shape[0]):
+            if varied:
+                self.model, self.data, self.plant = self._row_model(i, core.row_plant(i), core)
             for refine in REFINEMENTS:
                 if self._period(state[i], command[i], None if force is None else force[i], refine):
                     out[i] = self.plant.from_mujoco(self.data, self)
@@ -121,7 +125,18 @@ class MujocoIntegrator:
                 # the crane did not teleport there, the simulation failed.
                 out[i] = np.nan
                 self.unstable = True
+        self.model, self.data, self.plant = nominal
         return out
+
+    def _row_model(self, i: int, plant: Any, core: Any) -> tuple[Any, Any, Any]:
+        """The model of crane ``i``'s own plant (its parameters drawn per episode), built
+        once per plant."""
+        cache = self.__dict__.setdefault("_rows", {})
+        entry = cache.get(i)
+        if entry is None or entry[2] is not plant:
+            model = mujoco.MjModel.from_xml_string(plant.mjcf(core.drives, core.dt / core.substeps))
+            entry = cache[i] = (model, mujoco.MjData(model), plant)
+        return entry
 
     def _period(self, state: NDArray, command: NDArray, force: NDArray | None, refine: int) -> bool:
         """One crane's control period in steps ``refine`` times shorter than the model's;

@@ -5,7 +5,8 @@ function of :mod:`crane_gym.envs.factories`) and writes the docstring.
 The public face controllers and trainers use, on the unwrapped env: ``plant`` (the crane's
 equations, :mod:`crane_gym.models`), ``drives`` (one :class:`~crane_gym.models.drives.Drive`
 per driven coordinate), ``observation_names`` (the observation's layout, to index it by
-name), ``params`` and ``nominal_params`` (the parameters; the same today), ``dt``,
+name), ``params`` (the true parameters, drawn per episode under ``conditions``) and
+``nominal_params`` (what a designer knows), ``conditions``, ``dt``,
 ``substeps``, ``actuator`` (the drive's name), ``task``, ``backend`` and ``core`` (the batched
 core itself).
 """
@@ -78,17 +79,24 @@ class CoreFace:
     @property
     def observation_names(self) -> tuple[str, ...]:
         """Names of the observation's entries, in order."""
-        return self._core.observation_names
+        return self._core.observed_names
 
     @property
     def params(self):
-        """The crane's physical parameters."""
-        return self._core.params
+        """The crane's true physical parameters: with ``conditions`` that randomize them, the
+        present episode's draw (a vector env: a tuple, one per sub-env)."""
+        return self._core.true_params
 
     @property
     def nominal_params(self):
         """The parameters a designer knows (what controllers are designed on)."""
         return self._core.params
+
+    @property
+    def conditions(self):
+        """The operating conditions (:class:`crane_gym.conditions.Conditions`), or ``None``."""
+        layer = self._core.conditions
+        return None if layer is None else layer.spec
 
     @property
     def dt(self) -> float:
@@ -270,7 +278,7 @@ class TransferVectorEnv(CoreFace, VectorEnv):
         core = self._core
         tasks = core.reset_rows(rows, [self._rngs[i] for i in rows], options)
         info: dict[str, Any] = {"task": tasks} if tasks else {}
-        info.update(core.signals_of(core.state[rows], core.target[rows], core.steps[rows]))
+        info.update(core.signals_of(core.state[rows], core.target[rows], core.steps[rows], rows=rows))
         return info
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -302,7 +310,13 @@ class TransferVectorEnv(CoreFace, VectorEnv):
             reset_info = self._reset_rows(rows, None) if rows.size else {}
             # The reset sub-envs sit out this step: their fresh start is what they return.
             held = (core.state[rows].copy(), core.settled_steps[rows].copy(), core.phi[rows].copy())
-            reward, terminated, truncated, info = core.step(u)
+            if core.conditions is not None:
+                core.conditions.idle = rows
+            try:
+                reward, terminated, truncated, info = core.step(u)
+            finally:
+                if core.conditions is not None:
+                    core.conditions.idle = rows[:0]
             if rows.size:
                 core.state[rows], core.settled_steps[rows], core.phi[rows] = held
                 core.steps[rows] = 0

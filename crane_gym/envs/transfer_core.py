@@ -73,6 +73,23 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     return np.clip(a, -1.0, 1.0)
 
 
+def check_swing_change(plant: Plant, drives: tuple[Drive, ...], task: TransferTask, dt: float) -> None:
+    """Refuse drives that could carry a swing from below the swing limit past the model's
+    90 deg within one period (a limit lifted above the default is the user's own margin to
+    keep)."""
+    jump = plant.period_swing_change(drives, dt)
+    if not jump < math.pi / 2 - min(task.swing_limit, DEFAULT_SWING_LIMIT):
+        raise ValueError(
+            f"{type(plant).__name__} with the {drives[0].name} drive can change the swing amplitude "
+            f"by up to {math.degrees(jump):.3g} deg within one control period of dt={dt} s, so a swing "
+            f"below the swing limit ({math.degrees(min(task.swing_limit, DEFAULT_SWING_LIMIT)):.3g} "
+            f"deg) could pass the model's 90 deg before the limit ends the episode: lower the drive's "
+            f"limits (max_accel, "
+            f"max_force or max_speed, or a slower servo_time_constant), shorten dt, or lower the "
+            f"task's swing_limit"
+        )
+
+
 def crane_kind(env: Any) -> str:
     """Crane family of a crane-gym env (or wrapper of one): ``"1d"`` (Crane1D and its
     flexible-rope variant), ``"2d"`` (Crane2D), ``"hoist"`` (HoistCrane, one or two axes) or
@@ -179,19 +196,7 @@ class TransferCore:
                     f"pivot_damping and servo_time_constant, or shorten dt"
                 )
         dt, substeps = check_period(dt, substeps)
-        # A drive must not carry a swing from below the limit past the model's 90 deg within
-        # one period; a limit lifted above the default is the user's own margin to keep.
-        jump = plant.period_swing_change(drives, dt)
-        if not jump < math.pi / 2 - min(task.swing_limit, DEFAULT_SWING_LIMIT):
-            raise ValueError(
-                f"{type(plant).__name__} with the {drives[0].name} drive can change the swing amplitude "
-                f"by up to {math.degrees(jump):.3g} deg within one control period of dt={dt} s, so a swing "
-                f"below the swing limit ({math.degrees(min(task.swing_limit, DEFAULT_SWING_LIMIT)):.3g} "
-                f"deg) could pass the model's 90 deg before the limit ends the episode: lower the drive's "
-                f"limits (max_accel, "
-                f"max_force or max_speed, or a slower servo_time_constant), shorten dt, or lower the "
-                f"task's swing_limit"
-            )
+        check_swing_change(plant, drives, task, dt)
         self.plant = plant
         self.drives = drives
         self.params = plant.params
@@ -219,21 +224,85 @@ class TransferCore:
         self.external_force = np.zeros((n, 3))
         self._force_driven = drives[0].kind == "force"
         self._uniform = same_drive(drives)
+        #: The operating conditions (:class:`crane_gym.conditions.ConditionsLayer`), or
+        #: ``None``: the nominal plant, no disturbance, the true state observed.
+        self.conditions: Any = None
         self.integrator = make_integrator(integrator) if isinstance(integrator, str) else integrator
         self.backend = getattr(self.integrator, "name", type(self.integrator).__name__)
         self.integrator.attach(self)
-        bounds = dict(zip(self.observation_names, self.observation_bounds().tolist()))
-        #: The potential's floor (:func:`crane_gym.reward.potential_floor`): where an
-        #: episode ended by the swing or the travel limit leaves it.
-        self.potential_floor = potential_floor(
-            task.max_distance, bounds["rope_length"], self.params.max_speed
-        )
+        self._set_floor()
         #: The compiled step (:class:`crane_gym.fast.FastStep`), or ``None`` where the
         #: core steps the numpy reference.
         self.fast: FastStep | None = None
         module = kernel_module(self) if fast and self.backend == "analytic" else None
         if module is not None:
             self.fast = FastStep(self, module)
+
+    def _set_floor(self) -> None:
+        bounds = dict(zip(self.observation_names, self.observation_bounds(full=True).tolist()))
+        #: The potential's floor (:func:`crane_gym.reward.potential_floor`): where an
+        #: episode ended by the swing or the travel limit leaves it.
+        self.potential_floor = potential_floor(
+            self.task.max_distance, bounds["rope_length"], self.params.max_speed
+        )
+
+    def set_conditions(self, spec: Any) -> None:
+        """Apply operating conditions (a ``conditions`` argument,
+        :func:`crane_gym.conditions.parse_conditions`) to a core that has not been reset:
+        the substeps, the drive check and the observation bounds then cover every randomized
+        parameter's range, and the observation is what the sensor shows."""
+        from crane_gym.conditions import ConditionsLayer, parse_conditions
+
+        spec = parse_conditions(spec, self.plant)
+        if spec is None or spec.empty:
+            self.conditions = None
+            return
+        layer = ConditionsLayer(spec, self)
+        if spec.randomize:
+            for corner in layer.corners:
+                check_swing_change(corner, self.drives, self.task, self.dt)
+            if not self.substeps_given:
+                rate = max(d.rate for d in self.drives)
+                shortest = max(c.default_substeps(self.dt) for c in layer.corners)
+                needed = max(shortest, substeps_for(self.dt, 0.0, rate))
+                if needed > self.substeps:
+                    self.substeps = needed
+                    self.integrator.attach(self)
+                    if self.fast is not None:
+                        self.fast = FastStep(self, self.fast.module)
+        self.conditions = layer
+        self._set_floor()
+        layer.high = self.observation_bounds(full=True)
+        if self.fast is not None:
+            self.fast = FastStep(self, self.fast.module)
+
+    def truth(self, rows: Any = None) -> Any:
+        """The true plant of the cranes ``rows`` (all by default): :attr:`plant` itself unless
+        the conditions randomize its parameters (:class:`~crane_gym.models.plant.RowPlants`)."""
+        if self.conditions is None or self.conditions.plants is None:
+            return self.plant
+        return self.conditions.truth_plant(rows)
+
+    def row_plant(self, i: int) -> Plant:
+        """Crane ``i``'s true plant."""
+        if self.conditions is None or self.conditions.plants is None:
+            return self.plant
+        return self.conditions.plants[i]
+
+    @property
+    def observed_names(self) -> tuple[str, ...]:
+        """Names of what :meth:`observe` returns (the conditions' ``observe`` choice, else
+        :attr:`observation_names`)."""
+        return self.observation_names if self.conditions is None else self.conditions.names
+
+    @property
+    def true_params(self) -> Any:
+        """The true parameters: of the one crane (a one-crane core), else a tuple with each
+        crane's; :attr:`params` (the nominal ones) where nothing is randomized."""
+        if self.conditions is None or self.conditions.plants is None:
+            return self.params
+        values = tuple(p.params for p in self.conditions.plants)
+        return values[0] if self.n == 1 else values
 
     # Views of the rows of ``counts`` and ``episode`` (properties, so that a pickled and
     # restored core keeps them the rows of one array).
@@ -299,10 +368,11 @@ class TransferCore:
     def derivative(self, y: NDArray, command: NDArray, force: NDArray | None = None) -> NDArray:
         """State derivative in states ``y`` under the held ``command`` and external force."""
         drive = self._uniform
+        plant = self.truth()
         if drive is None or self._force_driven:
-            return self.plant.derivative_driven(y, command, self.drives, force)
+            return plant.derivative_driven(y, command, self.drives, force)
         # Identical axes step as one array.
-        return self.plant.derivative(y, drive.acceleration(self.plant.driven(y)[1], command), force)
+        return plant.derivative(y, drive.acceleration(self.plant.driven(y)[1], command), force)
 
     def _force(self) -> NDArray | None:
         return self.external_force if self.external_force.any() else None
@@ -322,11 +392,11 @@ class TransferCore:
 
     def swing_amplitude(self) -> NDArray:
         """Swing amplitude, shape (n,) [rad]."""
-        return self.plant.swing_amplitude(self.state)
+        return self.truth().swing_amplitude(self.state)
 
     def rope_length(self) -> NDArray:
         """Rope length, shape (n,) [m]."""
-        return self.plant.rope_length(self.state)
+        return self.truth().rope_length(self.state)
 
     def position_error(self) -> NDArray[np.float64]:
         """Distance to the target [m]."""
@@ -336,10 +406,19 @@ class TransferCore:
         """Largest speed of a driven coordinate reachable within the time limit [m/s]."""
         return self.plant.speed_bound(self.drives, self.task.time_limit)
 
-    def observation_bounds(self) -> NDArray:
-        """Bounds ``high`` (``low = -high``) that no observation can exceed, shape (obs,)."""
-        high = self.plant.observation_bounds(self.drives, self.task, self.dt)
-        return np.append(high, 1.0) if self.observes_time else high
+    def observation_bounds(self, full: bool = False) -> NDArray:
+        """Bounds ``high`` (``low = -high``) that no observation can exceed, shape (obs,):
+        of every randomized plant (the corners of the ranges); of what :meth:`observe`
+        returns, or (``full``) of the whole layout :attr:`observation_names`; widened by
+        the sensor's margin (:attr:`crane_gym.conditions.ConditionsLayer.margin`)."""
+        plants = [self.plant] if self.conditions is None else self.conditions.corners
+        high = np.max([p.observation_bounds(self.drives, self.task, self.dt) for p in plants], axis=0)
+        if self.observes_time:
+            high = np.append(high, 1.0)
+        if self.conditions is not None:
+            high = high + self.conditions.margin  # what a sensor's error may add
+        select = None if self.conditions is None or full else self.conditions.select
+        return high if select is None else high[select]
 
     def observe_time(self) -> None:
         """Append ``time_left``, the fraction of the time limit still left (1 at reset, 0 at
@@ -352,19 +431,32 @@ class TransferCore:
                 self.fast.resize_obs(self)
 
     def observe(self) -> NDArray[np.float32]:
-        """Observations, shape (n, obs), layout :attr:`observation_names`."""
+        """Observations, shape (n, obs), layout :attr:`observed_names`: the true state's
+        (:meth:`true_observation`), or what the conditions' sensor shows."""
+        if self.conditions is not None:
+            return self.conditions.observation()
+        return self.true_observation()
+
+    def true_observation(self, rows: Any = None) -> NDArray[np.float32]:
+        """Observations of the true state, layout :attr:`observation_names`, of the cranes
+        ``rows`` (all by default)."""
         if self.fast is not None:
-            return self.fast.observe(self).copy()
-        time_left = np.maximum(self.hold_time - self.steps * self.dt, 0.0)
-        obs = self.plant.observe(self.state, self.error_vector(), time_left)
+            obs = self.fast.observe(self)
+            return obs.copy() if rows is None else obs[rows]
+        rows = slice(None) if rows is None else rows
+        state = self.state[rows]
+        time_left = np.maximum(self.hold_time[rows] - self.steps[rows] * self.dt, 0.0)
+        obs = self.truth(None if isinstance(rows, slice) else rows).observe(
+            state, self.plant.error(state, self.target[rows]), time_left
+        )
         if self.observes_time:
-            obs = np.column_stack([obs, 1.0 - self.steps / self.max_steps])
+            obs = np.column_stack([obs, 1.0 - self.steps[rows] / self.max_steps])
         return obs.astype(np.float32)
 
     def state_dict(self, i: int) -> dict[str, float]:
         """Physical state of crane ``i`` by name, SI units, ``z`` up from the pivot."""
         out = {"time": float(self.steps[i] * self.dt)}
-        out.update(self.plant.state_dict(self.state[i], self.target[i]))
+        out.update(self.row_plant(i).state_dict(self.state[i], self.target[i]))
         if math.isfinite(self.hold_time[i]):
             out["move_time"] = float(self.hold_time[i])
         return out
@@ -376,10 +468,16 @@ class TransferCore:
         return self.signals_of(self.state, self.target, self.steps, amplitude)
 
     def signals_of(
-        self, state: NDArray, target: NDArray, steps: NDArray, amplitude: NDArray | None = None
+        self,
+        state: NDArray,
+        target: NDArray,
+        steps: NDArray,
+        amplitude: NDArray | None = None,
+        rows: Any = None,
     ) -> dict[str, NDArray]:
-        """:meth:`signals` of the given states, targets and step counts (some cranes' rows)."""
-        plant = self.plant
+        """:meth:`signals` of the given states, targets and step counts of the cranes
+        ``rows`` (all by default)."""
+        plant = self.truth(rows)
         return {
             "time": steps * self.dt,
             "position_error": np.linalg.norm(plant.error(state, target), axis=1),
@@ -396,8 +494,10 @@ class TransferCore:
     def reset_one(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
         """Start a new transfer for crane ``i``; returns the task drawn."""
         task = self.task.sample(rng, options)
-        self._start(np.array([i]), {k: np.array([v]) for k, v in task.items()}, [task])
-        return task
+        rows = np.array([i])
+        drawn = self.conditions.reset_rows(self, rows, [rng]) if self.conditions is not None else {}
+        self._start(rows, {k: np.array([v]) for k, v in task.items()}, [task])
+        return {**task, **{k: v[0].item() for k, v in drawn.items()}}
 
     def reset_rows(
         self, rows: NDArray, rngs: list[np.random.Generator], options: dict[str, Any] | None
@@ -424,12 +524,14 @@ class TransferCore:
             columns = {k: np.array([t[k] for t in tasks]) for k in tasks[0]}
         else:
             columns = self.task.sample_rows(rngs)
+        drawn = self.conditions.reset_rows(self, rows, rngs) if self.conditions is not None else {}
         self._start(rows, columns)
-        return columns
+        return {**columns, **drawn}
 
     def _start(self, rows: NDArray, columns: dict[str, NDArray], tasks: list | None = None) -> None:
-        state, target = self.plant.start_rows(columns)
-        amplitude = self.plant.swing_amplitude(state)
+        plant = self.truth(rows)
+        state, target = plant.start_rows(columns)
+        amplitude = plant.swing_amplitude(state)
         bad = np.flatnonzero(~(amplitude < self.task.swing_limit))
         if bad.size:
             k, amp = int(bad[0]), float(amplitude[bad[0]])
@@ -442,12 +544,14 @@ class TransferCore:
         self.state[rows], self.target[rows] = state, target
         self.hold_time[rows] = columns.get("move_time", np.inf)
         self.steps[rows] = 0
-        sig = self.signals_of(state, target, self.steps[rows], amplitude)
+        sig = self.signals_of(state, target, self.steps[rows], amplitude, rows)
         settled = self.task.in_settled_set(
             sig["position_error"], sig["trolley_speed"], sig["swing_amplitude"]
         )
         self.settled_steps[rows] = np.where(settled, 0, -1)
-        self.phi[rows] = self._potential(sig, self.plant.rope_length(state))
+        self.phi[rows] = self._potential(sig, plant.rope_length(state))
+        if self.conditions is not None:
+            self.conditions.start_rows(rows, self.true_observation(rows))
 
     def _update_settling(self, idx: NDArray[np.int64], sig: dict[str, NDArray]) -> None:
         settled = self.task.in_settled_set(
@@ -472,12 +576,20 @@ class TransferCore:
             the model's range in one step (the swing limit lies well inside it), or that
             MuJoCo found unstable.
         """
+        cond = self.conditions
+        if cond is not None:
+            u = cond.before_step(self, u)
         if self.fast is None:
-            return self.step_reference(u)
+            result = self.step_reference(u)
+            if cond is not None:
+                cond.after_step(self.true_observation())
+            return result
         fast = self.fast
         code = fast(self, u)
         if code != OK:
             self._fast_failed(code, u)
+        if cond is not None:
+            cond.after_step(fast.obs)
         out = fast.out
         terminated, truncated = out[1] != 0.0, out[2] != 0.0
         info = {name: out[k].copy() for k, name in enumerate(OUT_FIELDS) if k > 3}
@@ -491,8 +603,8 @@ class TransferCore:
         returns it: observation, reward, terminated, truncated and info of plain Python
         values."""
         fast = self.fast
-        if fast is None:
-            reward, terminated, truncated, info = self.step_reference(u)
+        if fast is None or self.conditions is not None:
+            reward, terminated, truncated, info = self.step(u)
             info = {k: (v[0].item() if isinstance(v[0], np.generic) else v[0]) for k, v in info.items()}
             return self.observe()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
         code = fast(self, u)
@@ -535,10 +647,11 @@ class TransferCore:
         """:meth:`step` by the numpy reference: the definition the compiled step is held to."""
         new = self.integrator.advance(self, self.state, self.command(u), self._force())
         bad = ~np.all(np.isfinite(new), axis=1)
-        amplitude = self.plant.swing_amplitude(np.where(bad[:, None], 0.0, new) if bad.any() else new)
+        plant = self.truth()
+        amplitude = plant.swing_amplitude(np.where(bad[:, None], 0.0, new) if bad.any() else new)
         # A step cannot carry a resolved swing from below the swing limit to beyond the
         # model's range: a state out there is a blown-up step.
-        bad |= self.plant.out_of_model(new, self.dt, amplitude=amplitude)
+        bad |= plant.out_of_model(new, self.dt, amplitude=amplitude)
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
             self._diverged(i, new[i], u)

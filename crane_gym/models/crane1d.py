@@ -283,6 +283,10 @@ class Crane1DPlant(Plant):
         state[:, THETA], state[:, THETA_DOT] = tasks["initial_swing"], tasks["initial_swing_rate"]
         return state, np.asarray(tasks["distance"], dtype=float)[:, None].copy()
 
+    def payload_velocity(self, state: NDArray, rope_length: NDArray | None = None) -> NDArray:
+        vx, vz = payload_velocity(state, self.params.rope_length if rope_length is None else rope_length)
+        return np.stack((vx, np.zeros_like(vx), vz), axis=-1)
+
     def swing_angle(self, state: NDArray) -> NDArray:
         return np.abs(state[:, THETA])
 

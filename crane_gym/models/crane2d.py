@@ -260,6 +260,9 @@ class Crane2DPlant(Plant):
         state[:, BETA], state[:, BETA_DOT] = swing[:, 1], rate[:, 1]
         return state, np.array(tasks["target"], dtype=float)
 
+    def payload_velocity(self, state: NDArray, rope_length: NDArray | None = None) -> NDArray:
+        return payload_kinematics(state, self.params.rope_length if rope_length is None else rope_length)[1]
+
     def swing_angle(self, state: NDArray) -> NDArray:
         return swing_angle(state[:, ALPHA], state[:, BETA])
 

@@ -280,6 +280,10 @@ class HoistPlant(Plant):
         state[:, self.L] = tasks["initial_length"]
         return state, np.column_stack((tasks["distance"], tasks["target_length"])).astype(float)
 
+    def payload_velocity(self, state: NDArray, rope_length: NDArray | None = None) -> NDArray:
+        _, _, vx, vz = payload_kinematics(state)
+        return np.stack((vx, np.zeros_like(vx), vz), axis=-1)
+
     def swing_angle(self, state: NDArray) -> NDArray:
         return np.abs(state[:, THETA])
 
@@ -433,6 +437,9 @@ class Hoist2DPlant(HoistPlant):
         state[:, 8] = tasks["initial_length"]
         target = np.column_stack((np.asarray(tasks["target"], dtype=float), tasks["target_length"]))
         return state, target
+
+    def payload_velocity(self, state: NDArray, rope_length: NDArray | None = None) -> NDArray:
+        return hoist2d_payload_kinematics(state)[1]
 
     def swing_angle(self, state: NDArray) -> NDArray:
         return crane2d.swing_angle(state[:, crane2d.ALPHA], state[:, crane2d.BETA])

@@ -397,6 +397,9 @@ class PathPlant(Plant):
         )
         return state, np.full((len(swing), 1), float(self.params.path_angle))
 
+    def payload_velocity(self, state: NDArray, rope_length: NDArray | None = None) -> NDArray:
+        return payload_kinematics(state, self.params)[1]
+
     def swing_angle(self, state: NDArray) -> NDArray:
         return crane2d.swing_angle(state[:, ALPHA], state[:, BETA])
 

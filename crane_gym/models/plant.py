@@ -16,6 +16,7 @@ payload position ``p(q)`` gives the generalized forces :math:`Q_j = F \cdot \par
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any, ClassVar
 
@@ -182,6 +183,18 @@ class Plant:
         """Rope length, (n,) [m]."""
         return np.full(state.shape[0], self.params.rope_length)
 
+    def payload_velocity(self, state: NDArray, rope_length: NDArray | None = None) -> NDArray:
+        """Velocity of the point the external force acts on, world frame, (n, 3) [m/s]
+        (what wind drag depends on); ``rope_length`` (n,) [m] replaces the parameter's for
+        a crane whose rope length is a parameter."""
+        raise NotImplementedError(f"{type(self).__name__} has no payload velocity")
+
+    def with_params(self, params: Any) -> Plant:
+        """The same plant with other parameters (a plant holds nothing else)."""
+        clone = copy.copy(self)
+        clone.params = params
+        return clone
+
     def out_of_model(
         self, state: NDArray, dt: float, speed_bound: float = math.inf, amplitude: NDArray | None = None
     ) -> NDArray:
@@ -281,3 +294,38 @@ class Plant:
 
     #: Name of the MuJoCo body the external force acts on.
     payload_body: ClassVar[str] = "payload"
+
+
+class RowPlants:
+    """Cranes of one plant type whose parameters differ: the ``k``-th row of every batched
+    argument goes to ``plants[k]`` and the results are stacked again, so that code written
+    for one plant steps cranes with parameters drawn per crane (randomized per episode).
+    The rows are independent, so this equals stepping each crane on its own."""
+
+    def __init__(self, plants: list[Plant]) -> None:
+        self.plants = list(plants)
+        self.params = self.plants[0].params
+
+    def __getattr__(self, name: str) -> Any:
+        methods = [getattr(p, name) for p in self.plants]
+        if not callable(methods[0]):
+            return getattr(self.plants[0], name)
+        n = len(self.plants)
+
+        def rows(*args: Any, **kwargs: Any) -> Any:
+            def part(value: Any, k: int) -> Any:
+                if isinstance(value, np.ndarray) and value.ndim and value.shape[0] == n:
+                    return value[k : k + 1]
+                if isinstance(value, dict):
+                    return {key: part(v, k) for key, v in value.items()}
+                return value
+
+            out = [
+                m(*(part(a, k) for a in args), **{key: part(v, k) for key, v in kwargs.items()})
+                for k, m in enumerate(methods)
+            ]
+            if isinstance(out[0], tuple):
+                return tuple(np.concatenate(col) for col in zip(*out))
+            return np.concatenate(out)
+
+        return rows

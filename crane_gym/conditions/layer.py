@@ -1,0 +1,380 @@
+r"""The conditions of one batched core at run time (:class:`ConditionsLayer`): what they
+draw at each reset and each step, and where they plug into the step::
+
+    action --drive lag (delay, rate limit)--> core's drives --plant + wind + pushes (external force)-->
+    true state --> reward, settling      true observation --sensor (noise, dead band, quantization,
+    delay, saturation) + observe=[names]--> observation
+
+Every draw comes from the crane's own generator (the single env's ``np_random``; a
+vector env's sub-env generator), one call per crane per reset and per step, so a vector env
+and single envs seeded alike stay identical.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import ndtr
+
+from crane_gym.conditions.spec import AIR_DENSITY, Conditions
+
+#: Names of the observation's entries by the kind of sensor that measures them.
+ANGLES = ("theta", "alpha", "beta")
+RATES = ("theta_dot", "alpha_dot", "beta_dot")
+POSITIONS = ("position_error", "error_x", "error_y", "length_error", "path_error")
+SPEEDS = ("trolley_x_dot", "trolley_y_dot", "rope_length_dot", "path_speed")
+LENGTHS = ("rope_length",)
+#: Entries that carry the rope length's measurement, and so its error.
+LENGTH_READINGS = ("rope_length", "length_error")
+
+
+#: Standard deviations of a sensor's noise the observation space leaves room for.
+MARGIN_SIGMAS = 5.0
+
+
+def aliases(plant: Any) -> dict[str, tuple[str, ...]]:
+    """Plain names ``observe`` accepts besides the observation's own, each standing for the
+    entries of every trolley axis: ``error``, ``trolley_speed``, ``swing_angle`` and
+    ``swing_rate``."""
+    axes = plant.trolley_observations
+    return {
+        alias: tuple(axis[k] for axis in axes)
+        for k, alias in enumerate(("error", "trolley_speed", "swing_angle", "swing_rate"))
+        if axes
+    }
+
+
+def _columns(names: tuple[str, ...], kinds: tuple[str, ...]) -> NDArray[np.intp]:
+    return np.array([k for k, n in enumerate(names) if n in kinds], dtype=np.intp)
+
+
+class ConditionsLayer:
+    """The conditions of ``core`` (a :class:`~crane_gym.envs.transfer_core.TransferCore`):
+    per-crane truth parameters, wind gusts, pushes, the drive's action queue and the
+    sensor's state. Built by :meth:`TransferCore.set_conditions`.
+
+    Attributes
+    ----------
+    spec : Conditions
+    plants : list of Plant or None
+        Each crane's true plant (randomized per episode), ``None`` without ``randomize``.
+    corners : list of Plant
+        The plant at every corner of the randomized ranges (the nominal plant alone
+        without ``randomize``): what the core's substeps, checks and bounds must cover.
+    draws : dict of str to ndarray
+        Each randomized parameter's value per crane (the truth of the present episode).
+    """
+
+    def __init__(self, spec: Conditions, core: Any) -> None:
+        self.spec = spec
+        n = core.n
+        self.n = n
+        self.nominal = core.plant
+        self.rngs: list[np.random.Generator | None] = [None] * n
+        self.plants: list[Any] | None = [core.plant] * n if spec.randomize else None
+        names = list(spec.randomize)
+        params = core.plant.params
+        for name in names:
+            if not hasattr(params, name):
+                raise ValueError(
+                    f"conditions randomize names {name!r}, which {type(params).__name__} does not have"
+                )
+        self.draws = {name: np.full(n, float(getattr(params, name))) for name in names}
+        corners = []
+        for combo in itertools.product(*(spec.randomize[k] for k in names)):
+            try:
+                corners.append(core.plant.with_params(params.replace(**dict(zip(names, combo)))))
+            except ValueError as exc:
+                raise ValueError(f"conditions randomize range {spec.randomize}: {exc}") from None
+        self.corners = corners or [core.plant]
+        wind = spec.wind
+        if (wind is not None or spec.push is not None) and core.plant.kind not in ("1d", "2d", "hoist"):
+            raise ValueError(
+                f"wind and pushes act on a crane's payload; {type(core.plant).__name__} has none"
+            )
+        if wind is not None or spec.push is not None:
+            try:
+                core.plant.payload_velocity(core.state[:1])
+            except NotImplementedError:
+                raise ValueError(
+                    f"wind and pushes need the payload's velocity, which {type(core.plant).__name__} "
+                    f"does not give"
+                ) from None
+        self.planar = "y" not in core.plant.axes
+        self.gust = np.zeros(n)
+        self.gust_decay = math.exp(-core.dt / wind.gust_time) if wind is not None else 0.0
+        # Normals drawn per crane per step: the gust, two for a push, one per noisy entry.
+        self._step_draws = (1 if wind is not None and wind.gust > 0 else 0) + (2 if spec.push else 0)
+        self.action_dim = core.action_dim
+        drive = spec.drive
+        depth = (drive.delay if drive else 0) + 1
+        self.actions = np.zeros((depth, n, core.action_dim))
+        self.applied = np.zeros((n, core.action_dim))
+        self._tick = 0
+        #: Cranes whose step is thrown away (a vector env's rows that reset this step):
+        #: their conditions do not advance and draw nothing.
+        self.idle = np.zeros(0, dtype=np.intp)
+        self._setup_sensor(core)
+
+    # -- the sensor's layout ---------------------------------------------------------------------
+    def _setup_sensor(self, core: Any) -> None:
+        full = core.observation_names
+        self.full_names = full
+        sensor = self.spec.sensor
+        noise = []
+        if sensor is not None:
+            for kinds, sigma in (
+                (ANGLES, math.radians(sensor.angle_noise)),
+                (RATES, math.radians(sensor.rate_noise)),
+                (POSITIONS, sensor.position_noise),
+                (SPEEDS, sensor.speed_noise),
+            ):
+                if sigma > 0:
+                    noise += [(c, sigma) for c in _columns(full, kinds).tolist()]
+        self.noise_cols = np.array([c for c, _ in noise], dtype=np.intp)
+        #: How far beyond the true state's bounds a reading may lie (five standard
+        #: deviations of its noise and error, and a quantization step); the observation
+        #: space is widened by it and readings saturate at its edge.
+        self.margin = np.zeros(len(full))
+        self.noise_sigma = np.array([s for _, s in noise])
+        self.angle_cols = _columns(full, ANGLES)
+        self.length_cols = _columns(full, LENGTH_READINGS)
+        self.band = math.radians(sensor.angle_deadband) if sensor else 0.0
+        self.quantum = math.radians(sensor.angle_quantization) if sensor else 0.0
+        self.length_sigma = sensor.rope_length_error if sensor else 0.0
+        for c, sigma in noise:
+            self.margin[c] += MARGIN_SIGMAS * sigma
+        self.margin[self.length_cols] += MARGIN_SIGMAS * self.length_sigma
+        self.margin[self.angle_cols] += self.quantum
+        self.bias = np.zeros(self.n)
+        self.held = np.zeros((self.n, len(self.angle_cols)))
+        depth = (sensor.delay if sensor else 0) + 1
+        self.readings = np.zeros((depth, self.n, len(full)))
+        self.sensor_draws = len(noise)
+        self._noise = np.zeros((self.n, len(noise)))
+        self.high = core.observation_bounds(full=True)
+        observe = self.spec.observe
+        if observe is None:
+            self.select = None
+            self.names = full
+        else:
+            table = aliases(core.plant)
+            picked: list[str] = []
+            for name in observe:
+                if name in full:
+                    picked.append(name)
+                elif name in table:
+                    picked.extend(table[name])
+                else:
+                    allowed = ", ".join((*full, *table))
+                    raise ValueError(
+                        f"conditions observe names {name!r}, which this env does not observe; "
+                        f"allowed: {allowed}"
+                    )
+            if len(set(picked)) != len(picked):
+                raise ValueError(f"conditions observe names a quantity twice: {observe} -> {picked}")
+            self.names = tuple(picked)
+            self.select = np.array([full.index(n) for n in picked], dtype=np.intp)
+        self.measured = np.zeros((self.n, len(self.names)), dtype=np.float32)
+
+    # -- resets ------------------------------------------------------------------------------------
+    def reset_rows(self, core: Any, rows: NDArray, rngs: list[np.random.Generator]) -> dict[str, NDArray]:
+        """Draw the new episodes' conditions for ``rows`` (after their tasks, from the same
+        generators): the randomized parameters, the gust's start and the rope length's
+        error. Returns the draws, in columns, for the reset info."""
+        spec = self.spec
+        names = list(spec.randomize)
+        k = len(rows)
+        lows = np.array([spec.randomize[n][0] for n in names])
+        highs = np.array([spec.randomize[n][1] for n in names])
+        gust = spec.wind is not None and spec.wind.gust > 0
+        extra = int(gust) + int(self.length_sigma > 0)
+        u = np.zeros((k, len(names)))
+        z = np.zeros((k, extra))
+        for j, (row, rng) in enumerate(zip(rows.tolist(), rngs)):
+            self.rngs[row] = rng
+            if names:
+                u[j] = rng.random(len(names))
+            if extra:
+                z[j] = rng.standard_normal(extra)
+        out: dict[str, NDArray] = {}
+        if names:
+            values = lows + (highs - lows) * u
+            for c, name in enumerate(names):
+                self.draws[name][rows] = values[:, c]
+                out[name] = values[:, c].copy()
+            nominal = self.nominal.params
+            plants = [
+                self.nominal.with_params(nominal.replace(**dict(zip(names, v)))) for v in values.tolist()
+            ]
+            for row, plant in zip(rows.tolist(), plants):
+                self.plants[row] = plant
+            if core.fast is not None:
+                views = [
+                    SimpleNamespace(
+                        params=p.params, plant=p, drives=core.drives, dt=core.dt, substeps=core.substeps
+                    )
+                    for p in plants
+                ]
+                core.fast.vary(core, rows, views)
+        col = 0
+        if gust:
+            self.gust[rows] = spec.wind.gust * z[:, col]
+            col += 1
+        else:
+            self.gust[rows] = 0.0
+        if self.length_sigma > 0:
+            self.bias[rows] = self.length_sigma * z[:, col]
+            out["rope_length_error"] = self.bias[rows].copy()
+        self.actions[:, rows] = 0.0
+        self.applied[rows] = 0.0
+        core.external_force[rows] = 0.0
+        return out
+
+    def start_rows(self, rows: NDArray, true_obs: NDArray) -> None:
+        """The sensor's state for cranes just reset, from their true observations (the
+        first reading: no noise, the dead band centred, every delayed slot filled)."""
+        reading = np.asarray(true_obs, dtype=np.float64).copy()
+        if self.length_cols.size:
+            reading[:, self.length_cols] += self.bias[rows, None]
+        self.held[rows] = reading[:, self.angle_cols]
+        reading = self._finish(reading)
+        self.readings[:, rows] = reading
+        self._publish(rows)
+
+    # -- the step ----------------------------------------------------------------------------------
+    def _active(self) -> NDArray[np.bool_]:
+        active = np.ones(self.n, dtype=bool)
+        active[self.idle] = False
+        return active
+
+    def before_step(self, core: Any, u: NDArray) -> NDArray:
+        """The actions the drives get (delayed, rate limited), and the external force of
+        this period (wind, pushes) set on the core; draws this step's noise."""
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"action must be finite, got {u.tolist()}")
+        u = np.clip(u, -1.0, 1.0)
+        active = self._active()
+        z = self._draw(active)
+        drive = self.spec.drive
+        if drive is not None:
+            depth = self.actions.shape[0]
+            self._tick += 1
+            slot = self._tick % depth
+            self.actions[slot, active] = u[active]
+            delayed = self.actions[(self._tick - drive.delay) % depth] if drive.delay else u
+            if math.isfinite(drive.rate_limit):
+                step = drive.rate_limit * core.dt
+                applied = self.applied + np.clip(delayed - self.applied, -step, step)
+            else:
+                applied = delayed.copy()
+            self.applied[active] = applied[active]
+            u = self.applied.copy()
+        if self.spec.wind is not None or self.spec.push is not None:
+            core.external_force[:] = self._force(core, z, active)
+        return u
+
+    def _draw(self, active: NDArray[np.bool_]) -> NDArray:
+        count = self._step_draws + self.sensor_draws
+        z = np.zeros((self.n, count))
+        if count:
+            for row in np.flatnonzero(active).tolist():
+                z[row] = self.rngs[row].standard_normal(count)
+        self._noise = z[:, self._step_draws :]
+        return z[:, : self._step_draws]
+
+    def _force(self, core: Any, z: NDArray, active: NDArray[np.bool_]) -> NDArray:
+        """Wind drag (:class:`~crane_gym.conditions.spec.Wind`) at the payload's velocity at
+        the period's start, plus this period's pushes, (n, 3) [N]."""
+        force = np.zeros((self.n, 3))
+        col = 0
+        wind = self.spec.wind
+        if wind is not None:
+            if wind.gust > 0:
+                a = self.gust_decay
+                new = a * self.gust + wind.gust * math.sqrt(1.0 - a * a) * z[:, col]
+                self.gust = np.where(active, new, self.gust)
+                col += 1
+            speed = wind.speed + self.gust
+            c, s = math.cos(wind.direction), 0.0 if self.planar else math.sin(wind.direction)
+            relative = np.column_stack((speed * c, speed * s, np.zeros(self.n)))
+            relative -= self.truth_payload_velocity(core)
+            if self.planar:
+                relative[:, 1] = 0.0
+            norm = np.linalg.norm(relative, axis=1, keepdims=True)
+            force += 0.5 * AIR_DENSITY * wind.drag_area * norm * relative
+        push = self.spec.push
+        if push is not None and push.rate > 0 and push.impulse > 0:
+            chance = 1.0 - math.exp(-push.rate * core.dt)
+            hit = (ndtr(z[:, col]) < chance) & active
+            if self.planar:
+                direction = np.where(ndtr(z[:, col + 1]) < 0.5, -1.0, 1.0)
+                force[:, 0] += np.where(hit, push.impulse / core.dt * direction, 0.0)
+            else:
+                angle = 2.0 * math.pi * ndtr(z[:, col + 1])
+                size = np.where(hit, push.impulse / core.dt, 0.0)
+                force[:, 0] += size * np.cos(angle)
+                force[:, 1] += size * np.sin(angle)
+        return np.where(active[:, None], force, 0.0)
+
+    def truth_payload_velocity(self, core: Any) -> NDArray:
+        """Each payload's velocity on its true plant, (n, 3) [m/s] (the rope lengths drawn
+        per crane, as arrays)."""
+        return self.nominal.payload_velocity(core.state, self.draws.get("rope_length"))
+
+    def after_step(self, true_obs: NDArray) -> None:
+        """The sensor reads this period's true observations (n, full layout)."""
+        active = self._active()
+        reading = np.asarray(true_obs, dtype=np.float64).copy()
+        if self.noise_cols.size:
+            reading[:, self.noise_cols] += self.noise_sigma * self._noise
+        if self.length_cols.size:
+            reading[:, self.length_cols] += self.bias[:, None]
+        if self.band > 0 and self.angle_cols.size:
+            half = 0.5 * self.band
+            angles = reading[:, self.angle_cols]
+            held = np.clip(self.held, angles - half, angles + half)
+            self.held = np.where(active[:, None], held, self.held)
+            reading[:, self.angle_cols] = self.held
+        elif self.angle_cols.size:
+            self.held = np.where(active[:, None], reading[:, self.angle_cols], self.held)
+        reading = self._finish(reading)
+        depth = self.readings.shape[0]
+        if depth == 1:
+            self.readings[0, active] = reading[active]
+        else:
+            # Shift the active cranes' readings one slot older; slot 0 is the newest.
+            self.readings[1:, active] = self.readings[:-1, active]
+            self.readings[0, active] = reading[active]
+        self._publish(np.flatnonzero(active))
+
+    def _finish(self, reading: NDArray) -> NDArray:
+        if self.quantum > 0 and self.angle_cols.size:
+            reading[:, self.angle_cols] = np.round(reading[:, self.angle_cols] / self.quantum) * self.quantum
+        return np.clip(reading, -self.high, self.high)
+
+    def _publish(self, rows: NDArray) -> None:
+        shown = self.readings[-1, rows]
+        if self.select is not None:
+            shown = shown[:, self.select]
+        self.measured[rows] = shown
+
+    # -- what faces read ---------------------------------------------------------------------------
+    def observation(self) -> NDArray[np.float32]:
+        """The observations, (n, len(names)), float32."""
+        return self.measured.copy()
+
+    def truth_plant(self, rows: Any = None) -> Any:
+        """The true plant of the cranes ``rows`` (all by default): the nominal one without
+        ``randomize``, else :class:`~crane_gym.models.plant.RowPlants` of theirs."""
+        if self.plants is None:
+            return self.nominal
+        from crane_gym.models.plant import RowPlants
+
+        chosen = self.plants if rows is None else [self.plants[i] for i in np.atleast_1d(rows).tolist()]
+        return chosen[0] if len(chosen) == 1 else RowPlants(chosen)
