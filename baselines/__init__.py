@@ -47,6 +47,7 @@ import gymnasium as gym
 
 from baselines.anti_swing import AntiSwingController
 from baselines.axis_lqr import AxisLQR
+from baselines.estimation import KalmanPredictor, covers
 from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.measured import MeasuredRopeLength
@@ -145,8 +146,11 @@ def check_unchanged_spaces(env: Any, who: str) -> None:
         layer = layer.env
 
 
-def make(name: str, env: Any, **options: Any) -> Any:
-    """Build the controller ``name`` for ``env``.
+def make(name: str, env: Any, estimator: bool = True, **options: Any) -> Any:
+    """Build the controller ``name`` for ``env``. On a 1D or 2D crane whose ``conditions``
+    have a sensor or a drive lag, it sees the observation through the Kalman filter and
+    delay predictor a control engineer would add (:class:`baselines.estimation.KalmanPredictor`;
+    ``estimator=False``: the raw observation).
 
     Raises
     ------
@@ -159,10 +163,12 @@ def make(name: str, env: Any, **options: Any) -> Any:
     check_unchanged_spaces(env, f"controller {name!r}")
     try:
         if _rope_length_unknown(env, options):
-            return MeasuredRopeLength(REGISTRY[name], env, **options)
-        return REGISTRY[name](env, **options)
+            controller = MeasuredRopeLength(REGISTRY[name], env, **options)
+        else:
+            controller = REGISTRY[name](env, **options)
     except TypeError as exc:
         raise ValueError(f"bad options for controller {name!r}: {exc}") from None
+    return KalmanPredictor(controller, env) if estimator and covers(env) else controller
 
 
 def _rope_length_unknown(env: Any, options: dict[str, Any]) -> bool:
