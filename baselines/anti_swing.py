@@ -119,10 +119,6 @@ class AntiSwingController(Policy):
         deceleration and stop-position commands. It removes the swing the deceleration
         leaves (module docstring) but the increments shift the stop, and the 1 cm/s creep of
         eq. 11 then takes seconds to make it up.
-    angle_hysteresis : float
-        Sensor model [deg]: the measured angle is ``theta + h/2 sign(theta)``, a jump of
-        ``h`` at each zero crossing, the near-zero hysteresis the paper blames for the
-        oscillation at large ``K``. 0 is an ideal sensor.
     nominal : dict, optional
         Parameter overrides for the design model (period, servo lag, speed limit).
 
@@ -145,7 +141,6 @@ class AntiSwingController(Policy):
         stop_threshold: float = 0.01,
         mode: str = "transfer",
         damp_to_rest: bool = False,
-        angle_hysteresis: float = 0.0,
         nominal: dict[str, Any] | None = None,
     ) -> None:
         base = env.unwrapped
@@ -183,11 +178,6 @@ class AntiSwingController(Policy):
         self.stop_threshold = float(stop_threshold)
         self.mode = mode
         self.damp_to_rest = bool(damp_to_rest)
-        if not (math.isfinite(angle_hysteresis) and 0.0 <= angle_hysteresis < 5.0):
-            raise ValueError(
-                f"anti_swing option angle_hysteresis must be in [0, 5) deg, got {angle_hysteresis!r}"
-            )
-        self.angle_hysteresis = math.radians(angle_hysteresis)
         self.switch_on_time = self.design.period / 4.0
         self._area = deceleration_area(self.linear_fraction)
         self._reset()
@@ -226,8 +216,6 @@ class AntiSwingController(Policy):
             self._theta = 0.0
         s = self._sign
         remaining, speed, theta = -s * error, s * speed, s * theta
-        if self.angle_hysteresis:
-            theta += 0.5 * self.angle_hysteresis * float(np.sign(theta))
         t = self._k * self.dt
         vmax = self.design.max_speed
         if self._phase == "step" and t >= self.switch_on_time - 1e-9:

@@ -28,11 +28,14 @@ TABLE_METRICS = ("transport_time", "residual_swing", "max_swing", "position_erro
 
 @dataclass(frozen=True)
 class Task:
-    """One benchmark task: a crane and a transfer."""
+    """One benchmark task: a crane and a transfer, and the episode's seed (``None``:
+    :data:`SEED`; a robust task is its seed alone: the env draws the transfer, the crane's
+    parameters and every disturbance from it)."""
 
     name: str
     params: dict[str, float] = field(default_factory=dict)
     options: dict[str, Any] = field(default_factory=dict)
+    seed: int | None = None
 
 
 def _crane1d_tasks() -> list[Task]:
@@ -75,11 +78,23 @@ def _hoist_tasks() -> list[Task]:
     return tasks
 
 
-#: The fixed task set of each env.
+#: Tasks of each robust suite (seeds 0 ... ROBUST_TASKS - 1).
+ROBUST_TASKS = 12
+
+
+def _robust_tasks() -> list[Task]:
+    return [Task(f"seed {k}", seed=k) for k in range(ROBUST_TASKS)]
+
+
+#: The fixed task set of each env: the nominal cranes' chosen transfers, and the robust
+#: suite's seeded draws (:mod:`crane_gym.conditions.robust`).
 TASK_SETS = {
     "CraneGym/Crane1D-v0": _crane1d_tasks,
     "CraneGym/Crane2D-v0": _crane2d_tasks,
     "CraneGym/HoistCrane-v0": _hoist_tasks,
+    "CraneGym/Crane1DRobust-v0": _robust_tasks,
+    "CraneGym/Crane2DRobust-v0": _robust_tasks,
+    "CraneGym/HoistCraneRobust-v0": _robust_tasks,
 }
 
 #: The task whose trajectories are plotted: the paper-000 transfer of 1.8 m, a diagonal
@@ -188,7 +203,10 @@ def run_env(
         try:
             for env, task in zip(envs, tasks):
                 policy = make(env)
-                result = crane_gym.evaluate(policy, env, n_episodes=1, seed=SEED, options=task.options)
+                seed = SEED if task.seed is None else task.seed
+                result = crane_gym.evaluate(
+                    policy, env, n_episodes=1, seed=seed, options=task.options or None
+                )
                 episodes.append({"task": task.name, **result.episodes[0]})
                 trajectories.append(result.trajectories[0])
                 if bar is not None:
@@ -284,6 +302,12 @@ def plot_tradeoff(results: list[PolicyResult], path: Path, title: str) -> Path:
     return path
 
 
+def _robust_ids() -> tuple[str, ...]:
+    from crane_gym.registration import ROBUST_IDS
+
+    return tuple(ROBUST_IDS.values())
+
+
 def _slug(env_id: str) -> str:
     return env_id.split("/")[-1]
 
@@ -294,9 +318,12 @@ def benchmark(
     quick: bool = False,
     baselines_only: bool = False,
     progress: bool = True,
+    sensitivity: bool | None = None,
 ) -> str:
     """Run the benchmark on each env, write ``BENCHMARK.md``, ``results.json`` and the plots
-    into ``out``; returns the Markdown text.
+    into ``out``; returns the Markdown text. Where a nominal crane and its robust suite are
+    both run, a table sets them side by side; the sensitivity curves
+    (:mod:`crane_lab.sensitivity`) go to ``sensitivity.png`` and ``sensitivity.json``.
 
     Parameters
     ----------
@@ -310,7 +337,11 @@ def benchmark(
         Leave the shipped agents out.
     progress : bool
         Progress bars.
+    sensitivity : bool, optional
+        Draw the sensitivity curves (default: on a full run of every env, not ``quick``).
     """
+    if sensitivity is None:
+        sensitivity = env_ids is None and not quick
     if env_ids is None:
         env_ids = [e for e in TASK_SETS if e in gym.registry]
     out_dir = Path(out) if out is not None else None
@@ -345,17 +376,72 @@ def benchmark(
                 text += ["", f"![trajectories]({path.name})"]
         sections.append("\n".join(text))
         records[env_id] = {
-            "tasks": [{"name": t.name, "params": t.params, "options": t.options} for t in tasks],
+            "tasks": [_task_record(t) for t in tasks],
             "bounds": bounds,
             "skipped": skipped,
             "policies": {r.name: {"kind": r.kind, "episodes": r.episodes} for r in results},
         }
+    if any(r in records for r in _robust_ids()):
+        sections.append(
+            "## Nominal and robust\n\nEach controller's mean over the nominal task set and over the robust "
+            'suite\'s seeded tasks (`conditions="robust"`: unknown mass and rope length, wind, pushes, a '
+            "realistic sensor and drive; controllers designed on the nominal crane, fed through the Kalman "
+            "filter and delay predictor).\n\n" + suite_table(records)
+        )
+    if sensitivity:
+        from crane_lab import sensitivity as sens
+
+        curves = sens.run_sweeps(progress)
+        text = [
+            "## Sensitivity",
+            "",
+            sens.__doc__.split("\n\n")[1].replace("\n", " "),
+            "",
+            sens.table(curves),
+        ]
+        if out_dir is not None:
+            picture = sens.plot(curves, out_dir / "sensitivity.png")
+            text += ["", f"![sensitivity curves]({picture.name})"]
+            out_dir.mkdir(parents=True, exist_ok=True)
+            (out_dir / "sensitivity.json").write_text(json.dumps(curves, indent=2))
+        sections.append("\n".join(text))
     markdown = "\n\n".join(sections) + "\n"
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
         (out_dir / "BENCHMARK.md").write_text(markdown)
         (out_dir / "results.json").write_text(json.dumps(records, indent=2, default=_json_default))
     return markdown
+
+
+def _task_record(task: Task) -> dict[str, Any]:
+    record: dict[str, Any] = {"name": task.name, "params": task.params, "options": task.options}
+    if task.seed is not None:
+        record["seed"] = task.seed
+    return record
+
+
+def suite_table(records: dict[str, Any]) -> str:
+    """Markdown table of each controller's mean return and success on every crane's
+    nominal task set beside its robust suite (:data:`crane_gym.registration.ROBUST_IDS`)."""
+    from crane_gym.registration import ROBUST_IDS
+
+    head = ["crane", "policy", "nominal return", "robust return", "nominal success", "robust success"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for nominal, robust in ROBUST_IDS.items():
+        if nominal not in records or robust not in records:
+            continue
+        pols_n, pols_r = records[nominal]["policies"], records[robust]["policies"]
+        for name in [n for n in pols_n if n in pols_r] + [n for n in pols_r if n not in pols_n]:
+            cells = [_slug(nominal), name]
+            for stat in ("return", "success"):
+                for pols in (pols_n, pols_r):
+                    if name not in pols:
+                        cells.append("")
+                        continue
+                    value = float(np.mean([float(ep[stat]) for ep in pols[name]["episodes"]]))
+                    cells.append(_cell(stat, value))
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def _json_default(value: Any) -> Any:

@@ -193,6 +193,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         quick=args.quick,
         baselines_only=args.baselines_only,
         progress=not args.no_progress,
+        sensitivity=args.sensitivity,
     )
     print(text)
     if args.out:
@@ -258,6 +259,12 @@ def build_parser() -> argparse.ArgumentParser:
     bm.add_argument("--quick", action="store_true", help="only the first two tasks of each set")
     bm.add_argument("--baselines-only", action="store_true", help="leave the shipped agents out")
     bm.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    bm.add_argument(
+        "--sensitivity",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="draw the sensitivity curves (default: on a full run of every env)",
+    )
     bm.set_defaults(func=_cmd_benchmark)
     return parser
 

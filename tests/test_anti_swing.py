@@ -87,5 +87,6 @@ def test_refusals():
         baselines.make("anti_swing", env, gain=-1.0)
     with pytest.raises(ValueError, match="mode must be one of"):
         baselines.make("anti_swing", env, mode="hover")
-    with pytest.raises(ValueError, match="angle_hysteresis"):
-        baselines.make("anti_swing", env, angle_hysteresis=math.nan)
+    # The sensor is the env's (conditions={"sensor": {"angle_jump": ...}}), not an option.
+    with pytest.raises(ValueError, match="bad options.*angle_hysteresis"):
+        baselines.make("anti_swing", env, angle_hysteresis=0.5)

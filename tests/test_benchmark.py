@@ -67,3 +67,53 @@ def test_task_sets_are_fixed_and_varied():
     assert time_optimal_bound(hoist, task_set("CraneGym/HoistCrane-v0")[0]) is None
     with pytest.raises(ValueError, match="no benchmark task set"):
         task_set("CraneGym/Nope-v0")
+
+
+def test_robust_tasks_are_seeded_draws_and_the_suites_sit_side_by_side():
+    from crane_lab.benchmark import suite_table
+
+    tasks = task_set("CraneGym/Crane1DRobust-v0")[:2]
+    assert [t.seed for t in tasks] == [0, 1] and not tasks[0].options
+    runs = [
+        run_env("CraneGym/Crane1DRobust-v0", tasks, baselines_only=True, progress=False) for _ in range(2)
+    ]
+    first, second = ({r.name: r.episodes for r in run[1]} for run in runs)
+    assert first == second  # the seed fixes the draw, the disturbances and the noise
+    lqr = first["lqr"]
+    assert lqr[0]["task"] != lqr[1]["task"] or lqr[0]["return"] != lqr[1]["return"]
+    nominal = run_env(
+        "CraneGym/Crane1D-v0", task_set("CraneGym/Crane1D-v0")[:1], baselines_only=True, progress=False
+    )
+    records = {
+        env_id: {"policies": {r.name: {"episodes": r.episodes} for r in results}}
+        for env_id, results in (
+            ("CraneGym/Crane1D-v0", nominal[1]),
+            ("CraneGym/Crane1DRobust-v0", runs[0][1]),
+        )
+    }
+    table = suite_table(records)
+    assert "| Crane1D-v0 | lqr |" in table and "robust return" in table
+
+
+def test_sensitivity_curves_show_zvd_more_robust_than_zv(monkeypatch, tmp_path):
+    """The input-shaping result the curves exist to show: a ZV shaper's residual swing grows
+    fast with the rope-length error, a ZVD shaper's much less."""
+    from crane_lab import sensitivity
+
+    monkeypatch.setattr(sensitivity, "CONTROLLERS", ("zv", "zvd"))
+    monkeypatch.setattr(sensitivity, "DISTANCES", (1.8,))
+    monkeypatch.setattr(
+        sensitivity,
+        "SWEEPS",
+        (sensitivity.Sweep("rope_length", "rope length error [%]", "acceleration", (-0.3, 0.0)),),
+    )
+    curves = sensitivity.run_sweeps(progress=False)["rope_length"]["controllers"]
+    zv, zvd = curves["zv"]["residual_swing"], curves["zvd"]["residual_swing"]
+    assert zv[1] < 0.5 and zvd[1] < 0.5  # both cancel the swing on the nominal crane
+    assert zv[0] > 2 * zvd[0] and zv[0] > 0.5  # at -30 % ZV leaves the tolerance, ZVD does not
+    path = sensitivity.plot({"rope_length": {"label": "rope length error [%]", "values": [-0.3, 0.0],
+                                              "controllers": curves}}, tmp_path / "s.png")  # fmt: skip
+    assert path.read_bytes()[:4] == PNG
+    assert "| zv |" in sensitivity.table(
+        {"rope_length": {"label": "x [%]", "values": [-0.3, 0.0], "controllers": curves}}
+    )

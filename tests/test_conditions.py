@@ -432,3 +432,17 @@ def test_non_finite_actions_are_refused_under_conditions():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="finite"):
         env.step(np.array([np.nan], np.float32))
+
+
+def test_an_angle_reading_that_jumps_at_zero():
+    """Paper 000's joystick sensor: the reading is ``theta + h/2 sign(theta)``."""
+    jump = 0.6
+    envs = _twin({"sensor": {"angle_jump": jump}})
+    theta = envs[0].unwrapped.observation_names.index("theta")
+    signs = set()
+    for _ in range(80):
+        shown = envs[0].step(_still(envs[0]))[0][theta]
+        true = float(envs[1].step(_still(envs[1]))[0][theta])
+        assert shown == np.float32(true + 0.5 * math.radians(jump) * np.sign(true))
+        signs.add(np.sign(true))
+    assert signs == {-1.0, 1.0}

@@ -138,7 +138,7 @@ class ConditionsLayer:
                     noise += [(c, sigma) for c in _columns(full, kinds).tolist()]
         self.noise_cols = np.array([c for c, _ in noise], dtype=np.intp)
         #: How far beyond the true state's bounds a reading may lie (five standard
-        #: deviations of its noise and error, and a quantization step); the observation
+        #: deviations of its noise and error, a quantization step, half the jump); the observation
         #: space is widened by it and readings saturate at its edge.
         self.margin = np.zeros(len(full))
         self.noise_sigma = np.array([s for _, s in noise])
@@ -146,11 +146,12 @@ class ConditionsLayer:
         self.length_cols = _columns(full, LENGTH_READINGS)
         self.band = math.radians(sensor.angle_deadband) if sensor else 0.0
         self.quantum = math.radians(sensor.angle_quantization) if sensor else 0.0
+        self.jump = math.radians(sensor.angle_jump) if sensor else 0.0
         self.length_sigma = sensor.rope_length_error if sensor else 0.0
         for c, sigma in noise:
             self.margin[c] += MARGIN_SIGMAS * sigma
         self.margin[self.length_cols] += MARGIN_SIGMAS * self.length_sigma
-        self.margin[self.angle_cols] += self.quantum
+        self.margin[self.angle_cols] += self.quantum + 0.5 * self.jump
         self.bias = np.zeros(self.n)
         self.held = np.zeros((self.n, len(self.angle_cols)))
         depth = (sensor.delay if sensor else 0) + 1
@@ -242,6 +243,7 @@ class ConditionsLayer:
         reading = np.asarray(true_obs, dtype=np.float64).copy()
         if self.length_cols.size:
             reading[:, self.length_cols] += self.bias[rows, None]
+        self._jump(reading)
         self.held[rows] = reading[:, self.angle_cols]
         reading = self._finish(reading)
         self.readings[:, rows] = reading
@@ -335,6 +337,7 @@ class ConditionsLayer:
             reading[:, self.noise_cols] += self.noise_sigma * self._noise
         if self.length_cols.size:
             reading[:, self.length_cols] += self.bias[:, None]
+        self._jump(reading)
         if self.band > 0 and self.angle_cols.size:
             half = 0.5 * self.band
             angles = reading[:, self.angle_cols]
@@ -352,6 +355,11 @@ class ConditionsLayer:
             self.readings[1:, active] = self.readings[:-1, active]
             self.readings[0, active] = reading[active]
         self._publish(np.flatnonzero(active))
+
+    def _jump(self, reading: NDArray) -> None:
+        if self.jump > 0 and self.angle_cols.size:
+            angles = reading[:, self.angle_cols]
+            reading[:, self.angle_cols] = angles + 0.5 * self.jump * np.sign(angles)
 
     def _finish(self, reading: NDArray) -> NDArray:
         if self.quantum > 0 and self.angle_cols.size:

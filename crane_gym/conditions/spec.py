@@ -125,8 +125,11 @@ class Sensor:
     """What the observation shows: the true state measured with noise, a dead band with
     hysteresis and quantization on the angles, a bias on the rope length, and a delay.
 
-    The measurement of each quantity is the truth plus Gaussian noise; an angle then passes
-    a dead band of width ``angle_deadband`` with hysteresis (the reading holds until the
+    The measurement of each quantity is the truth plus Gaussian noise; an angle's reading
+    then jumps by ``angle_jump`` where the angle crosses zero (it reads
+    ``angle + angle_jump / 2 sign(angle)``: paper 000's joystick sensor, whose reading
+    the paper says shows hysteresis near zero), passes a dead band of width
+    ``angle_deadband`` with hysteresis (the reading holds until the
     angle leaves the band centred on it, and then follows it at the band's edge: a
     mechanical play) and is quantized to steps of ``angle_quantization``. The observation
     shows the measurement ``delay`` control periods old, saturated at the observation
@@ -140,6 +143,8 @@ class Sensor:
         Width of the angles' dead band [deg].
     angle_quantization : float
         The angles' resolution [deg].
+    angle_jump : float
+        Jump of the angles' reading at zero [deg].
     rate_noise : float
         Standard deviation of the swing rates' noise [deg/s].
     position_noise : float
@@ -156,6 +161,7 @@ class Sensor:
     angle_noise: float = 0.0
     angle_deadband: float = 0.0
     angle_quantization: float = 0.0
+    angle_jump: float = 0.0
     rate_noise: float = 0.0
     position_noise: float = 0.0
     speed_noise: float = 0.0

@@ -8,8 +8,9 @@ On ``CraneGym/Crane1D-v0`` with the paper's rig (``preset="paper000"``: 1.628 m 
 * **Fig. 6**, the gain experiment: the anti-swing law alone (:mod:`baselines.anti_swing`,
   ``mode="damp"``) from a 10 deg swing at rest, ``K`` = 0, 2.5, 5, 10 cm/s/deg; the free
   period (K = 0), how fast the swing decays, whether the command returns to zero, and the
-  settling time within 0.5 deg, once with an ideal angle sensor and once with a sensor
-  whose reading jumps by :data:`SENSOR_HYSTERESIS` at zero (the paper blames the
+  settling time within 0.5 deg, once with an ideal angle sensor and once with the env's
+  sensor of :mod:`crane_gym.conditions` whose reading jumps by :data:`SENSOR_HYSTERESIS`
+  at zero (``conditions={"sensor": {"angle_jump": ...}}``; the paper blames the
   oscillation at large K on such a sensor; it gives no size, so this one is assumed), and
   the best gain for each jump in :data:`SENSOR_JUMPS`: with an ideal sensor K = 10 settles
   first, from a jump of about 0.5 deg on K = 10 keeps oscillating and K = 5 is best.
@@ -68,9 +69,24 @@ MISMATCH = {
 MASS_MISMATCH = {"mass -20 %": {"payload_mass": 0.8}, "mass +20 %": {"payload_mass": 1.2}}
 
 
-def make_env(params: dict[str, Any] | None = None, actuator: str = ACTUATOR, **task: Any) -> gym.Env:
-    """The paper's rig: velocity servo, 150 ms period, plant parameter overrides ``params``."""
-    return gym.make(ENV_ID, preset="paper000", actuator=actuator, dt=DT, params=params, task=task or None)
+def make_env(
+    params: dict[str, Any] | None = None,
+    actuator: str = ACTUATOR,
+    sensor_jump: float = 0.0,
+    **task: Any,
+) -> gym.Env:
+    """The paper's rig: velocity servo, 150 ms period, plant parameter overrides ``params``;
+    ``sensor_jump`` [deg] > 0: its angle sensor, whose reading jumps at zero."""
+    conditions = {"sensor": {"angle_jump": sensor_jump}} if sensor_jump else None
+    return gym.make(
+        ENV_ID,
+        preset="paper000",
+        actuator=actuator,
+        dt=DT,
+        params=params,
+        task=task or None,
+        conditions=conditions,
+    )
 
 
 def _trolley_rest_time(traj: dict[str, np.ndarray], tol: float = 0.01) -> float:
@@ -123,11 +139,11 @@ def gain_sweep(
     amplitude stays under 0.5 deg [s], inf if never), ``late_amp`` (largest amplitude over
     the last 10 s [deg]) and ``final_command`` (mean command over the last 10 s [m/s]).
     """
-    env = make_env(time_limit=duration, swing_tolerance=1e-9, max_distance=duration)
+    env = make_env(sensor_jump=hysteresis, time_limit=duration, swing_tolerance=1e-9, max_distance=duration)
     period = env.unwrapped.params.period
     out: dict[float, dict[str, Any]] = {}
     for k in gains:
-        policy = AntiSwingController(env, gain=k, mode="damp", angle_hysteresis=hysteresis)
+        policy = AntiSwingController(env, gain=k, mode="damp")
         traj = evaluate(
             policy, env, 1, options={"distance": 0.0, "initial_swing": math.radians(10)}
         ).trajectories[0]
