@@ -21,7 +21,9 @@ limit. A designer knows those from the data sheets (the spec in
 
 This is the classical predictor-observer for dead-time plants; it covers the 1D and the 2D
 crane (whose axes decouple about the hanging rest), linearized on the rope length measured
-at each episode's start.
+at each episode's start, and the hoisting crane (one trolley axis), linearized about the
+hanging payload at the estimated rope length and redesigned as the hoist moves it
+(a gain schedule in steps of :data:`LENGTH_STEP`).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from crane_gym.conditions import DriveLag, Sensor
 from crane_gym.conditions.layer import ANGLES, POSITIONS, RATES, SPEEDS
 from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.crane2d import Crane2DPlant
+from crane_gym.models.hoisting import HoistPlant
 
 #: Standard deviation of the unknown trolley acceleration the filter allows for [m/s^2].
 TROLLEY_NOISE = 0.1
@@ -45,18 +48,23 @@ TROLLEY_NOISE = 0.1
 SWING_NOISE = 0.05
 #: Variance of a measurement taken as exact (keeps the filter's equations regular).
 EXACT = 1e-12
+#: Rope-length step of the hoisting crane's gain schedule [m].
+LENGTH_STEP = 0.05
+#: The cranes the estimator has a model of.
+COVERED = (Crane1DPlant, Crane2DPlant, HoistPlant)
 #: Observation names of a state that the observation shows as an error to the target.
 ERRORS = {"trolley_x": ("position_error", "error_x"), "trolley_y": ("error_y",)}
 
 
 def covers(env: Any) -> bool:
     """Whether :class:`KalmanPredictor` has a model of the env's crane (the point-mass 1D
-    and 2D cranes) and the env has a sensor or a drive lag to estimate through."""
+    and 2D cranes, the one-axis hoisting crane) and the env has a sensor or a drive lag to
+    estimate through."""
     base = env.unwrapped
     spec = getattr(base, "conditions", None)
     if spec is None or (spec.sensor is None and spec.drive is None):
         return False
-    return type(base.plant) in (Crane1DPlant, Crane2DPlant)
+    return type(base.plant) in COVERED
 
 
 class KalmanPredictor:
@@ -80,7 +88,10 @@ class KalmanPredictor:
     def __init__(self, controller: Any, env: Any) -> None:
         base = env.unwrapped
         if not covers(env):
-            raise ValueError(f"KalmanPredictor covers the 1D and 2D cranes under conditions, not {base!r}")
+            raise ValueError(
+                "KalmanPredictor covers the 1D, 2D and one-axis hoisting cranes under conditions, "
+                f"not {base!r}"
+            )
         self.controller = controller
         self.base = base
         spec = base.conditions
@@ -101,6 +112,9 @@ class KalmanPredictor:
         self.rope_col = names.index("rope_length") if "rope_length" in names else None
         self.scale = np.array([d.scale for d in base.drives])
         self.states = len(states)
+        self.hoisting = type(base.plant) is HoistPlant
+        self.length_row = states.index("rope_length") if self.hoisting else None
+        self._designs: dict[float, tuple] = {}
         self.length = math.nan
         self._design(base.nominal_params.rope_length)
         self._reset(np.zeros(len(names)))
@@ -120,9 +134,14 @@ class KalmanPredictor:
 
     def _design(self, length: float) -> None:
         """The discrete model and the steady-state gain on the rope length ``length``."""
+        if self.hoisting:  # a gain schedule over the hoist's range
+            length = round(length / LENGTH_STEP) * LENGTH_STEP
         if length == self.length:
             return
         self.length = length
+        if length in self._designs:
+            self.Ad, self.Bd, self.C, self.gain = self._designs[length]
+            return
         nominal = self.base.nominal_params
         plant = self.base.plant.with_params(nominal.replace(rope_length=length))
         A, B = plant.linearize(self.base.drives)
@@ -137,6 +156,8 @@ class KalmanPredictor:
         P = solve_discrete_are(Ad.T, C.T, Q + EXACT * np.eye(n), R)
         self.Ad, self.Bd, self.C = Ad, Bd * self.scale, C
         self.gain = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+        if self.hoisting:
+            self._designs[length] = (self.Ad, self.Bd, self.C, self.gain)
 
     def _reset(self, obs: NDArray) -> None:
         self.estimate = np.zeros(self.states)
@@ -181,6 +202,8 @@ class KalmanPredictor:
                 # Only the newest measurement is this one; older periods had theirs.
                 newest = self.post_time == measured_at
                 self.post = prior + self.gain @ (y - self.C @ prior) if newest else prior
+        if self.hoisting:
+            self._design(float(self.post[self.length_row]))
         z = self.post.copy()
         for t in range(self.post_time, self.step):
             z = self.Ad @ z + self.Bd @ self._applied(t)

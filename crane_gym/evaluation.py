@@ -88,7 +88,9 @@ def run_episode(policy: Policy, env: gym.Env, seed: int | None, options: dict | 
         rec["action"].append(np.asarray(action, dtype=float).ravel())
         rec["reward"].append(float(reward))
     traj = {k: np.asarray(v) for k, v in rec.items()}
-    traj["success"] = np.asarray(bool(terminated))
+    # Success is settling: an episode ended at the swing or the travel limit terminated too.
+    traj["success"] = np.asarray(bool(info.get("is_success", terminated)))
+    traj["termination"] = np.asarray(str(info.get("termination", "")))
     return traj, reset_info
 
 

@@ -47,7 +47,9 @@ def episode_metrics(trajectory: dict[str, np.ndarray], task: TransferTask, succe
     task : TransferTask
         Tolerances of the settled set.
     success : bool
-        Whether the episode terminated settled (rather than truncated).
+        Whether the episode terminated settled (rather than truncated, or ended at the swing
+        or the travel limit: ``trajectory["termination"]``, whose transport time is then the
+        time limit).
 
     Returns
     -------
@@ -70,10 +72,13 @@ def episode_metrics(trajectory: dict[str, np.ndarray], task: TransferTask, succe
     else:
         arrival = end
         residual = float(amp[end])
+    # An episode ended at the swing or the travel limit never arrives: its transport time is
+    # the time limit (as its reward charges the rest of it), not the early end.
+    failed = str(trajectory.get("termination", "")) in ("swing_limit", "travel_limit")
     actions = np.asarray(trajectory["action"], dtype=float).reshape(len(t) - 1, -1)
     dt = np.diff(t)
     return {
-        "transport_time": float(t[arrival]),
+        "transport_time": float(task.time_limit) if failed and not success else float(t[arrival]),
         "residual_swing": math.degrees(residual),
         "max_swing": math.degrees(float(np.max(np.asarray(trajectory["swing_angle"])[: arrival + 1]))),
         "position_error": float(abs(np.asarray(trajectory["position_error"])[end])),

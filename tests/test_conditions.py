@@ -4,6 +4,7 @@ against single envs, both backends, the robust ids, and bad specs."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import gymnasium as gym
@@ -110,6 +111,27 @@ def test_randomized_parameters_are_drawn_per_episode_reproducibly():
     assert obs[names.index("rope_length")] == np.float32(draws[0][1])
 
 
+def test_a_vector_env_draws_per_crane_and_the_nominal_never_changes():
+    spec = {"randomize": {"payload_mass": (30.0, 120.0)}}
+    vec = gym.make_vec("CraneGym/Crane1D-v0", num_envs=4, vectorization_mode="vector_entry_point",
+                       actuator="force", conditions=spec)  # fmt: skip
+    nominal = vec.unwrapped.nominal_params
+    seen = []
+    for seed in (0, 1):
+        _, info = vec.reset(seed=seed)
+        masses = [p.payload_mass for p in vec.unwrapped.params]
+        assert len(set(masses)) == 4 and all(30.0 <= m <= 120.0 for m in masses)
+        np.testing.assert_array_equal(info["task"]["payload_mass"], masses)
+        # Sub-env i draws what a single env seeded seed + i draws.
+        single = gym.make("CraneGym/Crane1D-v0", actuator="force", conditions=spec)
+        for i, m in enumerate(masses):
+            single.reset(seed=seed + i)
+            assert single.unwrapped.params.payload_mass == m
+        seen.append(masses)
+        assert vec.unwrapped.nominal_params == nominal and nominal.payload_mass == 60.0
+    assert seen[0] != seen[1]
+
+
 def _swing_period(env, steps=400):
     """Period of the small free swing from the zero crossings of the swing angle [s]."""
     angles = []
@@ -209,24 +231,34 @@ def test_steady_wind_in_2d_blows_along_its_direction(backend):
     assert math.atan2(dy, dx) == pytest.approx(direction, abs=1e-3)
 
 
-def test_gusts_vary_the_force_with_the_given_spread_and_time():
-    """The gust is an Ornstein-Uhlenbeck process: stationary spread ``gust`` and lag-one
-    correlation ``exp(-dt / gust_time)``."""
-    spec = {"wind": {"speed": 0.0, "gust": 1.5, "gust_time": 2.0}}
-    env = gym.make("CraneGym/Crane1D-v0", conditions=spec, task={"time_limit": 1000.0})
+def test_the_gust_process_has_the_configured_mean_spread_and_correlation_time():
+    """Over a long run of 64 independent cranes the wind speed along its direction has the
+    steady speed as its mean, the gust's variance, and the gust time as its correlation
+    time (each within 5 %), and its innovations are white."""
+    speed, gust, gust_time, dt = 4.0, 1.5, 2.0, 0.05
+    spec = {"wind": {"speed": speed, "gust": gust, "gust_time": gust_time}}
+    env = gym.make_vec(
+        "CraneGym/Crane1D-v0",
+        num_envs=64,
+        vectorization_mode="vector_entry_point",
+        conditions=spec,
+        task={"time_limit": 1e4},
+    )
     env.reset(seed=0, options={"distance": 5.0})  # far from the target: never settles
     layer = env.unwrapped.core.conditions
-    gusts = []
-    for _ in range(20000):
-        env.step(_still(env))
-        gusts.append(layer.gust[0])
-    g = np.array(gusts)
-    assert np.std(g) == pytest.approx(1.5, rel=0.1)
-    a = math.exp(-0.05 / 2.0)
-    assert np.dot(g[1:], g[:-1]) / np.dot(g[:-1], g[:-1]) == pytest.approx(a, abs=5e-3)
-    innovation = g[1:] - a * g[:-1]  # white, of the spread that keeps the process stationary
-    assert np.std(innovation) == pytest.approx(1.5 * math.sqrt(1 - a * a), rel=0.03)
-    assert abs(np.corrcoef(innovation[:-1], innovation[1:])[0, 1]) < 0.03
+    still = np.zeros(env.action_space.shape, np.float32)
+    winds = []
+    for _ in range(6000):
+        env.step(still)
+        winds.append(speed + layer.gust.copy())
+    w = np.array(winds)  # (steps, cranes)
+    g = w - speed
+    assert np.mean(w) == pytest.approx(speed, rel=0.05)
+    assert np.var(g) == pytest.approx(gust**2, rel=0.05)
+    a = np.sum(g[1:] * g[:-1]) / np.sum(g[:-1] ** 2)
+    assert -dt / math.log(a) == pytest.approx(gust_time, rel=0.05)
+    innovation = (g[1:] - a * g[:-1]).ravel()
+    assert abs(np.corrcoef(innovation[:-64], innovation[64:])[0, 1]) < 0.01
 
 
 @pytest.mark.parametrize("backend", ["analytic", "mujoco"])
@@ -284,6 +316,21 @@ def test_a_delayed_sensor_shows_the_observation_of_periods_ago():
         true.append(envs[1].step(u)[0])
     np.testing.assert_array_equal(np.array(shown)[2:], np.array(true)[:-2])
     np.testing.assert_array_equal(envs[0].unwrapped.core.state, envs[1].unwrapped.core.state)
+
+
+def test_the_reward_and_the_state_do_not_depend_on_the_sensor():
+    sensor = {"angle_noise": 0.3, "angle_deadband": 0.5, "angle_quantization": 0.1, "position_noise": 0.01,
+              "rate_noise": 1.0, "rope_length_error": 0.05, "delay": 2}  # fmt: skip
+    envs = _twin({"sensor": sensor})
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        u = rng.uniform(-1, 1, (1,)).astype(np.float32)
+        a, b = envs[0].step(u), envs[1].step(u)
+        assert a[1:4] == b[1:4]  # reward, terminated, truncated
+        assert a[4]["position_error"] == b[4]["position_error"]
+        np.testing.assert_array_equal(envs[0].unwrapped.core.state, envs[1].unwrapped.core.state)
+        if a[2] or a[3]:
+            break
 
 
 def test_the_angle_dead_band_is_a_play_with_hysteresis_and_quantized():
@@ -446,3 +493,45 @@ def test_an_angle_reading_that_jumps_at_zero():
         assert shown == np.float32(true + 0.5 * math.radians(jump) * np.sign(true))
         signs.add(np.sign(true))
     assert signs == {-1.0, 1.0}
+
+
+PARTS = {
+    "randomize": {"payload_mass": (30.0, 120.0), "rope_length": (0.8, 2.5)},
+    "wind": {"speed": 3.0, "gust": 1.0, "direction": 0.3},
+    "push": {"rate": 0.5, "impulse": 4.0},
+    "sensor": {
+        "angle_noise": 0.1,
+        "angle_deadband": 0.2,
+        "angle_quantization": 0.05,
+        "rate_noise": 0.2,
+        "position_noise": 0.002,
+        "speed_noise": 0.002,
+        "rope_length_error": 0.02,
+        "delay": 1,
+    },  # fmt: skip
+    "drive": {"delay": 1, "rate_limit": 5.0},
+    "observe": ["error", "trolley_speed", "swing_angle", "swing_rate", "rope_length"],
+}
+COMBINATIONS = [
+    dict(combo) for k in range(1, len(PARTS) + 1) for combo in itertools.combinations(PARTS.items(), k)
+]
+
+
+@pytest.mark.parametrize("spec", COMBINATIONS, ids=lambda spec: "+".join(spec))
+def test_every_combination_passes_gymnasiums_and_sb3s_checkers(spec):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = gym.make("CraneGym/Crane1D-v0", actuator="force", conditions=spec)
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(gym.make("CraneGym/Crane1D-v0", actuator="force", conditions=spec), warn=False)
+
+
+@pytest.mark.parametrize("env_id", ["CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0"])
+def test_every_part_at_once_passes_the_checkers_on_the_other_cranes(env_id):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    spec = {k: v for k, v in PARTS.items() if k != "randomize" or env_id.endswith("Crane2D-v0")}
+    check_env(gym.make(env_id, conditions=spec).unwrapped, skip_render_check=True)
+    sb3_check_env(gym.make(env_id, conditions=spec), warn=False)

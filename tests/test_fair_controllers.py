@@ -74,7 +74,9 @@ def test_the_kalman_filter_recovers_the_swing_rate_from_a_noisy_sensor():
     assert filtered_rms < 0.3 * raw_rms
 
 
-@pytest.mark.parametrize("env_id", ["CraneGym/Crane1DRobust-v0", "CraneGym/Crane2DRobust-v0"])
+@pytest.mark.parametrize(
+    "env_id", ["CraneGym/Crane1DRobust-v0", "CraneGym/Crane2DRobust-v0", "CraneGym/HoistCraneRobust-v0"]
+)
 def test_lqr_through_the_estimator_settles_the_robust_suite_where_raw_lqr_does_not(env_id):
     env = gym.make(env_id)
     raw = evaluate(baselines.make("lqr", env, estimator=False), env, n_episodes=4, seed=0).summary
@@ -83,8 +85,9 @@ def test_lqr_through_the_estimator_settles_the_robust_suite_where_raw_lqr_does_n
     assert est["return"] > raw["return"] + 10.0
 
 
-def test_the_estimator_covers_the_1d_and_2d_cranes_only():
-    hoist = gym.make("CraneGym/HoistCraneRobust-v0")
-    assert not isinstance(baselines.make("lqr", hoist), KalmanPredictor)
-    with pytest.raises(ValueError, match="covers the 1D and 2D cranes"):
-        KalmanPredictor(baselines.make("lqr", hoist), hoist)
+def test_the_estimator_covers_the_1d_2d_and_one_axis_hoisting_cranes():
+    assert isinstance(baselines.make("lqr", gym.make("CraneGym/HoistCraneRobust-v0")), KalmanPredictor)
+    two_axes = gym.make("CraneGym/HoistCrane-v0", axes=2, conditions="robust")
+    assert not isinstance(baselines.make("lqr", two_axes), KalmanPredictor)
+    with pytest.raises(ValueError, match="covers the 1D, 2D and one-axis hoisting cranes"):
+        KalmanPredictor(baselines.make("lqr", two_axes), two_axes)

@@ -125,3 +125,23 @@ def test_cli_writes_a_trajectory_plot(tmp_path, capsys):
 def test_cli_reports_bad_input_cleanly(capsys):
     assert main(["evaluate", "--policies", "pid", "--no-progress"]) == 2
     assert "unknown controller 'pid'" in capsys.readouterr().err
+
+
+def test_an_episode_ended_at_the_swing_limit_is_no_success():
+    """It terminated, but by failing: success is settling, and it never arrived, so its
+    transport time is the time limit (which its reward also charges)."""
+    import gymnasium as gym
+
+    from crane_gym.evaluation import evaluate
+
+    class BangBang:
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            self.k = 0 if episode_start is not None and episode_start[0] else self.k + 1
+            return np.array([1.0 if (self.k // 3) % 2 else -1.0], np.float32), state
+
+    env = gym.make("CraneGym/Crane1D-v0", preset="paper001", task={"swing_limit": 0.3})
+    result = evaluate(BangBang(), env, n_episodes=1, seed=0)
+    episode = result.episodes[0]
+    assert result.trajectories[0]["termination"] == "swing_limit"
+    assert episode["end_time"] < 10.0
+    assert not episode["success"] and episode["transport_time"] == env.unwrapped.task.time_limit

@@ -31,7 +31,11 @@ angle sensor            0.05 deg noise, 0.2 deg dead band   an encoder or inclin
 swing rate              0.2 deg/s noise                     a rate differentiated from that angle
 position, speed         2 mm, 2 mm/s noise                  a laser distance meter (+-2 mm) and the
                                                             drive's encoder
-rope length reading     2 cm error, drawn per episode       a drum encoder's calibration offset
+rope length reading     2 cm error, drawn per episode       a drum encoder's calibration offset; on
+                        (2 mm on the hoisting crane)        the hoisting crane the length is the
+                                                            hoist's own position, read as exactly as
+                                                            the trolley's (a 2 cm offset there would
+                                                            put the 1 cm target out of reach)
 drive                   one period delay, the action        a drive's bus and ramp: full reverse in
                         changes at most 5 /s                0.4 s
 actuator (Crane1D)      the force drive                     with a force drive the mass changes the
@@ -65,6 +69,8 @@ SENSOR = {
 DRIVE = {"delay": 1, "rate_limit": 5.0}
 #: The payload's mass range as factors of the nominal mass.
 MASS_RANGE = (0.5, 2.0)
+#: The hoisting crane's rope-length reading error [m]: its hoist's position sensor.
+HOIST_LENGTH_ERROR = 0.002
 #: The 2D wind's direction: across both axes [rad].
 WIND_DIRECTION_2D = math.radians(30.0)
 
@@ -83,6 +89,8 @@ def robust(plant: Any) -> dict[str, Any]:
         spec["randomize"]["rope_length"] = (p.min_rope_length, p.max_rope_length)
     if "y" in plant.axes:
         spec["wind"]["direction"] = WIND_DIRECTION_2D
+    if "l" in plant.axes:
+        spec["sensor"]["rope_length_error"] = HOIST_LENGTH_ERROR
     return spec
 
 

@@ -73,14 +73,21 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     return np.clip(a, -1.0, 1.0)
 
 
-def check_swing_change(plant: Plant, drives: tuple[Drive, ...], task: TransferTask, dt: float) -> None:
-    """Refuse drives that could carry a swing from below the swing limit past the model's
-    90 deg within one period (a limit lifted above the default is the user's own margin to
-    keep)."""
+def check_swing_change(
+    plant: Plant, drives: tuple[Drive, ...], task: TransferTask, dt: float, push: float = 0.0
+) -> None:
+    """Refuse drives (and pushes of impulse ``push`` [N s] on the payload) that could carry
+    a swing from below the swing limit past the model's 90 deg within one period (a limit
+    lifted above the default is the user's own margin to keep). A push changes the swing
+    rate by ``J / (m l)``, the amplitude by ``J / (m sqrt(g l))``."""
     jump = plant.period_swing_change(drives, dt)
+    p = plant.params
+    if push > 0:
+        jump += push / (p.payload_mass * math.sqrt(p.gravity * plant.shortest_swing_length()))
     if not jump < math.pi / 2 - min(task.swing_limit, DEFAULT_SWING_LIMIT):
+        pushed = f" and pushes of {push:g} N s" if push > 0 else ""
         raise ValueError(
-            f"{type(plant).__name__} with the {drives[0].name} drive can change the swing amplitude "
+            f"{type(plant).__name__} with the {drives[0].name} drive{pushed} can change the swing amplitude "
             f"by up to {math.degrees(jump):.3g} deg within one control period of dt={dt} s, so a swing "
             f"below the swing limit ({math.degrees(min(task.swing_limit, DEFAULT_SWING_LIMIT)):.3g} "
             f"deg) could pass the model's 90 deg before the limit ends the episode: lower the drive's "
@@ -258,9 +265,10 @@ class TransferCore:
             self.conditions = None
             return
         layer = ConditionsLayer(spec, self)
+        push = spec.push.impulse if spec.push is not None and spec.push.rate > 0 else 0.0
+        for corner in layer.corners:
+            check_swing_change(corner, self.drives, self.task, self.dt, push)
         if spec.randomize:
-            for corner in layer.corners:
-                check_swing_change(corner, self.drives, self.task, self.dt)
             if not self.substeps_given:
                 rate = max(d.rate for d in self.drives)
                 shortest = max(c.default_substeps(self.dt) for c in layer.corners)
