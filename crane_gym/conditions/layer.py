@@ -6,8 +6,9 @@ draw at each reset and each step, and where they plug into the step::
     delay, saturation) + observe=[names]--> observation
 
 Every draw comes from the crane's own generator (the single env's ``np_random``; a
-vector env's sub-env generator), one call per crane per reset and per step, so a vector env
-and single envs seeded alike stay identical.
+vector env's sub-env generator): one call per crane at each reset, and the steps' noise in
+blocks of :data:`BLOCK` periods per call (a new block at the first step of each episode),
+so a vector env and single envs seeded alike stay identical.
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ LENGTHS = ("rope_length",)
 LENGTH_READINGS = ("rope_length", "length_error")
 
 
+#: Periods of noise a crane draws from its generator in one call.
+BLOCK = 64
 #: Standard deviations of a sensor's noise the observation space leaves room for.
 MARGIN_SIGMAS = 5.0
 
@@ -158,6 +161,9 @@ class ConditionsLayer:
         self.readings = np.zeros((depth, self.n, len(full)))
         self.sensor_draws = len(noise)
         self._noise = np.zeros((self.n, len(noise)))
+        count = self._step_draws + self.sensor_draws
+        self._block = np.zeros((self.n, BLOCK, count))
+        self._used = np.full(self.n, BLOCK)
         self.high = core.observation_bounds(full=True)
         observe = self.spec.observe
         if observe is None:
@@ -234,6 +240,7 @@ class ConditionsLayer:
             out["rope_length_error"] = self.bias[rows].copy()
         self.actions[:, rows] = 0.0
         self.applied[rows] = 0.0
+        self._used[rows] = BLOCK  # the new episode's first step draws a fresh block
         core.external_force[rows] = 0.0
         return out
 
@@ -285,8 +292,12 @@ class ConditionsLayer:
         count = self._step_draws + self.sensor_draws
         z = np.zeros((self.n, count))
         if count:
-            for row in np.flatnonzero(active).tolist():
-                z[row] = self.rngs[row].standard_normal(count)
+            for row in np.flatnonzero(active & (self._used >= BLOCK)).tolist():
+                self._block[row] = self.rngs[row].standard_normal((BLOCK, count))
+                self._used[row] = 0
+            rows = np.flatnonzero(active)
+            z[rows] = self._block[rows, self._used[rows]]
+            self._used[rows] += 1
         self._noise = z[:, self._step_draws :]
         return z[:, : self._step_draws]
 
