@@ -162,9 +162,18 @@ def _policy_makers(env_id: str, agents: list[tuple[str, str]] | None, baselines_
     makers = [(name, "baseline", lambda env, n=name: baselines.make(n, env)) for name in baselines.REGISTRY]
     if baselines_only:
         return makers
-    from agents.pretrained import available, load_pretrained
+    from agents.pretrained import available, load_pretrained, metadata
 
     pairs = [p for p in (agents if agents is not None else available()) if p[0] == env_id]
+    if agents is None and not pairs:
+        # A robust suite without agents of its own scores the nominal crane's agents, where
+        # they were trained on the drive the robust crane has (an action means the same).
+        nominal = {robust: nom for nom, robust in _robust_pairs().items()}.get(env_id)
+        drive = gym.spec(env_id).kwargs.get("actuator") if env_id in gym.registry else None
+        for pair_env, algo in available():
+            trained = metadata(pair_env, algo)["config"].get("env_kwargs", {}).get("actuator")
+            if pair_env == nominal and trained == drive:
+                pairs.append((pair_env, algo))
     for pair_env, algo in pairs:
         policy = load_pretrained(pair_env, algo)
         makers.append((f"{algo} (agent)", "agent", lambda env, p=policy: p))
@@ -302,10 +311,14 @@ def plot_tradeoff(results: list[PolicyResult], path: Path, title: str) -> Path:
     return path
 
 
-def _robust_ids() -> tuple[str, ...]:
+def _robust_pairs() -> dict[str, str]:
     from crane_gym.registration import ROBUST_IDS
 
-    return tuple(ROBUST_IDS.values())
+    return dict(ROBUST_IDS)
+
+
+def _robust_ids() -> tuple[str, ...]:
+    return tuple(_robust_pairs().values())
 
 
 def _slug(env_id: str) -> str:
@@ -395,7 +408,7 @@ def benchmark(
         text = [
             "## Sensitivity",
             "",
-            sens.__doc__.split("\n\n")[1].replace("\n", " "),
+            sens.__doc__.split("\n\n")[1].replace("\n", " ").replace("``", "`"),
             "",
             sens.table(curves),
         ]

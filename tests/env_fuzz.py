@@ -73,7 +73,7 @@ def draw_case(rng: np.random.Generator, flexible: bool = False) -> dict[str, Any
             else:
                 params[name] = float(rng.choice([lo, hi, rng.uniform(lo, hi)]))
         kwargs["params"] = params
-    if env_id not in ("CraneGym/PathPendulum-v0", FLEXIBLE[0]) and rng.random() < 1 / 3:
+    if env_id != "CraneGym/PathPendulum-v0" and rng.random() < 1 / 3:
         kwargs["conditions"] = "robust"  # unknown mass and rope, wind, pushes, sensor, drive lag
     return {
         "env_id": env_id,

@@ -535,3 +535,32 @@ def test_every_part_at_once_passes_the_checkers_on_the_other_cranes(env_id):
     spec = {k: v for k, v in PARTS.items() if k != "randomize" or env_id.endswith("Crane2D-v0")}
     check_env(gym.make(env_id, conditions=spec).unwrapped, skip_render_check=True)
     sb3_check_env(gym.make(env_id, conditions=spec), warn=False)
+
+
+def test_wind_on_the_flexible_rope_tilts_its_sling_downwind():
+    """The massless sling carries the payload alone: at rest in a steady wind it hangs at
+    ``atan(F / (m g))`` downwind, whatever the rope and hook above it do."""
+    env = gym.make(
+        "CraneGym/Crane1DFlexible-v0",
+        params={"pivot_damping": 3.0},
+        conditions={"wind": WIND},
+        task={"time_limit": 100.0},
+    )
+    env.reset(seed=0, options={"distance": 0.0})
+    for _ in range(1600):
+        env.step(_still(env))
+    p = env.unwrapped.params
+    s = env.unwrapped.state_dict()
+    drag = 0.5 * AIR_DENSITY * WIND["drag_area"] * WIND["speed"] ** 2
+    sling = math.atan2(s["payload_x"] - s["hook_x"], s["hook_z"] - s["payload_z"])
+    assert sling == pytest.approx(math.atan(drag / (p.payload_mass * p.gravity)), abs=2e-3)
+
+
+def test_a_randomized_flexible_rope_measures_on_its_own_length():
+    env = gym.make("CraneGym/Crane1DFlexible-v0", conditions={"randomize": {"rope_length": (1.0, 2.5)}})
+    env.reset(seed=0, options={"distance": 0.0})
+    truth = env.unwrapped.params.rope_length
+    state = env.unwrapped.state_dict()
+    assert truth != 1.628
+    # The payload hangs a rope length below the pivot, on the drawn rope.
+    assert -state["payload_z"] == pytest.approx(truth, rel=1e-9)

@@ -155,6 +155,10 @@ class FlexiblePlant(Crane1DPlant):
     def __repr__(self) -> str:
         return f"FlexiblePlant({self.params!r}, {self.rope!r})"
 
+    def with_params(self, params: Any) -> FlexiblePlant:
+        # Its MuJoCo model (what it measures the payload with) is built from the parameters.
+        return FlexiblePlant(params, self.rope)
+
     def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
         raise NotImplementedError("the flexible rope is simulated by MuJoCo only")
 
@@ -217,6 +221,10 @@ class FlexiblePlant(Crane1DPlant):
 
     def swing_angle(self, state: NDArray) -> NDArray:
         return np.abs(self.chord(self.measure(state))[0])
+
+    def payload_velocity(self, state: NDArray, rope_length: NDArray | None = None) -> NDArray:
+        meas = self.measure(state)
+        return np.column_stack((state[:, 1] + meas[:, 2], np.zeros(state.shape[0]), meas[:, 3]))
 
     def swing_amplitude(self, state: NDArray) -> NDArray:
         energy = np.maximum(self.measure(state)[:, 4], 0.0)
