@@ -147,10 +147,10 @@ def check_unchanged_spaces(env: Any, who: str) -> None:
 
 
 def make(name: str, env: Any, estimator: bool = True, **options: Any) -> Any:
-    """Build the controller ``name`` for ``env``. On a 1D or 2D crane whose ``conditions``
-    have a sensor or a drive lag, it sees the observation through the Kalman filter and
-    delay predictor a control engineer would add (:class:`baselines.estimation.KalmanPredictor`;
-    ``estimator=False``: the raw observation).
+    """Build the controller ``name`` for ``env``. On a point-mass crane (1D, 2D, hoisting)
+    whose ``conditions`` have a sensor or a drive lag, it sees the observation through the
+    Kalman filter and delay predictor a control engineer would add
+    (:class:`baselines.estimation.KalmanPredictor`; ``estimator=False``: the raw observation).
 
     Raises
     ------

@@ -21,9 +21,10 @@ limit. A designer knows those from the data sheets (the spec in
 
 This is the classical predictor-observer for dead-time plants; it covers the 1D and the 2D
 crane (whose axes decouple about the hanging rest), linearized on the rope length measured
-at each episode's start, and the hoisting crane (one trolley axis), linearized about the
-hanging payload at the estimated rope length and redesigned as the hoist moves it
-(a gain schedule in steps of :data:`LENGTH_STEP`).
+at each episode's start, and the hoisting crane (one or two trolley axes, the second
+decoupled about the hanging payload as the 2D crane's), linearized about the hanging
+payload at the estimated rope length and redesigned as the hoist moves it (a gain schedule
+in steps of :data:`LENGTH_STEP`).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ from crane_gym.conditions import DriveLag, Sensor
 from crane_gym.conditions.layer import ANGLES, POSITIONS, RATES, SPEEDS
 from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.crane2d import Crane2DPlant
-from crane_gym.models.hoisting import HoistPlant
+from crane_gym.models.hoisting import Hoist2DPlant, HoistPlant
 
 #: Standard deviation of the unknown trolley acceleration the filter allows for [m/s^2].
 TROLLEY_NOISE = 0.1
@@ -51,20 +52,39 @@ EXACT = 1e-12
 #: Rope-length step of the hoisting crane's gain schedule [m].
 LENGTH_STEP = 0.05
 #: The cranes the estimator has a model of.
-COVERED = (Crane1DPlant, Crane2DPlant, HoistPlant)
+COVERED = (Crane1DPlant, Crane2DPlant, HoistPlant, Hoist2DPlant)
+#: Rows of each trolley axis's hoisting-crane linearization (``x, x', theta, theta', l, l'``)
+#: in the two-axis hoisting crane's state.
+HOIST2D_AXES = ((0, 1, 4, 5, 8, 9), (2, 3, 6, 7, 8, 9))
 #: Observation names of a state that the observation shows as an error to the target.
 ERRORS = {"trolley_x": ("position_error", "error_x"), "trolley_y": ("error_y",)}
 
 
 def covers(env: Any) -> bool:
     """Whether :class:`KalmanPredictor` has a model of the env's crane (the point-mass 1D
-    and 2D cranes, the one-axis hoisting crane) and the env has a sensor or a drive lag to
-    estimate through."""
+    and 2D cranes, the hoisting crane) and the env has a sensor or a drive lag to estimate
+    through."""
     base = env.unwrapped
     spec = getattr(base, "conditions", None)
     if spec is None or (spec.sensor is None and spec.drive is None):
         return False
     return type(base.plant) in COVERED
+
+
+def linearize(plant: Any, drives: tuple) -> tuple[NDArray, NDArray]:
+    """The plant's linearization about the hanging rest; the two-axis hoisting crane's
+    from its axes' (:meth:`~crane_gym.models.hoisting.HoistPlant.linearize`, which share
+    the hoist)."""
+    if type(plant) is not Hoist2DPlant:
+        return plant.linearize(drives)
+    one = HoistPlant(plant.params)
+    A, B = np.zeros((10, 10)), np.zeros((10, 3))
+    for k, rows in enumerate(HOIST2D_AXES):
+        a, b = one.linearize((drives[k], drives[2]))
+        idx = np.array(rows)
+        A[np.ix_(idx, idx)] = a
+        B[idx, k], B[idx, 2] = b[:, 0], b[:, 1]
+    return A, B
 
 
 class KalmanPredictor:
@@ -75,7 +95,7 @@ class KalmanPredictor:
     controller : policy
         Any controller with ``predict`` that reads the env's observation by name.
     env : gymnasium.Env
-        A 1D or 2D crane env with ``conditions`` (:func:`covers`).
+        A point-mass 1D, 2D or hoisting crane env with ``conditions`` (:func:`covers`).
 
     Attributes
     ----------
@@ -89,7 +109,7 @@ class KalmanPredictor:
         base = env.unwrapped
         if not covers(env):
             raise ValueError(
-                "KalmanPredictor covers the 1D, 2D and one-axis hoisting cranes under conditions, "
+                "KalmanPredictor covers the point-mass 1D, 2D and hoisting cranes under conditions, "
                 f"not {base!r}"
             )
         self.controller = controller
@@ -112,7 +132,7 @@ class KalmanPredictor:
         self.rope_col = names.index("rope_length") if "rope_length" in names else None
         self.scale = np.array([d.scale for d in base.drives])
         self.states = len(states)
-        self.hoisting = type(base.plant) is HoistPlant
+        self.hoisting = type(base.plant) in (HoistPlant, Hoist2DPlant)
         self.length_row = states.index("rope_length") if self.hoisting else None
         self._designs: dict[float, tuple] = {}
         self.length = math.nan
@@ -143,8 +163,7 @@ class KalmanPredictor:
             self.Ad, self.Bd, self.C, self.gain = self._designs[length]
             return
         nominal = self.base.nominal_params
-        plant = self.base.plant.with_params(nominal.replace(rope_length=length))
-        A, B = plant.linearize(self.base.drives)
+        A, B = linearize(self.base.plant.with_params(nominal.replace(rope_length=length)), self.base.drives)
         n = A.shape[0]
         C = np.eye(n)[self.state_rows]
         Ad, Bd, *_ = cont2discrete((A, B, C, np.zeros((C.shape[0], B.shape[1]))), self.dt, method="zoh")

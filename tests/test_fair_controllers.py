@@ -85,9 +85,37 @@ def test_lqr_through_the_estimator_settles_the_robust_suite_where_raw_lqr_does_n
     assert est["return"] > raw["return"] + 10.0
 
 
-def test_the_estimator_covers_the_1d_2d_and_one_axis_hoisting_cranes():
-    assert isinstance(baselines.make("lqr", gym.make("CraneGym/HoistCraneRobust-v0")), KalmanPredictor)
+def test_the_estimator_covers_the_point_mass_cranes_only():
     two_axes = gym.make("CraneGym/HoistCrane-v0", axes=2, conditions="robust")
-    assert not isinstance(baselines.make("lqr", two_axes), KalmanPredictor)
-    with pytest.raises(ValueError, match="covers the 1D, 2D and one-axis hoisting cranes"):
-        KalmanPredictor(baselines.make("lqr", two_axes), two_axes)
+    assert isinstance(baselines.make("lqr", two_axes), KalmanPredictor)
+    gantry = gym.make("CraneGym/Crane2D-v0", preset="paper002", conditions={"sensor": {"delay": 1}})
+    assert not isinstance(baselines.make("partial_state_feedback", gantry), KalmanPredictor)
+    with pytest.raises(ValueError, match="covers the point-mass 1D, 2D and hoisting cranes"):
+        KalmanPredictor(baselines.make("partial_state_feedback", gantry), gantry)
+
+
+def test_the_two_axis_hoist_model_is_its_axes_model():
+    """Each trolley axis of the two-axis hoisting crane, linearized, is the one-axis crane's
+    (the axes decouple about the hanging payload); checked against finite differences of
+    its own equations."""
+    from baselines.estimation import linearize
+
+    env = gym.make("CraneGym/HoistCrane-v0", axes=2)
+    plant, drives = env.unwrapped.plant, env.unwrapped.drives
+    A, B = linearize(plant, drives)
+    rest = np.zeros(10)
+    rest[8] = plant.params.rope_length
+    eps = 1e-6
+    for j in range(10):
+        dx = np.zeros(10)
+        dx[j] = eps
+        fd = (
+            plant.derivative((rest + dx)[None], np.zeros((1, 3)))[0]
+            - plant.derivative((rest - dx)[None], np.zeros((1, 3)))[0]
+        ) / (2 * eps)
+        np.testing.assert_allclose(A[:, j], fd, atol=1e-6)
+    for j in range(3):
+        du = np.zeros((1, 3))
+        du[0, j] = eps
+        fd = (plant.derivative(rest[None], du)[0] - plant.derivative(rest[None], -du)[0]) / (2 * eps)
+        np.testing.assert_allclose(B[:, j], fd, atol=1e-6)
