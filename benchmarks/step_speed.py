@@ -48,6 +48,10 @@ CASES = [
     ("CraneGym/HoistCrane-v0", {}),
     ("CraneGym/HoistCrane-v0", {"axes": 2}),
     ("CraneGym/PathPendulum-v0", {}),
+    # The robust suite: the same cranes under conditions="robust" (crane_gym.conditions).
+    ("CraneGym/Crane1DRobust-v0", {}),
+    ("CraneGym/Crane2DRobust-v0", {}),
+    ("CraneGym/HoistCraneRobust-v0", {}),
     ("CraneGym/Crane1DFlexible-v0", {}),
     ("CraneGym/Crane1D-v0", {"backend": "mujoco"}),
 ]

@@ -564,3 +564,23 @@ def test_a_randomized_flexible_rope_measures_on_its_own_length():
     assert truth != 1.628
     # The payload hangs a rope length below the pivot, on the drawn rope.
     assert -state["payload_z"] == pytest.approx(truth, rel=1e-9)
+
+
+@pytest.mark.parametrize("env_id", ["CraneGym/Crane1DRobust-v0", "CraneGym/HoistCraneRobust-v0"])
+def test_a_pickled_env_under_conditions_goes_on_as_the_original(env_id):
+    """The generators, the drawn plants, the gusts, the queues and the sensor's state travel
+    with the env (SubprocVecEnv and checkpoints pickle it)."""
+    import pickle
+
+    env = gym.make(env_id)
+    env.reset(seed=3)
+    for _ in range(30):
+        env.step(np.full(env.action_space.shape, 0.3, np.float32))
+    twin = pickle.loads(pickle.dumps(env))
+    for k in range(100):
+        u = np.full(env.action_space.shape, math.sin(k / 7), np.float32)
+        a, b = env.step(u), twin.step(u)
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4]
+        if a[2] or a[3]:
+            break
