@@ -98,7 +98,8 @@ class ConditionsLayer:
         wind = spec.wind
         if (wind is not None or spec.push is not None) and core.plant.kind not in ("1d", "2d", "hoist"):
             raise ValueError(
-                f"wind and pushes act on a crane's payload; {type(core.plant).__name__} has none"
+                f"wind and pushes are modelled on the trolley cranes (1D, 2D, hoisting), not on "
+                f"{type(core.plant).__name__}: leave out conditions 'wind' and 'push'"
             )
         if wind is not None or spec.push is not None:
             try:
