@@ -103,13 +103,9 @@ class Crane1DEnv(TransferEnv):
     MuJoCo), ``render_mode`` (``"rgb_array"``; ``"human"`` where a display exists),
     ``width`` and ``height``: as every crane env (:class:`~crane_gym.envs.shell.TransferEnv`).
 
-    ``conditions``: the operating conditions (:mod:`crane_gym.conditions`), a dict or the
-    name of a documented set (``"robust"``): parameters drawn per episode (``params`` is
-    then the draw, ``nominal_params`` what a designer knows, ``info["task"]`` carries it),
-    wind and pushes on the payload, a sensor with noise, dead band, quantization and delay
-    on what the observation shows, a drive with a delay and a rate limit, and the observed
-    quantities by name (the observation space follows). The state, the reward and the
-    settling test use the truth. Default: none, the nominal, noise-free crane.
+    ``conditions``: unknown loads, wind, pushes, an imperfect sensor and drive, the observed
+    quantities, or ``"robust"``: as every crane env
+    (:class:`~crane_gym.envs.shell.TransferEnv`, :mod:`crane_gym.conditions`).
 
     ``CraneGym/Crane1DRobust-v0`` is this env with ``actuator="force"`` and
     ``conditions="robust"`` (:mod:`crane_gym.conditions.robust`).

@@ -64,13 +64,9 @@ class Crane1DFlexibleEnv(TransferEnv):
     ``"mujoco"``. The unwrapped env exposes ``mode_frequencies`` (the linearized swing
     modes with the trolley held [rad/s]) besides the 1D crane's attributes.
 
-    ``conditions``: the operating conditions (:mod:`crane_gym.conditions`), a dict or the
-    name of a documented set (``"robust"``): parameters drawn per episode (``params`` is
-    then the draw, ``nominal_params`` what a designer knows, ``info["task"]`` carries it),
-    wind and pushes on the payload, a sensor with noise, dead band, quantization and delay
-    on what the observation shows, a drive with a delay and a rate limit, and the observed
-    quantities by name (the observation space follows). The state, the reward and the
-    settling test use the truth. Default: none, the nominal, noise-free crane.
+    ``conditions``: unknown loads, wind, pushes, an imperfect sensor and drive, the observed
+    quantities, or ``"robust"``: as every crane env
+    (:class:`~crane_gym.envs.shell.TransferEnv`, :mod:`crane_gym.conditions`).
 
     ## Vectorized environment
 

@@ -135,6 +135,14 @@ class TransferEnv(CoreFace, gym.Env[np.ndarray, np.ndarray]):
     ``"rgb_array"`` returns ``(height, width, 3)`` frames (default 400 x 640) drawn by
     MuJoCo, headless through EGL when there is no display; ``"human"`` opens a window and
     draws every step (:mod:`crane_gym.render.viewer`).
+
+    ``conditions`` sets the operating conditions (:mod:`crane_gym.conditions`), a dict or
+    the name of a documented set (``"robust"``): parameters drawn per episode (``params``
+    is then the draw, ``nominal_params`` what a designer knows, ``info["task"]`` carries
+    it), wind and pushes on the payload, a sensor with noise, dead band, quantization and
+    delay on what the observation shows, a drive with a delay and a rate limit, and the
+    observed quantities by name (the observation space follows). The state, the reward and
+    the settling test use the truth. Default: none, the nominal, noise-free crane.
     """
 
     # "human" is listed only where a window can be opened, so checkers try what works here.
