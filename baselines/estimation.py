@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
 
+from baselines.policy import Wrapped
 from crane_gym.conditions import DriveLag, Sensor
 from crane_gym.conditions.layer import ANGLES, POSITIONS, RATES, SPEEDS
 from crane_gym.models.crane1d import Crane1DPlant
@@ -87,7 +88,7 @@ def linearize(plant: Any, drives: tuple) -> tuple[NDArray, NDArray]:
     return A, B
 
 
-class KalmanPredictor:
+class KalmanPredictor(Wrapped):
     """A controller fed the Kalman-filtered, delay-predicted observation.
 
     Parameters
@@ -234,7 +235,3 @@ class KalmanPredictor:
         action, state = self.controller.predict(shown.astype(np.float32), state, episode_start, deterministic)
         self.actions.append(np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0))
         return action, state
-
-    def __getattr__(self, name: str) -> Any:
-        # The controller's own attributes (its plan, gains, design), for inspection.
-        return getattr(self.__dict__["controller"], name)

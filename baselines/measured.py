@@ -17,14 +17,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.policy import observation_index
+from baselines.policy import Wrapped, observation_index
 
 #: Relative change of the measured rope length below which the design is kept (the
 #: observation is float32: a nominal length reads back within 1e-7 of itself).
 RELATIVE_TOLERANCE = 1e-6
 
 
-class MeasuredRopeLength:
+class MeasuredRopeLength(Wrapped):
     """A controller redesigned on the rope length measured at each episode's start.
 
     Parameters
@@ -72,7 +72,3 @@ class MeasuredRopeLength:
                     self.env, nominal={**self.nominal, "rope_length": measured}, **self.options
                 )
         return self.controller.predict(observation, state, episode_start, deterministic)
-
-    def __getattr__(self, name: str) -> Any:
-        # The controller's own attributes (its plan, gains, design), for inspection.
-        return getattr(self.__dict__["controller"], name)

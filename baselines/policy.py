@@ -38,6 +38,20 @@ class Policy:
         raise NotImplementedError
 
 
+class Wrapped:
+    """A policy around a controller (``controller``) whose attributes -- its plan, gains,
+    design -- stay readable through it."""
+
+    controller: Any
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            controller = self.__dict__["controller"]
+        except KeyError:  # not built yet (e.g. while unpickling)
+            raise AttributeError(name) from None
+        return getattr(controller, name)
+
+
 def axis_layout(env: Any, who: str, cranes: str) -> tuple[str, bool, int]:
     """Drive name, whether the crane hoists, and the number of trolley axes of a Crane2D or
     HoistCrane env, for the multi-axis controllers; ``ValueError`` naming ``who`` and the

@@ -21,6 +21,7 @@ import numpy as np
 
 import crane_gym
 from crane_gym.metrics import METRIC_UNITS
+from crane_gym.registration import ROBUST_IDS
 
 #: Columns of the benchmark tables.
 TABLE_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
@@ -168,7 +169,7 @@ def _policy_makers(env_id: str, agents: list[tuple[str, str]] | None, baselines_
     if agents is None and not pairs:
         # A robust suite without agents of its own scores the nominal crane's agents, where
         # they were trained on the drive the robust crane has (an action means the same).
-        nominal = {robust: nom for nom, robust in _robust_pairs().items()}.get(env_id)
+        nominal = {robust: nom for nom, robust in ROBUST_IDS.items()}.get(env_id)
         drive = gym.spec(env_id).kwargs.get("actuator") if env_id in gym.registry else None
         for pair_env, algo in available():
             trained = metadata(pair_env, algo)["config"].get("env_kwargs", {}).get("actuator")
@@ -311,16 +312,6 @@ def plot_tradeoff(results: list[PolicyResult], path: Path, title: str) -> Path:
     return path
 
 
-def _robust_pairs() -> dict[str, str]:
-    from crane_gym.registration import ROBUST_IDS
-
-    return dict(ROBUST_IDS)
-
-
-def _robust_ids() -> tuple[str, ...]:
-    return tuple(_robust_pairs().values())
-
-
 def _slug(env_id: str) -> str:
     return env_id.split("/")[-1]
 
@@ -394,7 +385,7 @@ def benchmark(
             "skipped": skipped,
             "policies": {r.name: {"kind": r.kind, "episodes": r.episodes} for r in results},
         }
-    if any(r in records for r in _robust_ids()):
+    if any(r in records for r in ROBUST_IDS.values()):
         sections.append(
             "## Nominal and robust\n\nEach controller's mean over the nominal task set and over the robust "
             'suite\'s seeded tasks (`conditions="robust"`: unknown mass and rope length, wind, pushes, a '
@@ -436,7 +427,6 @@ def _task_record(task: Task) -> dict[str, Any]:
 def suite_table(records: dict[str, Any]) -> str:
     """Markdown table of each controller's mean return and success on every crane's
     nominal task set beside its robust suite (:data:`crane_gym.registration.ROBUST_IDS`)."""
-    from crane_gym.registration import ROBUST_IDS
 
     head = ["crane", "policy", "nominal return", "robust return", "nominal success", "robust success"]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]

@@ -184,23 +184,30 @@ def test_randomized_ranges_set_the_substeps_for_the_shortest_rope():
 WIND = {"speed": 12.0, "drag_area": 1.0}
 
 
+def _settled_in_wind(env_id, damping, steps, options, wind=WIND, **kwargs):
+    """An env held still in a steady ``wind`` from a hanging rest for ``steps`` periods,
+    pivot damping ``damping`` settling it, and the tilt ``atan(F / (m g))`` it should
+    settle at."""
+    env = gym.make(
+        env_id,
+        params={"pivot_damping": damping},
+        conditions={"wind": wind},
+        task={"time_limit": 100.0},
+        **kwargs,
+    )
+    env.reset(seed=0, options=options)
+    for _ in range(steps):
+        env.step(_still(env))
+    p = env.unwrapped.params
+    drag = 0.5 * AIR_DENSITY * wind["drag_area"] * wind["speed"] ** 2
+    return env, math.atan(drag / (p.payload_mass * p.gravity))
+
+
 @pytest.mark.parametrize("backend", ["analytic", "mujoco"])
 def test_steady_wind_holds_the_payload_at_atan_drag_over_weight(backend):
     """From rest, hanging straight down, a steady wind swings the payload out; pivot damping
     settles it where drag, weight and rope balance, ``atan(F / (m g))`` downwind."""
-    env = gym.make(
-        "CraneGym/Crane1D-v0",
-        backend=backend,
-        params={"pivot_damping": 300.0},
-        conditions={"wind": WIND},
-        task={"time_limit": 60.0},
-    )
-    env.reset(seed=0, options={"distance": 0.0})
-    for _ in range(800):
-        env.step(_still(env))
-    p = env.unwrapped.params
-    drag = 0.5 * AIR_DENSITY * WIND["drag_area"] * WIND["speed"] ** 2
-    expected = math.atan(drag / (p.payload_mass * p.gravity))
+    env, expected = _settled_in_wind("CraneGym/Crane1D-v0", 300.0, 800, {"distance": 0.0}, backend=backend)
     assert expected > math.radians(5)
     state = env.unwrapped.state_dict()
     # Downwind (+x) is a negative angle (theta is positive towards -x).
@@ -211,22 +218,14 @@ def test_steady_wind_holds_the_payload_at_atan_drag_over_weight(backend):
 @pytest.mark.parametrize("backend", ["analytic", "mujoco"])
 def test_steady_wind_in_2d_blows_along_its_direction(backend):
     direction = math.radians(30.0)
-    env = gym.make(
-        "CraneGym/Crane2D-v0",
-        backend=backend,
-        params={"pivot_damping": 300.0},
-        conditions={"wind": {**WIND, "direction": direction}},
-        task={"time_limit": 60.0},
+    wind = {**WIND, "direction": direction}
+    env, expected = _settled_in_wind(
+        "CraneGym/Crane2D-v0", 300.0, 800, {"target": (0.0, 0.0)}, wind=wind, backend=backend
     )
-    env.reset(seed=0, options={"target": (0.0, 0.0)})
-    for _ in range(800):
-        env.step(_still(env))
-    p = env.unwrapped.params
-    drag = 0.5 * AIR_DENSITY * WIND["drag_area"] * WIND["speed"] ** 2
     s = env.unwrapped.state_dict()
     # The payload hangs along m g + F: its offset from the pivot points downwind.
     tilt = math.acos(math.cos(s["alpha"]) * math.cos(s["beta"]))
-    assert tilt == pytest.approx(math.atan(drag / (p.payload_mass * p.gravity)), abs=1e-3)
+    assert tilt == pytest.approx(expected, abs=1e-3)
     dx, dy = -math.sin(s["alpha"]) * math.cos(s["beta"]), -math.sin(s["beta"])
     assert math.atan2(dy, dx) == pytest.approx(direction, abs=1e-3)
 
@@ -540,20 +539,10 @@ def test_every_part_at_once_passes_the_checkers_on_the_other_cranes(env_id):
 def test_wind_on_the_flexible_rope_tilts_its_sling_downwind():
     """The massless sling carries the payload alone: at rest in a steady wind it hangs at
     ``atan(F / (m g))`` downwind, whatever the rope and hook above it do."""
-    env = gym.make(
-        "CraneGym/Crane1DFlexible-v0",
-        params={"pivot_damping": 3.0},
-        conditions={"wind": WIND},
-        task={"time_limit": 100.0},
-    )
-    env.reset(seed=0, options={"distance": 0.0})
-    for _ in range(1600):
-        env.step(_still(env))
-    p = env.unwrapped.params
+    env, expected = _settled_in_wind("CraneGym/Crane1DFlexible-v0", 3.0, 1600, {"distance": 0.0})
     s = env.unwrapped.state_dict()
-    drag = 0.5 * AIR_DENSITY * WIND["drag_area"] * WIND["speed"] ** 2
     sling = math.atan2(s["payload_x"] - s["hook_x"], s["hook_z"] - s["payload_z"])
-    assert sling == pytest.approx(math.atan(drag / (p.payload_mass * p.gravity)), abs=2e-3)
+    assert sling == pytest.approx(expected, abs=2e-3)
 
 
 def test_a_randomized_flexible_rope_measures_on_its_own_length():
@@ -584,3 +573,18 @@ def test_a_pickled_env_under_conditions_goes_on_as_the_original(env_id):
         assert a[1:4] == b[1:4]
         if a[2] or a[3]:
             break
+
+
+def test_wind_on_a_randomized_flexible_rope_takes_the_payload_velocity_of_its_own_rope():
+    """The flexible rope measures its payload on its own MuJoCo model, so a drawn rope
+    length changes its payload's velocity beyond the length itself: the drag reads each
+    crane's true plant."""
+    spec = {"randomize": {"rope_length": (1.0, 2.5)}, "wind": {"speed": 3.0}}
+    env = gym.make("CraneGym/Crane1DFlexible-v0", conditions=spec)
+    env.reset(seed=0, options={"distance": 0.0, "initial_swing": 0.05})
+    for _ in range(5):
+        env.step(np.array([0.5], np.float32))
+    core = env.unwrapped.core
+    truth = core.row_plant(0).payload_velocity(core.state)
+    np.testing.assert_array_equal(core.conditions.truth_payload_velocity(core), truth)
+    assert not np.allclose(core.plant.payload_velocity(core.state), truth)

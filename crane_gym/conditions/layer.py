@@ -29,7 +29,6 @@ ANGLES = ("theta", "alpha", "beta")
 RATES = ("theta_dot", "alpha_dot", "beta_dot")
 POSITIONS = ("position_error", "error_x", "error_y", "length_error", "path_error")
 SPEEDS = ("trolley_x_dot", "trolley_y_dot", "rope_length_dot", "path_speed")
-LENGTHS = ("rope_length",)
 #: Entries that carry the rope length's measurement, and so its error.
 LENGTH_READINGS = ("rope_length", "length_error")
 
@@ -123,6 +122,7 @@ class ConditionsLayer:
         #: Cranes whose step is thrown away (a vector env's rows that reset this step):
         #: their conditions do not advance and draw nothing.
         self.idle = np.zeros(0, dtype=np.intp)
+        self._stepping = np.ones(n, dtype=bool)
         self._setup_sensor(core)
 
     # -- the sensor's layout ---------------------------------------------------------------------
@@ -270,6 +270,7 @@ class ConditionsLayer:
             raise ValueError(f"action must be finite, got {u.tolist()}")
         u = np.clip(u, -1.0, 1.0)
         active = self._active()
+        self._stepping = active  # the same cranes' sensors read after the step
         z = self._draw(active)
         drive = self.spec.drive
         if drive is not None:
@@ -337,13 +338,16 @@ class ConditionsLayer:
         return np.where(active[:, None], force, 0.0)
 
     def truth_payload_velocity(self, core: Any) -> NDArray:
-        """Each payload's velocity on its true plant, (n, 3) [m/s] (the rope lengths drawn
-        per crane, as arrays)."""
-        return self.nominal.payload_velocity(core.state, self.draws.get("rope_length"))
+        """Each payload's velocity on its true plant, (n, 3) [m/s]: as one array with the
+        rope lengths drawn per crane where that is all a draw changes in it
+        (:attr:`~crane_gym.models.plant.Plant.velocity_by_rope_length`), else crane by crane."""
+        if self.plants is None or self.nominal.velocity_by_rope_length:
+            return self.nominal.payload_velocity(core.state, self.draws.get("rope_length"))
+        return self.truth_plant().payload_velocity(core.state)
 
     def after_step(self, true_obs: NDArray) -> None:
         """The sensor reads this period's true observations (n, full layout)."""
-        active = self._active()
+        active = self._stepping
         reading = np.asarray(true_obs, dtype=np.float64).copy()
         if self.noise_cols.size:
             reading[:, self.noise_cols] += self.noise_sigma * self._noise
@@ -356,8 +360,6 @@ class ConditionsLayer:
             held = np.clip(self.held, angles - half, angles + half)
             self.held = np.where(active[:, None], held, self.held)
             reading[:, self.angle_cols] = self.held
-        elif self.angle_cols.size:
-            self.held = np.where(active[:, None], reading[:, self.angle_cols], self.held)
         reading = self._finish(reading)
         depth = self.readings.shape[0]
         if depth == 1:

@@ -104,6 +104,8 @@ class MujocoIntegrator:
         self.steps = core.substeps
         self.payload = self.model.body(self.plant.payload_body).id
         self.scratch: dict[str, Any] = {}
+        #: Per crane with drawn parameters: the model of its own plant, built once per plant.
+        self._rows: dict[int, tuple[Any, Any, Any]] = {}
         #: Whether MuJoCo has reported an unstable step (the state it reset is NaN here).
         self.unstable = False
 
@@ -131,11 +133,10 @@ class MujocoIntegrator:
     def _row_model(self, i: int, plant: Any, core: Any) -> tuple[Any, Any, Any]:
         """The model of crane ``i``'s own plant (its parameters drawn per episode), built
         once per plant."""
-        cache = self.__dict__.setdefault("_rows", {})
-        entry = cache.get(i)
+        entry = self._rows.get(i)
         if entry is None or entry[2] is not plant:
             model = mujoco.MjModel.from_xml_string(plant.mjcf(core.drives, core.dt / core.substeps))
-            entry = cache[i] = (model, mujoco.MjData(model), plant)
+            entry = self._rows[i] = (model, mujoco.MjData(model), plant)
         return entry
 
     def _period(self, state: NDArray, command: NDArray, force: NDArray | None, refine: int) -> bool:

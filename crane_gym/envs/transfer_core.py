@@ -268,34 +268,32 @@ class TransferCore:
         push = spec.push.impulse if spec.push is not None and spec.push.rate > 0 else 0.0
         for corner in layer.corners:
             check_swing_change(corner, self.drives, self.task, self.dt, push)
-        if spec.randomize:
-            if not self.substeps_given:
-                rate = max(d.rate for d in self.drives)
-                shortest = max(c.default_substeps(self.dt) for c in layer.corners)
-                needed = max(shortest, substeps_for(self.dt, 0.0, rate))
-                if needed > self.substeps:
-                    self.substeps = needed
-                    self.integrator.attach(self)
-                    if self.fast is not None:
-                        self.fast = FastStep(self, self.fast.module)
+        if spec.randomize and not self.substeps_given:
+            rate = max(d.rate for d in self.drives)
+            shortest = max(c.default_substeps(self.dt) for c in layer.corners)
+            needed = max(shortest, substeps_for(self.dt, 0.0, rate))
+            if needed > self.substeps:
+                self.substeps = needed
+                self.integrator.attach(self)
         self.conditions = layer
         self._set_floor()
         layer.high = self.observation_bounds(full=True)
-        if self.fast is not None:
+        if self.fast is not None:  # the period's substeps and the floor may have changed
             self.fast = FastStep(self, self.fast.module)
+
+    @property
+    def _drawn(self) -> list[Plant] | None:
+        """Each crane's true plant where the conditions draw parameters, else ``None``."""
+        return None if self.conditions is None else self.conditions.plants
 
     def truth(self, rows: Any = None) -> Any:
         """The true plant of the cranes ``rows`` (all by default): :attr:`plant` itself unless
         the conditions randomize its parameters (:class:`~crane_gym.models.plant.RowPlants`)."""
-        if self.conditions is None or self.conditions.plants is None:
-            return self.plant
-        return self.conditions.truth_plant(rows)
+        return self.plant if self._drawn is None else self.conditions.truth_plant(rows)
 
     def row_plant(self, i: int) -> Plant:
         """Crane ``i``'s true plant."""
-        if self.conditions is None or self.conditions.plants is None:
-            return self.plant
-        return self.conditions.plants[i]
+        return self.plant if self._drawn is None else self._drawn[i]
 
     @property
     def observed_names(self) -> tuple[str, ...]:
@@ -307,9 +305,9 @@ class TransferCore:
     def true_params(self) -> Any:
         """The true parameters: of the one crane (a one-crane core), else a tuple with each
         crane's; :attr:`params` (the nominal ones) where nothing is randomized."""
-        if self.conditions is None or self.conditions.plants is None:
+        if self._drawn is None:
             return self.params
-        values = tuple(p.params for p in self.conditions.plants)
+        values = tuple(p.params for p in self._drawn)
         return values[0] if self.n == 1 else values
 
     # Views of the rows of ``counts`` and ``episode`` (properties, so that a pickled and

@@ -125,6 +125,8 @@ class FlexiblePlant(Crane1DPlant):
 
     model_range = "swing amplitude below 90 deg, the payload below the pivot and the chord over half the rope"
     payload_body = "sling"
+    # Its payload's velocity comes from its own MuJoCo model, built from the parameters.
+    velocity_by_rope_length = False
 
     def __init__(self, params: Any, rope: FlexibleRope) -> None:
         super().__init__(params)

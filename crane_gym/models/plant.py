@@ -292,6 +292,10 @@ class Plant:
         """MuJoCo's ``ctrl`` from one crane's held command (the drives' units)."""
         return np.atleast_1d(command)
 
+    #: Whether :meth:`payload_velocity` depends on the parameters through the rope length
+    #: alone (so cranes with drawn parameters take it as one array of their lengths).
+    velocity_by_rope_length: ClassVar[bool] = True
+
     #: Name of the MuJoCo body the external force acts on.
     payload_body: ClassVar[str] = "payload"
 
