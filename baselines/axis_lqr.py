@@ -10,6 +10,13 @@ scheduled on the rope length: designed on a grid of lengths over the rope range 
 interpolated. The hoist itself runs to the target length at a speed proportional to the
 length error, ``l'_c = clip(-k e_l, +-hoist_max_speed)`` with ``k = 1.5 /s``, braking well
 within ``hoist_max_accel``.
+
+On the force drive each axis commands an acceleration (the acceleration drive's LQR, within
+``max_accel``) and the design model's inverse dynamics in the observed state turn the
+accelerations into forces (:meth:`~crane_gym.models.forced.PointPayloadForces.force_for`):
+the computed-force inner loop of a drive, which keeps the loop's gain where a payload of
+unknown mass leaves it (a direct force LQR, tuned to the full force, saturates into a limit
+cycle through the robust set's drive lag on a heavy load and a short rope).
 """
 
 from __future__ import annotations
@@ -20,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.lqr import cruise_error_limit, lqr_gain
-from baselines.policy import Policy, axis_layout, hoist_index, trolley_index
-from crane_gym.models.drives import trolley_drive
+from baselines.policy import ObservedState, Policy, axis_layout, hoist_index, trolley_index
+from crane_gym.models.drives import AccelerationDrive
 
 #: Gain of the hoist's length loop [1/s].
 HOIST_GAIN = 1.5
@@ -50,7 +57,14 @@ class AxisLQR(Policy):
         self._trolley = trolley_index(env)
         self._hoist = hoist_index(env, self.hoisting)
         p = self.design
-        self.drive = trolley_drive(name, p)
+        self.plant = type(base.plant)(p)
+        self.drives = self.plant.make_drives(name)
+        self.hoist = self.drives[-1] if self.hoisting else None
+        # A force drive is commanded through the design model's inverse dynamics (the drive's
+        # computed-force loop): the LQR is the acceleration drive's, at max_accel.
+        self.forced = self.drives[0].kind == "force"
+        self.drive = AccelerationDrive(p.max_accel, p.max_speed) if self.forced else self.drives[0]
+        self._observed = ObservedState(env) if self.forced else None
         grid = (
             np.linspace(p.min_rope_length, p.max_rope_length, lengths) if self.hoisting else [p.rope_length]
         )
@@ -89,8 +103,15 @@ class AxisLQR(Policy):
             p = self.design
             speed, error = obs[self._hoist[1]], obs[self._hoist[2]]
             wanted = np.clip(-HOIST_GAIN * error, -p.hoist_max_speed, p.hoist_max_speed)
-            if self.drive.name == "acceleration":
+            if self.hoist.mode == "acceleration":
                 u.append((wanted - speed) / (p.hoist_max_accel * self.dt))
             else:
                 u.append(wanted / p.hoist_max_speed)
-        return np.clip(np.array(u, dtype=np.float32), -1.0, 1.0)
+        u = np.clip(np.array(u), -1.0, 1.0)
+        if self.forced:
+            accel = u * self.drive.max_accel
+            if self.hoisting:
+                accel[-1] = u[-1] * self.design.hoist_max_accel
+            force = self.plant.force_for(self._observed(obs), accel[None, :], self.drives)[0]
+            u[: self.axes] = force / self.drives[0].scale
+        return np.clip(u.astype(np.float32), -1.0, 1.0)

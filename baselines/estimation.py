@@ -56,7 +56,6 @@ LENGTH_STEP = 0.05
 COVERED = (Crane1DPlant, Crane2DPlant, HoistPlant, Hoist2DPlant)
 #: Rows of each trolley axis's hoisting-crane linearization (``x, x', theta, theta', l, l'``)
 #: in the two-axis hoisting crane's state.
-HOIST2D_AXES = ((0, 1, 4, 5, 8, 9), (2, 3, 6, 7, 8, 9))
 #: Observation names of a state that the observation shows as an error to the target.
 ERRORS = {"trolley_x": ("position_error", "error_x"), "trolley_y": ("error_y",)}
 
@@ -70,22 +69,6 @@ def covers(env: Any) -> bool:
     if spec is None or (spec.sensor is None and spec.drive is None):
         return False
     return type(base.plant) in COVERED
-
-
-def linearize(plant: Any, drives: tuple) -> tuple[NDArray, NDArray]:
-    """The plant's linearization about the hanging rest; the two-axis hoisting crane's
-    from its axes' (:meth:`~crane_gym.models.hoisting.HoistPlant.linearize`, which share
-    the hoist)."""
-    if type(plant) is not Hoist2DPlant:
-        return plant.linearize(drives)
-    one = HoistPlant(plant.params)
-    A, B = np.zeros((10, 10)), np.zeros((10, 3))
-    for k, rows in enumerate(HOIST2D_AXES):
-        a, b = one.linearize((drives[k], drives[2]))
-        idx = np.array(rows)
-        A[np.ix_(idx, idx)] = a
-        B[idx, k], B[idx, 2] = b[:, 0], b[:, 1]
-    return A, B
 
 
 class KalmanPredictor(Wrapped):
@@ -164,7 +147,7 @@ class KalmanPredictor(Wrapped):
             self.Ad, self.Bd, self.C, self.gain = self._designs[length]
             return
         nominal = self.base.nominal_params
-        A, B = linearize(self.base.plant.with_params(nominal.replace(rope_length=length)), self.base.drives)
+        A, B = self.base.plant.with_params(nominal.replace(rope_length=length)).linearize(self.base.drives)
         n = A.shape[0]
         C = np.eye(n)[self.state_rows]
         Ad, Bd, *_ = cont2discrete((A, B, C, np.zeros((C.shape[0], B.shape[1]))), self.dt, method="zoh")

@@ -61,8 +61,8 @@ def axis_layout(env: Any, who: str, cranes: str) -> tuple[str, bool, int]:
     if kind not in ("2d", "hoist"):
         raise ValueError(f"{who} needs a {cranes} env, got {base!r}")
     drive = base.actuator
-    if drive not in ("acceleration", "velocity"):
-        raise ValueError(f"{who} supports the acceleration and velocity drives, got {drive!r}")
+    if drive not in ("acceleration", "velocity", "force"):
+        raise ValueError(f"{who} supports the acceleration, velocity and force drives, got {drive!r}")
     hoisting = kind == "hoist"
     return drive, hoisting, base.action_space.shape[0] - hoisting
 
@@ -79,6 +79,27 @@ def crane1d_action_for(
     if drive.kind == "force":
         return plant.force_for(state, accel) / drive.scale
     return drive.action_for(state[..., X_DOT], accel, speed_next, dt)
+
+
+class ObservedState:
+    """The plant's state as far as the observation shows it: each state entry that the
+    observation carries under the state's own name (speeds, swing angles and rates, the
+    rope length and its rate), zero for the rest (the positions, which a force drive's
+    inverse does not need). A force-driven controller's input to the plant's inverse
+    dynamics (:meth:`~crane_gym.models.forced.PointPayloadForces.force_for`)."""
+
+    def __init__(self, env: Any) -> None:
+        layout = tuple(env.unwrapped.observation_names)
+        names = env.unwrapped.plant.state_names
+        pairs = [(k, layout.index(n)) for k, n in enumerate(names) if n in layout]
+        self.size = len(names)
+        self._entries, self._obs = (np.array(i, dtype=np.intp) for i in zip(*pairs))
+
+    def __call__(self, obs: NDArray) -> NDArray:
+        """The state (1, states) of the flat observation ``obs``."""
+        state = np.zeros((1, self.size))
+        state[0, self._entries] = obs[self._obs]
+        return state
 
 
 def observation_index(env: Any, *names: str) -> list[int]:

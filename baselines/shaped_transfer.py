@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPER_DESIGNS, Shaper
-from baselines.policy import Policy, axis_layout, hoist_index, trolley_index
+from baselines.policy import ObservedState, Policy, axis_layout, hoist_index, trolley_index
 from baselines.profiles import AccelerationProfile, trapezoid
 
 
@@ -113,13 +113,16 @@ class ShapedTransfer(Policy):
     trapezoid along the line to the target, shaped on the accumulated swing phase of that
     rope-length history (module docstring; on a constant rope, the textbook convolution).
     Each period it commands the plan's mean accelerations through the drive's inverse, plus
-    a light trolley tracking term as :class:`baselines.open_loop.PlannedTransfer` does.
+    a light trolley tracking term as :class:`baselines.open_loop.PlannedTransfer` does; a
+    force drive's inverse is the design model's inverse dynamics in the observed state
+    (:meth:`~crane_gym.models.forced.PointPayloadForces.force_for`, the computed-force
+    loop a drive engineer would close).
 
     Parameters
     ----------
     env : gymnasium.Env
-        A ``CraneGym/HoistCrane-v0`` or ``CraneGym/Crane2D-v0`` env (acceleration or velocity
-        drive).
+        A ``CraneGym/HoistCrane-v0`` or ``CraneGym/Crane2D-v0`` env (acceleration, velocity
+        or force drive).
     shaper : str, optional
         ``"zv"`` (default), ``"zvd"``, ``"ei"`` or ``None`` (unshaped).
     phase_aware : bool
@@ -151,8 +154,10 @@ class ShapedTransfer(Policy):
         self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.drive = drive
         # The design model's drives: every axis's inverse comes from them.
-        self.drives = type(base.plant)(self.design).make_drives(drive)
+        self.plant = type(base.plant)(self.design)
+        self.drives = self.plant.make_drives(drive)
         self.dt = base.dt
+        self._observed = ObservedState(env) if drive == "force" else None
         trolley = trolley_index(env)
         self._errors, self._speeds = trolley[:, 0], trolley[:, 1]
         self._hoist = hoist_index(env, self.hoisting)
@@ -223,13 +228,20 @@ class ShapedTransfer(Policy):
         correction = self.kp * (position - error) + self.kv * (velocity_ref - velocity)
         accel = self._direction * move.mean_accel(t0, t1) + correction
         speed_next = self._direction * move.velocity(t1) + correction * self.dt
-        u = self.drives[0].action_for(velocity, accel, speed_next, self.dt)
+        hoist_accel = hoist.mean_accel(t0, t1)
+        if self._observed is not None:
+            # The force that gives the planned accelerations in the observed state.
+            wanted = np.append(accel, hoist_accel) if self.hoisting else accel
+            u = (
+                self.plant.force_for(self._observed(obs), wanted[None, :], self.drives)[0]
+                / self.drives[0].scale
+            )
+        else:
+            u = self.drives[0].action_for(velocity, accel, speed_next, self.dt)
         if self.hoisting:
             hoist_drive = self.drives[-1]
             speed = obs[self._hoist[1]]
-            u = np.append(
-                u, hoist_drive.action_for(speed, hoist.mean_accel(t0, t1), hoist.velocity(t1), self.dt)
-            )
+            u = np.append(u, hoist_drive.action_for(speed, hoist_accel, hoist.velocity(t1), self.dt))
         return np.clip(np.asarray(u, dtype=np.float32), -1.0, 1.0)
 
 

@@ -36,7 +36,8 @@ ENVS: dict[str, EnvEntry] = {
         "flexible", "Crane1DFlexible", "crane_gym.envs.factories:crane1d_flexible"
     ),
     # The robust suite (crane_gym.conditions.robust): the same cranes under real operating
-    # conditions; the 1D crane on its force drive, where the payload's mass changes the motion.
+    # conditions, each trolley (and girder) on its force drive, where the payload's mass
+    # changes the motion; the hoist stays a stiff winch.
     "CraneGym/Crane1DRobust-v0": EnvEntry(
         "crane1d",
         "Crane1D",
@@ -44,10 +45,16 @@ ENVS: dict[str, EnvEntry] = {
         {"actuator": "force", "conditions": "robust"},
     ),
     "CraneGym/Crane2DRobust-v0": EnvEntry(
-        "crane2d", "Crane2D", "crane_gym.envs.factories:crane2d", {"conditions": "robust"}
+        "crane2d",
+        "Crane2D",
+        "crane_gym.envs.factories:crane2d",
+        {"actuator": "force", "conditions": "robust"},
     ),
     "CraneGym/HoistCraneRobust-v0": EnvEntry(
-        "hoist_crane", "HoistCrane", "crane_gym.envs.factories:hoist_crane", {"conditions": "robust"}
+        "hoist_crane",
+        "HoistCrane",
+        "crane_gym.envs.factories:hoist_crane",
+        {"actuator": "force", "conditions": "robust"},
     ),
 }
 #: The robust suite's ids, each beside its nominal id.

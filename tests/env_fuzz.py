@@ -30,6 +30,7 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
     "servo_time_constant": (0.01, 1.0),
     "trolley_friction": (0.0, 500.0),
     "pivot_damping": (0.0, 50.0),
+    "girder_mass": (10.0, 20000.0),
 }
 
 #: (env id, fixed gym.make arguments, drives, whether the parameters are drawn, backends).
@@ -37,10 +38,10 @@ FAMILIES: list[tuple[str, dict[str, Any], tuple[str, ...], bool, tuple[str, ...]
     ("CraneGym/Crane1D-v0", {}, ("acceleration", "velocity", "force"), True, ("analytic", "mujoco")),
     # paper001's light rig with the velocity servo is refused (test_contract_input.py).
     ("CraneGym/Crane1D-v0", {"preset": "paper001"}, ("acceleration", "force"), False, ("analytic",)),
-    ("CraneGym/Crane2D-v0", {}, ("acceleration", "velocity"), True, ("analytic", "mujoco")),
+    ("CraneGym/Crane2D-v0", {}, ("acceleration", "velocity", "force"), True, ("analytic", "mujoco")),
     ("CraneGym/Crane2D-v0", {"preset": "paper002"}, ("torque", "acceleration"), False, ("analytic",)),
-    ("CraneGym/HoistCrane-v0", {}, ("acceleration", "velocity"), False, ("analytic", "mujoco")),
-    ("CraneGym/HoistCrane-v0", {"axes": 2}, ("acceleration", "velocity"), False, ("analytic",)),
+    ("CraneGym/HoistCrane-v0", {}, ("acceleration", "velocity", "force"), False, ("analytic", "mujoco")),
+    ("CraneGym/HoistCrane-v0", {"axes": 2}, ("acceleration", "velocity", "force"), False, ("analytic",)),
     ("CraneGym/PathPendulum-v0", {}, (None,), False, ("analytic", "mujoco")),
 ]
 FLEXIBLE = ("CraneGym/Crane1DFlexible-v0", {}, ("acceleration", "velocity", "force"), True, ("mujoco",))
@@ -49,7 +50,17 @@ FLEXIBLE = ("CraneGym/Crane1DFlexible-v0", {}, ("acceleration", "velocity", "for
 #: integrate stably within the substep limit.
 REFUSALS = ("within one control period", "substeps per dt")
 #: Parameters a hoisting crane's task does not constrain (its rope length is the hoist's).
-HOIST_FREE = ("payload_mass", "max_speed", "max_accel", "servo_time_constant", "pivot_damping")
+HOIST_FREE = (
+    "payload_mass",
+    "max_speed",
+    "max_accel",
+    "servo_time_constant",
+    "pivot_damping",
+    "trolley_mass",
+    "max_force",
+    "trolley_friction",
+    "girder_mass",
+)
 
 
 def draw_case(rng: np.random.Generator, flexible: bool = False) -> dict[str, Any]:

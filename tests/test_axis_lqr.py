@@ -20,7 +20,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
+@pytest.mark.parametrize("actuator", ["acceleration", "velocity", "force"])
 @pytest.mark.parametrize(("env_id", "kwargs", "options"), CASES, ids=["2d", "lift", "lower", "lift-2d"])
 def test_settles_on_every_two_axis_and_hoisting_task(env_id, kwargs, options, actuator):
     env = gym.make(env_id, actuator=actuator, **kwargs)

@@ -158,14 +158,14 @@ def test_determinism_and_bad_options():
         env.reset(options={"target": 1.0})
     with pytest.raises(ValueError, match="unknown reset option.*distance"):
         env.reset(options={"distance": 1.0})
-    with pytest.raises(ValueError, match="unknown actuator 'force'.*acceleration, velocity"):
-        gym.make(ID2, actuator="force")
+    with pytest.raises(ValueError, match="unknown actuator 'torque'.*acceleration, velocity, force"):
+        gym.make(ID2, actuator="torque")
     with pytest.raises(ValueError, match=r"shape \(2,\)"):
         env.reset(seed=0)
         env.step(np.zeros(1, np.float32))
 
 
-@pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
+@pytest.mark.parametrize("actuator", ["acceleration", "velocity", "force"])
 @pytest.mark.parametrize("overrides", [{}, {"pivot_damping": 5.0, "rope_length": 2.5}])
 def test_linearization_equals_finite_differences(actuator, overrides):
     from crane_gym.envs import factories
@@ -181,7 +181,15 @@ def test_linearization_equals_finite_differences(actuator, overrides):
     B_fd = np.column_stack([(f(x0, u0 + h * e) - f(x0, u0 - h * e)) / (2 * h) for e in np.eye(2)])
     np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-8)
     np.testing.assert_allclose(B, B_fd, rtol=1e-6, atol=1e-8)
-    # Both axes swing at the pendulum frequency.
-    omega = np.sqrt(core.params.gravity / core.params.rope_length)
-    swing = np.linalg.eigvals(A[np.ix_([4, 5], [4, 5])])
-    assert np.max(np.abs(np.abs(swing) - omega)) < 1e-9
+    p = core.params
+    omega = np.sqrt(p.gravity / p.rope_length)
+    if actuator != "force":
+        # Both axes swing at the pendulum frequency.
+        swing = np.linalg.eigvals(A[np.ix_([4, 5], [4, 5])])
+        assert np.max(np.abs(np.abs(swing) - omega)) < 1e-9
+    elif not overrides:
+        # A free cart under the swing: each axis at the coupled frequency
+        # omega sqrt(1 + m / M), M the mass the axis moves (the girder's heavier).
+        for idx, moved in (([0, 1, 4, 5], p.trolley_mass), ([2, 3, 6, 7], p.trolley_mass + p.girder_mass)):
+            coupled = np.max(np.abs(np.linalg.eigvals(A[np.ix_(idx, idx)]).imag))
+            assert coupled == pytest.approx(omega * np.sqrt(1.0 + p.payload_mass / moved), rel=1e-12)

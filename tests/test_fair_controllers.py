@@ -94,28 +94,27 @@ def test_the_estimator_covers_the_point_mass_cranes_only():
         KalmanPredictor(baselines.make("partial_state_feedback", gantry), gantry)
 
 
-def test_the_two_axis_hoist_model_is_its_axes_model():
+@pytest.mark.parametrize("actuator", ["acceleration", "force"])
+def test_the_two_axis_hoist_model_is_its_axes_model(actuator):
     """Each trolley axis of the two-axis hoisting crane, linearized, is the one-axis crane's
     (the axes decouple about the hanging payload); checked against finite differences of
-    its own equations."""
-    from baselines.estimation import linearize
-
-    env = gym.make("CraneGym/HoistCrane-v0", axes=2)
+    its own equations (a force-driven girder axis with girder and trolley moved)."""
+    env = gym.make("CraneGym/HoistCrane-v0", axes=2, actuator=actuator)
     plant, drives = env.unwrapped.plant, env.unwrapped.drives
-    A, B = linearize(plant, drives)
+    A, B = plant.linearize(drives)
     rest = np.zeros(10)
     rest[8] = plant.params.rope_length
     eps = 1e-6
+
+    def f(state, command):
+        return plant.derivative_driven(state[None], command[None], drives)[0]
+
+    zero = np.zeros(3)
     for j in range(10):
         dx = np.zeros(10)
         dx[j] = eps
-        fd = (
-            plant.derivative((rest + dx)[None], np.zeros((1, 3)))[0]
-            - plant.derivative((rest - dx)[None], np.zeros((1, 3)))[0]
-        ) / (2 * eps)
-        np.testing.assert_allclose(A[:, j], fd, atol=1e-6)
+        np.testing.assert_allclose(A[:, j], (f(rest + dx, zero) - f(rest - dx, zero)) / (2 * eps), atol=1e-6)
     for j in range(3):
-        du = np.zeros((1, 3))
-        du[0, j] = eps
-        fd = (plant.derivative(rest[None], du)[0] - plant.derivative(rest[None], -du)[0]) / (2 * eps)
-        np.testing.assert_allclose(B[:, j], fd, atol=1e-6)
+        du = np.zeros(3)
+        du[j] = eps
+        np.testing.assert_allclose(B[:, j], (f(rest, du) - f(rest, -du)) / (2 * eps), atol=1e-6)

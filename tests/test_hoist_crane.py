@@ -226,8 +226,8 @@ def test_bad_input_names_the_value_and_what_is_allowed():
         env.reset(options={"target_length": "high"})
     with pytest.raises(ValueError, match="target_length_range .* must lie within the rope range"):
         gym.make(ID, task={"target_length_range": (0.1, 1.0)})
-    with pytest.raises(ValueError, match="unknown actuator 'force'.*acceleration, velocity"):
-        gym.make(ID, actuator="force")
+    with pytest.raises(ValueError, match="unknown actuator 'torque'.*acceleration, velocity, force"):
+        gym.make(ID, actuator="torque")
     with pytest.raises(ValueError, match="min_rope_length must be below max_rope_length"):
         gym.make(ID, params={"min_rope_length": 3.5})
     with pytest.raises(ValueError, match=r"shape \(2,\)"):

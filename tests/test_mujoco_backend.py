@@ -21,9 +21,14 @@ CASES = [
     ("CraneGym/HoistCrane-v0", "acceleration", {"distance": 1.5, "initial_swing": 0.1}),
     ("CraneGym/HoistCrane-v0", "velocity", {"distance": 1.5, "initial_swing": 0.1}),
     ("CraneGym/HoistCrane-v0", "acceleration", {"target": (1.2, -0.8), "initial_swing": (0.1, -0.15)}),
+    ("CraneGym/Crane2D-v0", "force", {"target": (1.2, -0.8), "initial_swing": (0.1, -0.15)}),
+    ("CraneGym/HoistCrane-v0", "force", {"distance": 1.5, "initial_swing": 0.1}),
+    ("CraneGym/HoistCrane-v0", "force", {"target": (1.2, -0.8), "initial_swing": (0.1, -0.15)}),
 ]
-#: Extra arguments per case: the hoisting crane with trolley and girder.
-EXTRA = {7: {"axes": 2}}
+#: Extra arguments per case: the hoisting crane with trolley and girder; a heavier trolley
+#: where the random forces would swing the payload past the limit on a hoisting rope.
+HEAVY = {"trolley_mass": 800.0}
+EXTRA = {7: {"axes": 2}, 9: {"params": HEAVY}, 10: {"axes": 2, "params": HEAVY}}
 
 
 def swing_angles(env_id: str, state: dict[str, float]) -> np.ndarray:
@@ -87,6 +92,7 @@ def test_backends_agree_over_20_s(case):
     "env_id, actuator, options, bound",
     [
         ("CraneGym/Crane1D-v0", "force", {"distance": 1.5, "initial_swing": 0.1}, 1e-6),
+        ("CraneGym/HoistCrane-v0", "force", {"distance": 1.5, "initial_swing": 0.1}, 1e-4),
         ("CraneGym/HoistCrane-v0", "acceleration", {"distance": 1.5, "initial_swing": 0.1}, 1e-4),
         # MuJoCo's hinge damping is a torque -c alpha' on the inertia m l^2 cos(beta)^2; the
         # analytic model damps alpha'' by -c alpha' / (m l^2). They differ off the x-z plane.
@@ -214,8 +220,8 @@ def test_models_are_built_from_the_parameters():
     p = make_params("paper000", {"rope_length": 2.0, "payload_mass": 30.0, "pivot_damping": 0.5})
     for xml in (
         crane1d_xml(p, "force", 0.01),
-        crane2d_xml(p, "acceleration", 0.01),
-        hoist_xml(p, "velocity", 0.01),
+        crane2d_xml(p, ("acceleration", "acceleration"), 0.01),
+        hoist_xml(p, ("velocity", "velocity"), 0.01),
     ):
         model = mujoco.MjModel.from_xml_string(xml)
         payload = model.body("payload")
@@ -225,6 +231,14 @@ def test_models_are_built_from_the_parameters():
     assert model.body("payload").ipos[2] == pytest.approx(-2.0)
     assert model.body("trolley").mass[0] == pytest.approx(p.trolley_mass)
     assert model.joint("theta").id >= 0 and model.dof_damping[model.joint("theta").dofadr[0]] == 0.5
+    # The force-driven 2D crane: the girder's own mass, each slide's friction, no added inertia.
+    model = mujoco.MjModel.from_xml_string(
+        crane2d_xml(p.replace(trolley_friction=7.0), ("force", "force"), 0.01)
+    )
+    assert model.body("girder").mass[0] == pytest.approx(p.girder_mass)
+    for axis in "xy":
+        dof = model.joint(axis).dofadr[0]
+        assert model.dof_damping[dof] == 7.0 and model.dof_armature[dof] == 0.0
 
 
 def test_bad_backend_is_refused():

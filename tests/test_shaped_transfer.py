@@ -45,7 +45,7 @@ def test_swing_response_approaches_wkb_when_the_rope_changes_slowly():
 
 
 @pytest.mark.parametrize("options", [LIFT, LOWER], ids=["lift", "lower"])
-@pytest.mark.parametrize("actuator", ["acceleration", "velocity"])
+@pytest.mark.parametrize("actuator", ["acceleration", "velocity", "force"])
 def test_phase_placed_zv_cancels_the_swing_that_hoisting_detunes(options, actuator):
     env = gym.make(ID, actuator=actuator)
     aware, ep = _final_amplitude(ShapedTransfer(env, "zv"), env, options)
@@ -71,9 +71,10 @@ def test_two_axes_plan_moves_along_the_line_to_the_target():
     assert ep["success"] == 1 and amp < 0.05
 
 
+@pytest.mark.parametrize("actuator", ["acceleration", "force"])
 @pytest.mark.parametrize("shaper", ["zv", "zvd"])
-def test_on_the_2d_crane_it_is_the_textbook_shaper_along_the_line_to_the_target(shaper):
-    env = gym.make("CraneGym/Crane2D-v0")
+def test_on_the_2d_crane_it_is_the_textbook_shaper_along_the_line_to_the_target(shaper, actuator):
+    env = gym.make("CraneGym/Crane2D-v0", actuator=actuator)
     amp, ep = _final_amplitude(ShapedTransfer(env, shaper), env, {"target": (1.2, -1.0)})
     assert ep["success"] == 1 and amp < 0.05
 
@@ -96,7 +97,7 @@ def test_the_plan_respects_the_limits_and_covers_the_distance():
 def test_bad_input():
     with pytest.raises(ValueError, match="needs a CraneGym/HoistCrane-v0 or Crane2D-v0 env"):
         ShapedTransfer(gym.make("CraneGym/Crane1D-v0"))
-    with pytest.raises(ValueError, match="acceleration and velocity drives, got 'torque'"):
+    with pytest.raises(ValueError, match="acceleration, velocity and force drives, got 'torque'"):
         ShapedTransfer(gym.make("CraneGym/Crane2D-v0", preset="paper002"))
     env = gym.make(ID)
     with pytest.raises(ValueError, match="unknown shaper 'zzv'; allowed: None, zv, zvd, ei"):

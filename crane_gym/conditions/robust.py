@@ -38,13 +38,16 @@ rope length reading     2 cm error, drawn per episode       a drum encoder's cal
                                                             put the 1 cm target out of reach)
 drive                   one period delay, the action        a drive's bus and ramp: full reverse in
                         changes at most 5 /s                0.4 s
-actuator (Crane1D)      the force drive                     with a force drive the mass changes the
-                                                            motion (with the acceleration drive it
-                                                            does not)
+actuator                the force drive on trolley and      with a force drive the mass changes the
+                        girder; the hoist a stiff winch     motion (with the acceleration drive it
+                        (its acceleration drive)            does not): 400 N per axis moves the
+                                                            trolley and a 120 kg load at 1.25 m/s^2,
+                                                            girder, trolley and load at 0.56 m/s^2
 ======================  ==================================  =========================================
 
-The 2D crane and the hoisting crane have kinematic drives only (acceleration or velocity),
-so on them the payload's mass acts through the wind and the pushes alone.
+The ids ``CraneGym/{Crane1D,Crane2D,HoistCrane}Robust-v0`` are the cranes with
+``actuator="force"`` and ``conditions="robust"``; ``conditions="robust"`` on another drive
+keeps that drive.
 """
 
 from __future__ import annotations

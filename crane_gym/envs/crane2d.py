@@ -31,7 +31,11 @@ class Crane2DEnv(TransferEnv):
 
     ``Box(-1, 1, (2,), float32)``: the x and y drive commands, each mapped as the 1D
     crane's (``"acceleration"``: ``a = u * max_accel`` with the speed clip;
-    ``"velocity"``: servo to ``u * max_speed``). Values beyond [-1, 1] saturate. With
+    ``"velocity"``: servo to ``u * max_speed``; ``"force"``: ``F = u * max_force`` [N] on
+    the trolley along x and on the girder, which carries the trolley, along y -- the motion
+    follows from ``trolley_mass``, ``girder_mass``, the friction and the payload's reaction,
+    :mod:`crane_gym.models.forced`, so the payload's mass changes it). Values beyond [-1, 1]
+    saturate. With
     ``preset="paper002"`` the default is ``"torque"``: motor torques
     ``T1 = u[0] * max_torque_x`` (trolley), ``T2 = u[1] * max_torque_y`` (girder), the carts
     otherwise free (no speed clip); the stiff drives are available too.
@@ -48,8 +52,8 @@ class Crane2DEnv(TransferEnv):
     | 6, 7  | swing angle ``beta`` and its rate        | rad, rad/s |
     | 8     | rope length                              | m     |
 
-    With ``"torque"`` the speed bound is what the torque limits can reach within the time
-    limit. The torsion angle is not observed; ``state_dict()`` holds it (``torsion``,
+    With ``"torque"`` or ``"force"`` the speed bound is what the drive's limits can reach
+    within the time limit. The torsion angle is not observed; ``state_dict()`` holds it (``torsion``,
     ``torsion_dot``) and paper 002's spherical angles ``theta``, ``psi`` beside the fields
     of the point-mass crane.
 
@@ -86,7 +90,8 @@ class Crane2DEnv(TransferEnv):
     ```
 
     As for ``CraneGym/Crane1D-v0``; the limits apply per axis. ``preset``: ``"paper000"``,
-    ``"paper001"`` (point mass; actuators ``"acceleration"`` (default), ``"velocity"``) or
+    ``"paper001"`` (point mass; actuators ``"acceleration"`` (default), ``"velocity"``,
+    ``"force"``) or
     ``"paper002"`` (actuators ``"torque"`` (default), ``"acceleration"``, ``"velocity"``;
     ``params`` overrides :class:`crane_gym.models.gantry.GantryCraneParams` fields).
 
@@ -98,8 +103,8 @@ class Crane2DEnv(TransferEnv):
     quantities, or ``"robust"``: as every crane env
     (:class:`~crane_gym.envs.shell.TransferEnv`, :mod:`crane_gym.conditions`).
 
-    ``CraneGym/Crane2DRobust-v0`` is this env with ``conditions="robust"``
-    (:mod:`crane_gym.conditions.robust`).
+    ``CraneGym/Crane2DRobust-v0`` is this env with ``actuator="force"`` and
+    ``conditions="robust"`` (:mod:`crane_gym.conditions.robust`).
 
     ## Vectorized environment
 
@@ -107,8 +112,8 @@ class Crane2DEnv(TransferEnv):
 
     ## Version History
 
-    * v0: initial version (point-mass payload; acceleration and velocity drives; paper
-      002's gantry preset with the torque drive).
+    * v0: initial version (point-mass payload; acceleration, velocity and force drives;
+      paper 002's gantry preset with the torque drive).
     """
 
     core_factory = factories.crane2d

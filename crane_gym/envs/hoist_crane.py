@@ -32,7 +32,11 @@ class HoistCraneEnv(TransferEnv):
     ``l'' = u[1] * hoist_max_accel`` with ``|l'| <= hoist_max_speed`` (each clipped so that
     the speed limit holds at the period's end). ``"velocity"``: first-order servos to
     ``u[0] * max_speed`` and ``u[1] * hoist_max_speed`` (time constant
-    ``servo_time_constant``).
+    ``servo_time_constant``). ``"force"``: a drive force ``F = u[0] * max_force`` [N] on the
+    trolley, whose motion then follows from the trolley's mass, its friction and the
+    payload's reaction (:mod:`crane_gym.models.forced`), so the payload's mass changes it;
+    the hoist stays a stiff winch, ``l'' = u[1] * hoist_max_accel`` as above (and the
+    girder, with ``axes=2``, is force-driven too, moving ``girder_mass`` more).
 
     Positive hoist commands pay rope out (lower the payload). Near the ends of the rope
     range ``[min_rope_length, max_rope_length]`` the hoist speed is further limited to what
@@ -108,8 +112,8 @@ class HoistCraneEnv(TransferEnv):
     quantities, or ``"robust"``: as every crane env
     (:class:`~crane_gym.envs.shell.TransferEnv`, :mod:`crane_gym.conditions`).
 
-    ``CraneGym/HoistCraneRobust-v0`` is this env with ``conditions="robust"``
-    (:mod:`crane_gym.conditions.robust`).
+    ``CraneGym/HoistCraneRobust-v0`` is this env with ``actuator="force"`` and
+    ``conditions="robust"`` (:mod:`crane_gym.conditions.robust`).
 
     ## Vectorized environment
 
@@ -117,7 +121,8 @@ class HoistCraneEnv(TransferEnv):
 
     ## Version History
 
-    * v0: initial version (one axis or two; acceleration and velocity drives).
+    * v0: initial version (one axis or two; acceleration and velocity drives; the force
+      drive on the trolley and girder beside a stiff winch).
     """
 
     core_factory = factories.hoist_crane

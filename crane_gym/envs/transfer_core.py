@@ -187,9 +187,6 @@ class TransferCore:
         drives = tuple(drives)
         if len(drives) != plant.target_dim:
             raise ValueError(f"{type(plant).__name__} needs {plant.target_dim} drives, got {len(drives)}")
-        kinds = {d.kind for d in drives}
-        if len(kinds) != 1:
-            raise ValueError(f"drives must be all kinematic or all force drives, got {drives!r}")
         #: Whether the caller chose ``substeps`` (an integrator may add steps to a default).
         self.substeps_given = substeps is not None
         if substeps is None:
@@ -229,7 +226,9 @@ class TransferCore:
         self.episode = np.zeros((2, n))
         self.episode[1] = np.inf
         self.external_force = np.zeros((n, 3))
-        self._force_driven = drives[0].kind == "force"
+        #: Whether a drive is a force drive (the plant's dynamics move that axis; a hoist's
+        #: winch beside it may stay kinematic).
+        self._force_driven = any(d.kind == "force" for d in drives)
         self._uniform = same_drive(drives)
         #: The operating conditions (:class:`crane_gym.conditions.ConditionsLayer`), or
         #: ``None``: the nominal plant, no disturbance, the true state observed.

@@ -1,5 +1,8 @@
 r"""The 2D crane's compiled step (:class:`~crane_gym.models.crane2d.Crane2DPlant`), the
-``"acceleration"`` and ``"velocity"`` drives (the same drive on both axes).
+``"acceleration"``, ``"velocity"`` and ``"force"`` drives (the same drive on both axes;
+the force drive through ``Crane2DPlant.derivative_forced``: the swing at zero pivot
+acceleration, the payload's acceleration of ``payload_acceleration``, and
+``plane_forced_accelerations``).
 
 The reference is :mod:`crane_gym.models.crane2d` (``swing_accelerations``,
 ``state_derivative``, ``external_swing_accelerations``, ``swing_amplitude``,
@@ -35,8 +38,8 @@ from crane_gym.models.crane2d import BETA_LIMIT
 from crane_gym.models.drives import same_drive
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``drive``.
-ACCELERATION, VELOCITY = 0.0, 1.0
-DRIVE_CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY}
+ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
+DRIVE_CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY, "force": FORCE}
 
 #: The parameters the kernel reads, in order.
 PARAM_FIELDS = (
@@ -51,14 +54,21 @@ PARAM_FIELDS = (
     "dt",
     "substeps",
     "beta_limit",
+    "mass_x",
+    "mass_y",
+    "trolley_friction",
+    "max_force",
 )
-G, L, BETA, MASS, VMAX, AMAX, TAU, DRIVE, DT, SUBSTEPS, BETA_MAX = range(len(PARAM_FIELDS))
+G, L, BETA, MASS, VMAX, AMAX, TAU, DRIVE, DT, SUBSTEPS, BETA_MAX, MX, MY, FRICTION, FMAX = range(
+    len(PARAM_FIELDS)
+)
 
 
 def params_vector(core) -> np.ndarray:
     """:data:`PARAM_FIELDS` of a core's plant, drive and period."""
     p = core.params
     drive = core.drives[0]
+    plant = core.plant
     return np.array(
         [
             p.gravity,
@@ -72,8 +82,41 @@ def params_vector(core) -> np.ndarray:
             core.dt,
             core.substeps,
             BETA_LIMIT,
+            plant.axis_mass("x"),
+            plant.axis_mass("y"),
+            p.trolley_friction,
+            p.max_force,
         ]
     )
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def swing(
+    ax: float,
+    ay: float,
+    sa: float,
+    ca: float,
+    sb: float,
+    cb: float,
+    ad: float,
+    bd: float,
+    fx: float,
+    fy: float,
+    fz: float,
+    pushed: bool,
+    pp: np.ndarray,
+) -> tuple[float, float]:
+    """``(alpha'', beta'')`` for pivot accelerations ``ax``, ``ay`` (``swing_accelerations``,
+    plus ``external_swing_accelerations`` when ``pushed``)."""
+    g, l, damping = pp[G], pp[L], pp[BETA]
+    k = 2.0 * 0.0 / l + damping  # (2 l' / l + beta_d) at l' = 0
+    add = (ax * ca - g * sa + 2.0 * l * sb * ad * bd) / (l * cb) - k * ad
+    bdd = (ay * cb - ax * sa * sb - g * ca * sb - l * sb * cb * (ad * ad)) / l - k * bd
+    if pushed:
+        ml = pp[MASS] * l
+        add += (-fx * ca + fz * sa) / (ml * cb)
+        bdd += (fx * sa * sb - fy * cb + fz * ca * sb) / ml
+    return add, bdd
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -95,22 +138,41 @@ def derivative(
     """``d/dt [x, x', y, y', alpha, alpha', beta, beta']`` under the held commands:
     ``Drive.acceleration`` of each axis into ``Crane2DPlant.derivative``
     (``state_derivative``, ``swing_accelerations``, plus ``external_swing_accelerations``
-    when ``pushed``)."""
-    g, l, damping = pp[G], pp[L], pp[BETA]
-    if pp[DRIVE] == ACCELERATION:
-        ax, ay = cmd_x, cmd_y
-    else:  # ServoDrive.acceleration
-        ax = (cmd_x - xd) / pp[TAU]
-        ay = (cmd_y - yd) / pp[TAU]
+    when ``pushed``), or the forces through ``Crane2DPlant.derivative_forced``."""
     sa, ca = math.sin(a), math.cos(a)
     sb, cb = math.sin(b), math.cos(b)
-    k = 2.0 * 0.0 / l + damping  # (2 l' / l + beta_d) at l' = 0
-    add = (ax * ca - g * sa + 2.0 * l * sb * ad * bd) / (l * cb) - k * ad
-    bdd = (ay * cb - ax * sa * sb - g * ca * sb - l * sb * cb * (ad * ad)) / l - k * bd
-    if pushed:
-        ml = pp[MASS] * l
-        add += (-fx * ca + fz * sa) / (ml * cb)
-        bdd += (fx * sa * sb - fy * cb + fz * ca * sb) / ml
+    if pp[DRIVE] == ACCELERATION:
+        ax, ay = cmd_x, cmd_y
+    elif pp[DRIVE] == VELOCITY:  # ServoDrive.acceleration
+        ax = (cmd_x - xd) / pp[TAU]
+        ay = (cmd_y - yd) / pp[TAU]
+    else:
+        # The payload's acceleration at zero pivot acceleration (payload_acceleration with
+        # l' = l'' = 0: l times u's second derivative), then the 2x2 system.
+        add0, bdd0 = swing(0.0, 0.0, sa, ca, sb, cb, ad, bd, fx, fy, fz, pushed, pp)
+        l, m = pp[L], pp[MASS]
+        px = l * (
+            -ca * cb * add0
+            + sa * sb * bdd0
+            + sa * cb * (ad * ad)
+            + 2.0 * ca * sb * ad * bd
+            + sa * cb * (bd * bd)
+        )
+        py = l * (-cb * bdd0 + sb * (bd * bd))
+        wx = sa * cb
+        wy = sb
+        rx = cmd_x - pp[FRICTION] * xd - m * px
+        ry = cmd_y - pp[FRICTION] * yd - m * py
+        if pushed:
+            rx = rx + fx
+            ry = ry + fy
+        a11 = pp[MX] + m * wx * wx
+        a22 = pp[MY] + m * wy * wy
+        a12 = m * wx * wy
+        det = a11 * a22 - a12 * a12
+        ax = (rx * a22 - a12 * ry) / det
+        ay = (a11 * ry - a12 * rx) / det
+    add, bdd = swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, pushed, pp)
     return xd, ax, yd, ay, ad, add, bd, bdd
 
 
@@ -124,6 +186,8 @@ def command(u: float, qd: float, hold: bool, pp: np.ndarray) -> float:
         lo = (-pp[VMAX] - qd) / dt
         hi = (pp[VMAX] - qd) / dt
         return min(max(u * pp[AMAX], min(lo, 0.0)), max(hi, 0.0))
+    if pp[DRIVE] == FORCE:
+        return u * pp[FMAX]
     return 0.0 if hold else u * pp[VMAX]
 
 

@@ -6,8 +6,9 @@ The reference is :mod:`crane_gym.models.hoisting` (``state_derivative``, ``dampi
 :func:`crane_gym.models.crane1d.swing_acceleration`,
 :func:`~crane_gym.models.crane1d.external_swing_acceleration` and
 :func:`~crane_gym.models.crane1d.swing_amplitude`, and the drives of
-:mod:`crane_gym.models.drives` (the trolley's :class:`~crane_gym.models.drives.AccelerationDrive`
-or :class:`~crane_gym.models.drives.ServoDrive`, the hoist's
+:mod:`crane_gym.models.drives` (the trolley's :class:`~crane_gym.models.drives.AccelerationDrive`,
+:class:`~crane_gym.models.drives.ServoDrive` or, on the one-axis crane,
+:class:`~crane_gym.models.drives.ForceDrive` through ``HoistPlant.derivative_forced``, the hoist's
 :class:`~crane_gym.models.drives.HoistDrive` within :func:`~crane_gym.models.drives.hoist_speed_window`),
 stepped by :class:`~crane_gym.envs.transfer_core.TransferCore` (the drives differ, so through
 ``Plant.derivative_driven``); this is the same arithmetic in the same order, one crane at a
@@ -39,10 +40,11 @@ from crane_gym.fast.transfer import (
     time_fraction,
 )
 from crane_gym.models import crane2d
-from crane_gym.models.drives import AccelerationDrive, HoistDrive, ServoDrive
+from crane_gym.models.drives import AccelerationDrive, ForceDrive, HoistDrive, ServoDrive
 
-#: Drive codes of :data:`PARAM_FIELDS`' ``trolley_drive`` and ``hoist_drive``.
-ACCELERATION, VELOCITY = 0.0, 1.0
+#: Drive codes of :data:`PARAM_FIELDS`' ``trolley_drive`` and ``hoist_drive`` (the force
+#: drive on the one-axis crane's trolley only).
+ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
 DRIVE_CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY}
 
 #: The parameters the kernels read, in order: the plant's, the trolley (and girder) drive's,
@@ -68,6 +70,9 @@ PARAM_FIELDS = (
     "beta_limit",
     "dt",
     "substeps",
+    "trolley_mass",
+    "trolley_friction",
+    "max_force",
 )
 (
     G,
@@ -88,6 +93,9 @@ PARAM_FIELDS = (
     BETA_LIMIT,
     DT,
     SUBSTEPS,
+    TROLLEY_MASS,
+    FRICTION,
+    FMAX,
 ) = range(len(PARAM_FIELDS))
 
 
@@ -95,6 +103,8 @@ def _trolley_values(drive) -> tuple[float, float, float, float]:
     """``(code, max_speed, max_accel, time_constant)`` of a trolley drive (0 where it has none)."""
     if isinstance(drive, AccelerationDrive):
         return ACCELERATION, drive.max_speed, drive.max_accel, 0.0
+    if isinstance(drive, ForceDrive):
+        return FORCE, 0.0, 0.0, 0.0
     return VELOCITY, drive.max_speed, 0.0, drive.time_constant
 
 
@@ -120,6 +130,9 @@ def params_vector(core) -> np.ndarray:
             crane2d.BETA_LIMIT,
             core.dt,
             core.substeps,
+            p.trolley_mass,
+            p.trolley_friction,
+            p.max_force,
         ]
     )
 
@@ -133,6 +146,8 @@ def trolley_command(u: float, qd: float, pp: np.ndarray) -> float:
         lo = (-pp[VMAX] - qd) / dt
         hi = (pp[VMAX] - qd) / dt
         return min(max(u * pp[AMAX], min(lo, 0.0)), max(hi, 0.0))
+    if pp[TROLLEY_DRIVE] == FORCE:
+        return u * pp[FMAX]
     return u * pp[VMAX]
 
 
@@ -180,10 +195,18 @@ def derivative(
     pp: np.ndarray,
 ) -> tuple[float, float, float, float, float, float]:
     """``d/dt [x, x', theta, theta', l, l']`` under the held trolley and hoist commands
-    ``cx``, ``ch`` (``Plant.derivative_driven`` into ``HoistPlant.derivative``)."""
-    a = drive_acceleration(pp[TROLLEY_DRIVE], cx, xd, pp[TAU])
+    ``cx``, ``ch`` (``Plant.derivative_driven`` into ``HoistPlant.derivative``, or
+    ``HoistPlant.derivative_forced`` with a force-driven trolley)."""
     ah = drive_acceleration(pp[HOIST_DRIVE], ch, ld, pp[HTAU])
     s, c = math.sin(th), math.cos(th)
+    if pp[TROLLEY_DRIVE] == FORCE:  # HoistPlant.derivative_forced
+        m, g = pp[MASS], pp[G]
+        num = cx - pp[FRICTION] * xd + m * s * (ah - l * thd**2 - g * c) - m * l * damping(l, pp) * thd * c
+        if pushed:
+            num = num + s * (fx * s + fz * c)
+        a = num / (pp[TROLLEY_MASS] + m * s**2)
+    else:
+        a = drive_acceleration(pp[TROLLEY_DRIVE], cx, xd, pp[TAU])
     thdd = (a * c - pp[G] * s - 2.0 * ld * thd) / l - damping(l, pp) * thd
     if pushed:
         thdd += (-fx * c + fz * s) / (pp[MASS] * l)
@@ -317,11 +340,15 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
 
 def supports(core) -> bool:
     """The kinematic drives of the hoisting crane: trolley (and girder, the same drive)
-    ``"acceleration"`` or ``"velocity"``, the hoist a :class:`HoistDrive`."""
+    ``"acceleration"`` or ``"velocity"``, the hoist a :class:`HoistDrive`; and the
+    one-axis crane's force-driven trolley beside its winch."""
     *trolleys, hoist = core.drives
+    kinds = (
+        (AccelerationDrive, ServoDrive, ForceDrive) if len(trolleys) == 1 else (AccelerationDrive, ServoDrive)
+    )
     return (
         isinstance(hoist, HoistDrive)
         and hoist.mode in DRIVE_CODES
-        and isinstance(trolleys[0], (AccelerationDrive, ServoDrive))
+        and isinstance(trolleys[0], kinds)
         and all(d == trolleys[0] for d in trolleys)
     )

@@ -80,8 +80,11 @@ def trolley_acceleration_under_force(
     rope_length: ArrayLike | None = None,
     rope_length_ddot: ArrayLike = 0.0,
     external_force: NDArray | None = None,
+    damping_rate: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
-    r"""Trolley acceleration of the force-driven crane (paper 001, eqs. 32-33, re-derived).
+    r"""Trolley acceleration of the force-driven crane (paper 001, eqs. 32-33, re-derived);
+    ``rope_length``, its acceleration and the pivot damping rate ``damping_rate`` default
+    to the parameters' (the hoisting crane passes its own).
 
     Lagrange's equation for the trolley,
 
@@ -108,11 +111,31 @@ def trolley_acceleration_under_force(
         np.asarray(force)
         - params.trolley_friction * state[..., X_DOT]
         + m * s * (rope_length_ddot - l * theta_dot**2 - params.gravity * c)
-        - m * l * params.damping_rate * theta_dot * c
+        - m * l * (params.damping_rate if damping_rate is None else damping_rate) * theta_dot * c
     )
     if external_force is not None:
         num = num + s * (external_force[..., 0] * s + external_force[..., 2] * c)
     return num / (M + m * s**2)
+
+
+def payload_acceleration(
+    state: ArrayLike,
+    derivative: ArrayLike,
+    rope_length: ArrayLike,
+    rope_length_dot: ArrayLike = 0.0,
+    rope_length_ddot: ArrayLike = 0.0,
+) -> tuple[NDArray, NDArray]:
+    r"""Payload acceleration ``(x'', z'')`` [m/s^2] of a state moving as ``derivative``:
+    the second derivative of :func:`payload_position`,
+    :math:`\ddot p_x = \ddot x - \ddot l s - 2 \dot l c \dot\theta - l (c \ddot\theta - s \dot\theta^2)`,
+    :math:`\ddot p_z = -\ddot l c + 2 \dot l s \dot\theta + l (s \ddot\theta + c \dot\theta^2)`."""
+    s_, d = np.asarray(state, dtype=float), np.asarray(derivative, dtype=float)
+    th, thd, thdd = s_[..., THETA], s_[..., THETA_DOT], d[..., THETA_DOT]
+    s, c = np.sin(th), np.cos(th)
+    l, ld, ldd = rope_length, rope_length_dot, rope_length_ddot
+    ax = d[..., X_DOT] - ldd * s - 2.0 * ld * c * thd - l * (c * thdd - s * thd**2)
+    az = -ldd * c + 2.0 * ld * s * thd + l * (s * thdd + c * thd**2)
+    return ax, az
 
 
 def external_swing_acceleration(

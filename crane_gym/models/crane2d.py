@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from crane_gym.models import mjcf
 from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive, trolley_drive
+from crane_gym.models.forced import PointPayloadForces
 from crane_gym.models.plant import Plant
 
 X, X_DOT, Y, Y_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT = range(8)
@@ -137,6 +138,70 @@ def payload_kinematics(state: ArrayLike, rope_length: ArrayLike, rope_length_dot
     return pivot + l * u, pivot_v + ld * u + l * du
 
 
+def payload_acceleration(
+    state: ArrayLike,
+    derivative: ArrayLike,
+    rope_length: ArrayLike,
+    rope_length_dot: ArrayLike = 0.0,
+    rope_length_ddot: ArrayLike = 0.0,
+) -> NDArray[np.float64]:
+    r"""Payload acceleration, shape (..., 3) [m/s^2], of a state moving as ``derivative``
+    (its time derivative, the same layout):
+    :math:`\ddot p = \ddot P + \ddot l u + 2 \dot l \dot u + l \ddot u` with
+    :math:`u` the :func:`rope_direction` and
+    :math:`\ddot u = u_\alpha \ddot\alpha + u_\beta \ddot\beta + u_{\alpha\alpha}
+    \dot\alpha^2 + 2 u_{\alpha\beta} \dot\alpha \dot\beta + u_{\beta\beta} \dot\beta^2`."""
+    s, d = np.asarray(state, dtype=float), np.asarray(derivative, dtype=float)
+    a, ad, b, bd = s[..., ALPHA], s[..., ALPHA_DOT], s[..., BETA], s[..., BETA_DOT]
+    add, bdd = d[..., ALPHA_DOT], d[..., BETA_DOT]
+    sa, ca = np.sin(a), np.cos(a)
+    sb, cb = np.sin(b), np.cos(b)
+    zero = np.zeros_like(a)
+    u = np.stack((-sa * cb, -sb + zero, -ca * cb), axis=-1)
+    du = np.stack((-ca * cb * ad + sa * sb * bd, -cb * bd, sa * cb * ad + ca * sb * bd), axis=-1)
+    # u_a add + u_b bdd, then u_aa ad^2 + 2 u_ab ad bd + u_bb bd^2.
+    ddu = np.stack(
+        (
+            -ca * cb * add + sa * sb * bdd + sa * cb * ad**2 + 2.0 * ca * sb * ad * bd + sa * cb * bd**2,
+            -cb * bdd + sb * bd**2,
+            sa * cb * add + ca * sb * bdd + ca * cb * ad**2 - 2.0 * sa * sb * ad * bd + ca * cb * bd**2,
+        ),
+        axis=-1,
+    )
+    pivot = np.stack((d[..., X_DOT], d[..., Y_DOT], zero), axis=-1)
+    l = np.asarray(rope_length, dtype=float)[..., None]
+    ld = np.asarray(rope_length_dot, dtype=float)[..., None]
+    ldd = np.asarray(rope_length_ddot, dtype=float)[..., None]
+    return pivot + ldd * u + 2.0 * ld * du + l * ddu
+
+
+def plane_forced_accelerations(
+    state: NDArray,
+    force: NDArray,
+    p0: NDArray,
+    params: Any,
+    mass_x: float,
+    mass_y: float,
+    external_force: NDArray | None = None,
+) -> NDArray[np.float64]:
+    """Trolley and girder accelerations (n, 2) [m/s^2] under the drive forces ``force``
+    (n, 2) [N], given the payload's acceleration ``p0`` (n, 3) at zero pivot acceleration:
+    :meth:`Crane2DPlant.derivative_forced`'s 2x2 system by Cramer's rule."""
+    m, D = params.payload_mass, params.trolley_friction
+    wx = np.sin(state[:, ALPHA]) * np.cos(state[:, BETA])
+    wy = np.sin(state[:, BETA])
+    rx = force[:, 0] - D * state[:, X_DOT] - m * p0[:, 0]
+    ry = force[:, 1] - D * state[:, Y_DOT] - m * p0[:, 1]
+    if external_force is not None:
+        rx = rx + external_force[:, 0]
+        ry = ry + external_force[:, 1]
+    a11 = mass_x + m * wx * wx
+    a22 = mass_y + m * wy * wy
+    a12 = m * wx * wy
+    det = a11 * a22 - a12 * a12
+    return np.column_stack(((rx * a22 - a12 * ry) / det, (a11 * ry - a12 * rx) / det))
+
+
 def swing_energy_rate(
     alpha: ArrayLike, alpha_dot: ArrayLike, beta: ArrayLike, beta_dot: ArrayLike
 ) -> tuple[NDArray, NDArray]:
@@ -208,12 +273,15 @@ OBSERVED_STATES = [X_DOT, Y_DOT, ALPHA, ALPHA_DOT, BETA, BETA_DOT]
 BETA_LIMIT = float(np.radians(80.0))
 
 
-class Crane2DPlant(Plant):
+class Crane2DPlant(PointPayloadForces, Plant):
     """The 2D crane (``CraneGym/Crane2D-v0``): trolley (``x``) and girder (``y``) moving
     together, the payload a point mass on a rigid rope (a spherical pendulum).
 
-    Driven coordinates ``x`` and ``y``, each by the ``"acceleration"`` or ``"velocity"``
-    drive with the per-axis limits of :class:`~crane_gym.models.parameters.CraneParams`.
+    Driven coordinates ``x`` and ``y``, each by the ``"acceleration"``, ``"velocity"`` or
+    ``"force"`` drive with the per-axis limits of
+    :class:`~crane_gym.models.parameters.CraneParams`; the force drive pushes the trolley
+    (``trolley_mass``) along ``x`` and girder and trolley (``girder_mass`` more) along
+    ``y``, and the payload's reaction comes from :mod:`crane_gym.models.forced`.
     """
 
     kind = "2d"
@@ -224,7 +292,7 @@ class Crane2DPlant(Plant):
         ("error_y", "trolley_y_dot", "beta", "beta_dot"),
     )
     axes = ("x", "y")
-    drive_names = ("acceleration", "velocity")
+    drive_names = ("acceleration", "velocity", "force")
     model_range = "swing amplitude below 90 deg and |beta| below 80 deg"
 
     @property
@@ -252,6 +320,39 @@ class Crane2DPlant(Plant):
 
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
         return state[:, X : Y + 1 : 2], state[:, X_DOT : Y_DOT + 1 : 2]
+
+    def payload_acceleration(self, state: NDArray, derivative: NDArray) -> NDArray:
+        return payload_acceleration(state, derivative, self.params.rope_length)
+
+    def derivative_forced(
+        self,
+        state: NDArray,
+        command: NDArray,
+        drives: tuple[Drive, ...],
+        external_force: NDArray | None = None,
+    ) -> NDArray:
+        r"""Both axes force-driven: :mod:`crane_gym.models.forced`'s system in closed form.
+        The payload's horizontal acceleration responds to the pivot's only along the rope,
+        :math:`J = w w^T` with :math:`w = (\sin\alpha \cos\beta, \sin\beta)` the rope
+        direction's horizontal part, so
+
+        .. math:: (\mathrm{diag}(M_x, M_y) + m w w^T) (\ddot x, \ddot y)
+                  = F - D (\dot x, \dot y) + F_{e,xy} - m \ddot p_{0,xy} ,
+
+        solved by Cramer's rule (``tests/test_force_drives.py`` checks it against the
+        general solution)."""
+        p = self.params
+        n = state.shape[0]
+        p0 = self.payload_acceleration(state, self.derivative(state, np.zeros((n, 2)), external_force))
+        accel = plane_forced_accelerations(
+            state, command, p0, p, self.axis_mass("x"), self.axis_mass("y"), external_force
+        )
+        return self.derivative(state, accel, external_force)
+
+    def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
+        if drives[0].kind != "force":
+            return self.params.max_speed
+        return self.forced_accel_bound(drives, self.params.rope_length) * time_limit
 
     def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
         swing, rate = np.asarray(tasks["initial_swing"]), np.asarray(tasks["initial_swing_rate"])
@@ -312,18 +413,21 @@ class Crane2DPlant(Plant):
         At rest the two axes decouple (the coupling terms of the module's equations are all
         second order), so each axis is the 1D crane's linearization
         (:meth:`~crane_gym.models.crane1d.Crane1DPlant.linearize`) on ``[x, x', alpha, alpha']``
-        and ``[y, y', beta, beta']``.
+        and ``[y, y', beta, beta']``, a force-driven axis with the mass it moves
+        (:meth:`~crane_gym.models.forced.PointPayloadForces.axis_mass`).
         """
         A, B = np.zeros((8, 8)), np.zeros((8, 2))
-        one_axis = Crane1DPlant(self.params)
         for k, idx in enumerate(([X, X_DOT, ALPHA, ALPHA_DOT], [Y, Y_DOT, BETA, BETA_DOT])):
-            a1, b1 = one_axis.linearize((drives[k],))
+            p = self.params
+            if drives[k].kind == "force":  # the axis's own moved mass
+                p = p.replace(trolley_mass=self.axis_mass(self.axes[k]))
+            a1, b1 = Crane1DPlant(p).linearize((drives[k],))
             A[np.ix_(idx, idx)] = a1
             B[idx, k] = b1[:, 0]
         return A, B
 
     def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
-        return mjcf.crane2d_xml(self.params, drives[0].name, timestep)
+        return mjcf.crane2d_xml(self.params, tuple(d.name for d in drives), timestep)
 
     def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
         data.qpos[:] = state[[Y, X, ALPHA, BETA]]

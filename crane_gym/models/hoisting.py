@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from crane_gym.models import crane1d, crane2d, mjcf
 from crane_gym.models.drives import Drive, hoist_drive, trolley_drive
+from crane_gym.models.forced import PointPayloadForces
 from crane_gym.models.parameters import CraneParams
 from crane_gym.models.plant import Plant, substeps_for
 
@@ -214,11 +215,13 @@ OBSERVATION_NAMES = (
 HOIST2D_OBSERVATION_NAMES = (*crane2d.OBSERVATION_NAMES[:8], *OBSERVATION_NAMES[4:])
 
 
-class HoistPlant(Plant):
+class HoistPlant(PointPayloadForces, Plant):
     """The crane with a hoist (``CraneGym/HoistCrane-v0``): trolley ``x`` and rope length
     ``l``, each driven by the ``"acceleration"`` or ``"velocity"`` drive (the hoist's within
     its speed window, :class:`~crane_gym.models.drives.HoistDrive`); the target is a
-    position and a rope length.
+    position and a rope length. With the ``"force"`` actuator the trolley is pushed by a
+    force (its motion the plant's dynamics, :mod:`crane_gym.models.forced`) and the hoist
+    is a stiff winch, the acceleration drive.
 
     Subclass :class:`Hoist2DPlant` adds the girder.
     """
@@ -228,14 +231,15 @@ class HoistPlant(Plant):
     observation_names = OBSERVATION_NAMES
     trolley_observations = (("position_error", "trolley_x_dot", "theta", "theta_dot"),)
     axes = ("x", "l")
-    drive_names = ("acceleration", "velocity")
+    drive_names = ("acceleration", "velocity", "force")
     model_range = "swing amplitude below 90 deg and the rope length within its range"
     L, L_DOT = L, L_DOT
 
     def make_drives(self, actuator: str | None) -> tuple[Drive, ...]:
         name = self.check_actuator(actuator)
         trolley = trolley_drive(name, self.params)
-        return (*(trolley,) * (len(self.axes) - 1), hoist_drive(name, self.params))
+        winch = hoist_drive("acceleration" if name == "force" else name, self.params)
+        return (*(trolley,) * (len(self.axes) - 1), winch)
 
     def derivative(self, state: NDArray, accel: NDArray, external_force: NDArray | None = None) -> NDArray:
         out = state_derivative(state, accel[:, 0], accel[:, 1], self.params)
@@ -247,6 +251,37 @@ class HoistPlant(Plant):
 
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
         return state[:, X : L + 1 : L - X], state[:, X_DOT : L_DOT + 1 : L_DOT - X_DOT]
+
+    def derivative_forced(
+        self,
+        state: NDArray,
+        command: NDArray,
+        drives: tuple[Drive, ...],
+        external_force: NDArray | None = None,
+    ) -> NDArray:
+        """The force-driven trolley beside the stiff winch: the 1D crane's closed form
+        (:func:`crane_gym.models.crane1d.trolley_acceleration_under_force`) at the present
+        rope length, its acceleration and damping rate; :mod:`crane_gym.models.forced`'s
+        general solution is its check."""
+        p = self.params
+        l = state[:, L]
+        hoist = drives[1].acceleration(state[:, L_DOT], command[:, 1])
+        trolley = crane1d.trolley_acceleration_under_force(
+            state[:, :4], command[:, 0], p, l, hoist, external_force, damping_rate(l, p)
+        )
+        return self.derivative(state, np.column_stack((trolley, hoist)), external_force)
+
+    def payload_acceleration(self, state: NDArray, derivative: NDArray) -> NDArray:
+        ax, az = crane1d.payload_acceleration(
+            state, derivative, state[:, L], state[:, L_DOT], derivative[:, L_DOT]
+        )
+        return np.stack((ax, np.zeros_like(ax), az), axis=-1)
+
+    def speed_bound(self, drives: tuple[Drive, ...], time_limit: float) -> float:
+        if drives[0].kind != "force":
+            return self.params.max_speed
+        p = self.params
+        return self.forced_accel_bound(drives, p.min_rope_length, p.hoist_max_accel) * time_limit
 
     def rest_state(self) -> NDArray:
         state = np.zeros(len(self.state_names))
@@ -375,7 +410,14 @@ class HoistPlant(Plant):
         A[X, XD] = A[TH, THD] = A[L, LD] = 1.0
         A[THD, TH] = -g / l
         A[THD, THD] = -2.0 * rope_length_dot / l - float(damping_rate(l, p))
-        if drives[0].name == "acceleration":
+        if drives[0].name == "force":
+            # The 1D crane's force rows (the l' terms cancel from x''), the winch stiff.
+            M, m, D, b = p.trolley_mass, p.payload_mass, p.trolley_friction, float(damping_rate(l, p))
+            row = np.array([0.0, -D / M, -m * g / M, -m * l * b / M])
+            A[XD, [X, XD, TH, THD]] = row
+            A[THD, [X, XD, TH, THD]] += row / l
+            B[XD, 0], B[THD, 0], B[LD, 1] = 1.0 / M, 1.0 / (M * l), 1.0
+        elif drives[0].name == "acceleration":
             B[XD, 0], B[THD, 0], B[LD, 1] = 1.0, 1.0 / l, 1.0
         else:
             tau = p.servo_time_constant
@@ -384,7 +426,7 @@ class HoistPlant(Plant):
         return A, B
 
     def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
-        return mjcf.hoist_xml(self.params, drives[0].name, timestep)
+        return mjcf.hoist_xml(self.params, tuple(d.name for d in drives), timestep)
 
     def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
         # qpos = [x, theta, l - l0]: the hoist slide's zero is at params.rope_length.
@@ -428,6 +470,13 @@ class Hoist2DPlant(HoistPlant):
 
     def driven(self, state: NDArray) -> tuple[NDArray, NDArray]:
         return state.take(self._DRIVEN, axis=1), state.take(self._DRIVEN_RATES, axis=1)
+
+    #: Both trolley axes force-driven beside the winch: the general solution.
+    derivative_forced = PointPayloadForces.derivative_forced
+
+    def payload_acceleration(self, state: NDArray, derivative: NDArray) -> NDArray:
+        l, ld, ldd = state[:, HOIST2D_L], state[:, HOIST2D_L_DOT], derivative[:, HOIST2D_L_DOT]
+        return crane2d.payload_acceleration(state[:, :8], derivative[:, :8], l, ld, ldd)
 
     def start_rows(self, tasks: dict[str, NDArray]) -> tuple[NDArray, NDArray]:
         self.check_length_rows(tasks)
@@ -473,13 +522,27 @@ class Hoist2DPlant(HoistPlant):
             out[f"payload_{axis}_dot"] = float(vel[k])
         return out
 
+    #: Each trolley axis's ``[q, q', swing, swing', l, l']`` in the state.
+    AXIS_STATES = ((0, 1, 4, 5, 8, 9), (2, 3, 6, 7, 8, 9))
+
     def linearize(self, drives: tuple[Drive, ...], **point: Any) -> tuple[NDArray, NDArray]:
-        raise NotImplementedError(
-            "the two-axis hoisting crane is linearized per axis: use HoistPlant.linearize on each"
-        )
+        """``A`` (10x10) and ``B`` (10x3) about the hanging payload at rope length
+        ``params.rope_length``, assembled from each trolley axis's
+        :meth:`HoistPlant.linearize` (the axes decouple about the hanging payload, as the
+        2D crane's do, and share the hoist); a force-driven axis with the mass it moves."""
+        A, B = np.zeros((10, 10)), np.zeros((10, 3))
+        for k, rows in enumerate(self.AXIS_STATES):
+            p = self.params
+            if drives[k].kind == "force":
+                p = p.replace(trolley_mass=self.axis_mass(self.axes[k]))
+            a, b = HoistPlant(p).linearize((drives[k], drives[2]), **point)
+            idx = np.array(rows)
+            A[np.ix_(idx, idx)] = a
+            B[idx, k], B[idx, 2] = b[:, 0], b[:, 1]
+        return A, B
 
     def mjcf(self, drives: tuple[Drive, ...], timestep: float) -> str:
-        return mjcf.hoist2d_xml(self.params, drives[0].name, timestep)
+        return mjcf.hoist2d_xml(self.params, tuple(d.name for d in drives), timestep)
 
     def to_mujoco(self, state: NDArray, data: Any, sim: Any = None) -> None:
         # qpos = [y, x, alpha, beta, l - l0].

@@ -42,18 +42,22 @@ STIFF_DRIVE_RATIO = 1e9
 POINT_INERTIA = 1e-12
 
 
-def drive_xml(joint: str, drive: str, moving_mass: float, servo_time_constant: float) -> tuple[str, str]:
-    """Joint attributes and the actuator element of one driven slide (see the module table).
+def drive_xml(
+    joint: str, drive: str, moving_mass: float, servo_time_constant: float, friction: float = 0.0
+) -> tuple[str, str]:
+    """Joint attributes and the actuator element of one driven slide (see the module table);
+    ``friction`` is the force drive's viscous friction ``D`` [N s/m].
 
     Returns
     -------
     joint_attrs : str
-        Extra attributes of the ``<joint>`` element (``armature``).
+        Extra attributes of the ``<joint>`` element (``armature``, or a force drive's
+        ``damping``).
     actuator : str
         The ``<motor>`` or ``<velocity>`` element.
     """
     if drive == "force":
-        return "", f'<motor name="{joint}" joint="{joint}" gear="1"/>'
+        return f'damping="{friction:.17g}"', f'<motor name="{joint}" joint="{joint}" gear="1"/>'
     inertia = STIFF_DRIVE_RATIO * moving_mass
     attrs = f'armature="{inertia:.17g}"'
     if drive == "acceleration":
@@ -79,13 +83,14 @@ def crane1d_xml(params: Any, drive: str, timestep: float) -> str:
     """MJCF of the 1D crane: trolley slide ``x``, swing hinge ``theta`` about ``+y``
     (a positive angle moves the payload to ``-x``, the 1D crane's convention)."""
     p = params
-    attrs, act = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
-    friction = f' damping="{p.trolley_friction:.17g}"' if drive == "force" else ""
+    attrs, act = drive_xml(
+        "x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant, p.trolley_friction
+    )
     return f"""<mujoco model="crane1d">
   {option_xml(timestep, p.gravity)}
   <worldbody>
     <body name="trolley">
-      <joint name="x" type="slide" axis="1 0 0" {attrs}{friction}/>
+      <joint name="x" type="slide" axis="1 0 0" {attrs}/>
       <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
       <body name="payload">
         <joint name="theta" type="hinge" axis="0 1 0" damping="{p.pivot_damping:.17g}"/>
@@ -132,16 +137,30 @@ def two_axis_xml(
 </mujoco>"""
 
 
-def crane2d_xml(params: Any, drive: str, timestep: float) -> str:
-    """MJCF of the 2D crane: girder slide ``y`` carrying the trolley slide ``x``, and the
-    swing as two hinges in series on the payload body -- ``alpha`` about ``+y``, then
-    ``beta`` about the rotated ``-x`` -- which is exactly the projected-angle pair of
-    :mod:`crane_gym.models.crane2d`."""
+def axis_drives_xml(p: Any, drives: tuple[str, ...], axes: str) -> list[tuple[str, str]]:
+    """:func:`drive_xml` of each driven slide of a point-payload crane (``axes`` among
+    ``"x"``, ``"y"``, ``"l"``, one drive name each): the trolley moves trolley and payload,
+    the girder the girder too, the hoist the payload."""
+    moved = {
+        "x": p.trolley_mass + p.payload_mass,
+        "y": p.girder_mass + p.trolley_mass + p.payload_mass,
+        "l": p.payload_mass,
+    }
+    return [
+        drive_xml(axis, name, moved[axis], p.servo_time_constant, p.trolley_friction)
+        for axis, name in zip(axes, drives)
+    ]
+
+
+def crane2d_xml(params: Any, drives: tuple[str, str], timestep: float) -> str:
+    """MJCF of the 2D crane: girder slide ``y`` (mass ``girder_mass``) carrying the trolley
+    slide ``x``, and the swing as two hinges in series on the payload body -- ``alpha``
+    about ``+y``, then ``beta`` about the rotated ``-x`` -- which is exactly the
+    projected-angle pair of :mod:`crane_gym.models.crane2d`."""
     p = params
-    ya, yact = drive_xml("y", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
-    xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
+    x, y = axis_drives_xml(p, drives, "xy")
     payload = payload_xml(p.payload_mass, p.rope_length)
-    return two_axis_xml("crane2d", p, timestep, (xa, xact), (ya, yact), p.trolley_mass, payload)
+    return two_axis_xml("crane2d", p, timestep, x, y, p.girder_mass, payload)
 
 
 def gantry_xml(params: Any, drive: str, timestep: float) -> str:
@@ -172,13 +191,12 @@ def gantry_xml(params: Any, drive: str, timestep: float) -> str:
     return two_axis_xml("gantry_crane", p, timestep, (xa, xact), (ya, yact), p.girder_mass, payload)
 
 
-def hoist_xml(params: Any, drive: str, timestep: float) -> str:
+def hoist_xml(params: Any, drives: tuple[str, str], timestep: float) -> str:
     """MJCF of the hoisting crane: trolley slide ``x``, then on the payload body the swing
     hinge ``theta`` about the pivot followed by the hoist slide along the swung rope
     (``+l`` pays out). The slide's zero is at ``params.rope_length``."""
     p = params
-    xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
-    la, lact = drive_xml("l", drive, p.payload_mass, p.servo_time_constant)
+    (xa, xact), (la, lact) = axis_drives_xml(p, drives, "xl")
     l0 = p.rope_length
     i = POINT_INERTIA * p.payload_mass * p.min_rope_length**2
     return f"""<mujoco model="hoist_crane">
@@ -198,14 +216,12 @@ def hoist_xml(params: Any, drive: str, timestep: float) -> str:
 </mujoco>"""
 
 
-def hoist2d_xml(params: Any, drive: str, timestep: float) -> str:
+def hoist2d_xml(params: Any, drives: tuple[str, str, str], timestep: float) -> str:
     """MJCF of the hoisting crane with trolley and girder: girder slide ``y``, trolley
     slide ``x``, then on the payload body the swing hinges ``alpha`` and ``beta`` about the
     pivot (as :func:`crane2d_xml`) followed by the hoist slide along the swung rope."""
     p = params
-    ya, yact = drive_xml("y", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
-    xa, xact = drive_xml("x", drive, p.trolley_mass + p.payload_mass, p.servo_time_constant)
-    la, lact = drive_xml("l", drive, p.payload_mass, p.servo_time_constant)
+    (xa, xact), (ya, yact), (la, lact) = axis_drives_xml(p, drives, "xyl")
     l0 = p.rope_length
     i = POINT_INERTIA * p.payload_mass * p.min_rope_length**2
     return f"""<mujoco model="hoist_crane_2d">
@@ -213,7 +229,7 @@ def hoist2d_xml(params: Any, drive: str, timestep: float) -> str:
   <worldbody>
     <body name="girder">
       <joint name="y" type="slide" axis="0 1 0" {ya}/>
-      <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
+      <inertial pos="0 0 0" mass="{p.girder_mass:.17g}" diaginertia="1 1 1"/>
       <body name="trolley">
         <joint name="x" type="slide" axis="1 0 0" {xa}/>
         <inertial pos="0 0 0" mass="{p.trolley_mass:.17g}" diaginertia="1 1 1"/>
@@ -279,8 +295,7 @@ def flexible_xml(params: Any, rope: Any, drive: str, timestep: float) -> str:
     rod_mass = rope.rope_mass_ratio * m / n
     hook_mass = rope.hook_mass_ratio * m
     hanging = m + hook_mass + rope.rope_mass_ratio * m
-    attrs, act = drive_xml("x", drive, p.trolley_mass + hanging, p.servo_time_constant)
-    friction = f' damping="{p.trolley_friction:.17g}"' if drive == "force" else ""
+    attrs, act = drive_xml("x", drive, p.trolley_mass + hanging, p.servo_time_constant, p.trolley_friction)
     i_rod = rod_mass * rod**2 / 12.0
     i_point = POINT_INERTIA * m * p.rope_length**2
     g = "{:.17g}".format
@@ -309,7 +324,7 @@ def flexible_xml(params: Any, rope: Any, drive: str, timestep: float) -> str:
   </option>
   <worldbody>
     <body name="trolley">
-      <joint name="x" type="slide" axis="1 0 0" {attrs}{friction}/>
+      <joint name="x" type="slide" axis="1 0 0" {attrs}/>
       <inertial pos="0 0 0" mass="{g(p.trolley_mass)}" diaginertia="1 1 1"/>
       {inner}
     </body>

@@ -83,7 +83,11 @@ class CraneParams:
     servo_time_constant : float
         Time constant ``tau`` of the ``"velocity"`` actuator's first-order servo [s].
     trolley_friction : float
-        Viscous trolley friction ``D`` [N s/m] (``"force"`` actuator).
+        Viscous friction ``D`` [N s/m] of each driven axis (``"force"`` actuator).
+    girder_mass : float
+        Mass of the girder (bridge) that carries the trolley along ``y`` [kg]: the ``y``
+        force drive moves girder, trolley and payload (``"force"`` actuator of the 2D
+        cranes).
     pivot_damping : float
         Viscous damping torque coefficient ``c`` at the rope pivot [N m s/rad].
     hoist_max_speed : float
@@ -104,6 +108,7 @@ class CraneParams:
     servo_time_constant: float = 0.1
     trolley_friction: float = 0.0
     pivot_damping: float = 0.0
+    girder_mass: float = 400.0
     hoist_max_speed: float = 0.2
     hoist_max_accel: float = 0.5
     min_rope_length: float = 0.5
@@ -124,6 +129,7 @@ class CraneParams:
             "hoist_max_accel",
             "min_rope_length",
             "max_rope_length",
+            "girder_mass",
         ):
             _check_positive(name, getattr(self, name))
         for name in ("trolley_friction", "pivot_damping"):
@@ -158,13 +164,14 @@ class CraneParams:
 PRESETS: dict[str, CraneParams] = {
     # Paper 000: chain 1.628 m, payloads 16/32/60/100 kg (60 kg here), v_max = 30 cm/s.
     # Assumed (not in the paper): max_accel 0.5 m/s^2, servo tau 0.1 s, trolley 200 kg,
-    # drive force 400 N (about 0.5 m/s^2 on trolley + payload); hoist 0.2 m/s, 0.5 m/s^2,
-    # rope lengths 0.5-3.0 m (the paper does not hoist).
+    # girder 400 kg, drive force 400 N per axis (1.5 m/s^2 on trolley and payload, 0.6 m/s^2
+    # on girder, trolley and payload); hoist 0.2 m/s, 0.5 m/s^2, rope lengths 0.5-3.0 m
+    # (the paper does not hoist).
     "paper000": CraneParams(),
     # Paper 001: bench-top cart pulled by a 12 V, 20 W DC servo through a pulley; rope
     # 0.3 m. The paper names M, D and m but prints no values, so these are assumed, typical
     # of such rigs: cart equivalent mass 1.0 kg, payload 0.2 kg, viscous friction
-    # 2.0 N s/m, 10 N peak force, 0.5 m/s top speed.
+    # 2.0 N s/m, 10 N peak force, 0.5 m/s top speed; a 2 kg girder for the 2D rig.
     "paper001": CraneParams(
         rope_length=0.3,
         payload_mass=0.2,
@@ -174,6 +181,7 @@ PRESETS: dict[str, CraneParams] = {
         max_force=10.0,
         servo_time_constant=0.02,
         trolley_friction=2.0,
+        girder_mass=2.0,
     ),
 }
 

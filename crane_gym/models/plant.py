@@ -124,8 +124,9 @@ class Plant:
     ) -> NDArray:
         """State derivative under the drives' held commands (n, axes): kinematic drives'
         accelerations into :meth:`derivative`, force drives' commands into
-        :meth:`derivative_forced`. What every integrator of the plant steps."""
-        if drives[0].kind == "force":
+        :meth:`derivative_forced` (where any axis has one). What every integrator of the
+        plant steps."""
+        if any(d.kind == "force" for d in drives):
             return self.derivative_forced(state, command, drives, external_force)
         qd = self.driven(state)[1]
         accel = np.empty_like(qd)
