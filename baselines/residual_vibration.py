@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from baselines.policy import Policy, observation_index
+from baselines.policy import ObservedState, Policy, observation_index
 from crane_gym.envs.transfer_core import crane_kind
 from crane_gym.models import crane1d, hoisting, path
 from crane_gym.models.plant import Plant
@@ -411,7 +411,9 @@ class ResidualVibrationInput(Policy):
     """Paper 003's improved input played open loop, as a policy with SB3's ``predict``.
 
     On ``CraneGym/PathPendulum-v0`` the corrected input is the path acceleration; on
-    ``CraneGym/HoistCrane-v0`` (acceleration drives) it is the trolley acceleration, with
+    ``CraneGym/HoistCrane-v0`` (acceleration drives; or the force-driven trolley, commanded
+    through the design model's inverse dynamics in the observed state,
+    :meth:`~crane_gym.models.forced.PointPayloadForces.force_for`) it is the trolley acceleration, with
     the hoist following a prescribed quintic from the start to the target rope length in
     the same move time. The design (:func:`design`, input held at the env's control
     period) is made at each episode start from the first observation and cached.
@@ -449,9 +451,9 @@ class ResidualVibrationInput(Policy):
                 f"residual_vibration_input needs CraneGym/PathPendulum-v0 or CraneGym/HoistCrane-v0, "
                 f"got {base}"
             )
-        if kind == "hoist" and base.actuator != "acceleration":
+        if kind == "hoist" and base.actuator not in ("acceleration", "force"):
             raise ValueError(
-                f"residual_vibration_input needs the 'acceleration' drives, got {base.actuator!r}"
+                f"residual_vibration_input needs the 'acceleration' or 'force' drives, got {base.actuator!r}"
             )
         if move_time is not None:
             _check_time(move_time)
@@ -466,6 +468,13 @@ class ResidualVibrationInput(Policy):
         self._plan: NDArray | None = None
         self._k = 0
         self.design: Design | None = None
+        # A force-driven trolley plays the designed acceleration through the design model's
+        # inverse dynamics in the observed state (then holds it at zero acceleration).
+        self._forced = kind == "hoist" and base.actuator == "force"
+        if self._forced:
+            self._plant = type(base.plant)(self.params)
+            self._drives = self._plant.make_drives("force")
+            self._observed = ObservedState(env)
 
     def _whole_periods(self, t: float) -> float:
         return round(math.ceil(t / self.dt - 1e-6) * self.dt, 9)
@@ -548,4 +557,9 @@ class ResidualVibrationInput(Policy):
         dim = self._plan.shape[1]
         action = self._plan[self._k] if self._k < len(self._plan) else np.zeros(dim)
         self._k += 1
+        if self._forced:
+            p = self.params
+            accel = np.array([[action[0] * p.max_accel, action[1] * p.hoist_max_accel]])
+            force = self._plant.force_for(self._observed(obs), accel, self._drives)[0, 0]
+            action = np.array([np.clip(force / p.max_force, -1.0, 1.0), action[1]])
         return np.asarray(action, dtype=np.float32)

@@ -112,6 +112,29 @@ def test_the_same_method_on_the_hoisting_crane():
     assert played[2] < 5e-5  # the env's integration floor; the design's residual is below it
 
 
+def test_on_the_force_driven_trolley_the_design_plays_through_the_inverse_dynamics():
+    """The same design on the force-driven trolley, commanded through the design model's
+    inverse dynamics: the move ends on target inside the settling tolerance, but not to the
+    design's 0.001 deg -- a force held over a period does not hold the acceleration constant
+    while the swing changes the payload's pull (0.24 deg here). With a heavier payload than
+    designed for the forces fall short: the trolley stops short and the swing stays."""
+    opts = {"distance": 1.2, "initial_length": 2.2, "target_length": 1.4}
+    k = int(round(9.0 / 0.05))
+    swing = {}
+    for mass in (60.0, 90.0):
+        env = gym.make("CraneGym/HoistCrane-v0", actuator="force", task={"time_limit": 12.0},
+                       conditions={"randomize": {"payload_mass": (mass, mass)}})  # fmt: skip
+        policy = baselines.make("residual_vibration_input", env, iterations=1, move_time=9.0)
+        traj = evaluate(policy, env, n_episodes=1, options=opts).trajectories[0]
+        swing[mass] = math.degrees(traj["swing_amplitude"][k])
+        if mass == 60.0:
+            assert traj["trolley_x"][k] == pytest.approx(1.2, abs=1e-4)
+        else:
+            assert traj["trolley_x"][k] < 1.1
+    assert 0.05 < swing[60.0] < 0.3
+    assert swing[90.0] > 1.0
+
+
 def test_the_method_runs_on_the_mujoco_hoisting_crane():
     """The controller reads the env's public face only, so MuJoCo's hoisting crane takes the
     same design and plays it to the same residual swing (the two backends agree)."""
