@@ -31,12 +31,15 @@ consumes itself:
     are :data:`agents.demonstrations.DEMONSTRATION_KEYS` (:mod:`agents.demonstrations`).
 
 ``policy_kwargs.activation_fn`` is given by name (``relu``, ``tanh``, ``elu``); nothing in a
-config file is evaluated.
+config file is evaluated. ``learning_rate`` and ``clip_range`` may be ``lin_<value>``
+(the RL Zoo's notation): decayed linearly from ``value`` to 0 over the run
+(:func:`schedules`).
 """
 
 from __future__ import annotations
 
 import copy
+import math
 from importlib import resources
 from typing import Any
 
@@ -124,6 +127,36 @@ def resolve_config(
     if act is not None and act not in ACTIVATIONS:
         raise ValueError(f"policy_kwargs.activation_fn {act!r} unknown; allowed: {', '.join(ACTIVATIONS)}")
     return config
+
+
+#: Constructor arguments that may be a linear schedule, ``lin_<value>``.
+SCHEDULED = ("learning_rate", "clip_range")
+
+
+def schedules(kwargs: dict[str, Any]) -> dict[str, Any]:
+    """``kwargs`` with each ``lin_<value>`` entry of :data:`SCHEDULED` replaced by SB3's
+    linear schedule from ``value`` to 0 (a function of the progress remaining).
+
+    Raises
+    ------
+    ValueError
+        For a string that is not ``lin_`` and a positive number.
+    """
+    from stable_baselines3.common.utils import LinearSchedule
+
+    out = dict(kwargs)
+    for name in SCHEDULED:
+        value = out.get(name)
+        if not isinstance(value, str):
+            continue
+        try:
+            start = float(value.removeprefix("lin_")) if value.startswith("lin_") else math.nan
+        except ValueError:
+            start = math.nan
+        if not (math.isfinite(start) and start > 0):
+            raise ValueError(f"{name} must be a number or 'lin_<value>' with a value > 0, got {value!r}")
+        out[name] = LinearSchedule(start, 0.0, 1.0)
+    return out
 
 
 def policy_kwargs_objects(policy_kwargs: dict[str, Any] | None) -> dict[str, Any]:

@@ -32,7 +32,7 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import crane_gym
-from agents.config import TRAINER_KEYS, check_algo, policy_kwargs_objects, resolve_config
+from agents.config import TRAINER_KEYS, check_algo, policy_kwargs_objects, resolve_config, schedules
 from agents.core_vec_env import CoreVecEnv
 from agents.demonstrations import DemonstrationCallback, check_demonstrations
 from agents.wrappers import ParameterPool, pool_combinations
@@ -265,7 +265,7 @@ def train(
 
     torch.set_num_threads(1)
     venv = make_training_env(config, env_id, seed)
-    kwargs = {k: v for k, v in config.items() if k not in TRAINER_KEYS and k != "policy"}
+    kwargs = schedules({k: v for k, v in config.items() if k not in TRAINER_KEYS and k != "policy"})
     kwargs["policy_kwargs"] = policy_kwargs_objects(config.get("policy_kwargs"))
     noise = _action_noise(config.get("action_noise"), venv.action_space.shape[0])
     if noise is not None:

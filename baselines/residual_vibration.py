@@ -472,8 +472,8 @@ class ResidualVibrationInput(Policy):
         # inverse dynamics in the observed state (then holds it at zero acceleration).
         self._forced = kind == "hoist" and base.actuator == "force"
         if self._forced:
-            self._plant = type(base.plant)(self.params)
-            self._drives = self._plant.make_drives("force")
+            self.plant = type(base.plant)(self.params)
+            self.drives = self.plant.make_drives("force")
             self._observed = ObservedState(env)
 
     def _whole_periods(self, t: float) -> float:
@@ -560,6 +560,6 @@ class ResidualVibrationInput(Policy):
         if self._forced:
             p = self.params
             accel = np.array([[action[0] * p.max_accel, action[1] * p.hoist_max_accel]])
-            force = self._plant.force_for(self._observed(obs), accel, self._drives)[0, 0]
+            force = self.plant.force_for(self._observed(obs), accel, self.drives)[0, 0]
             action = np.array([np.clip(force / p.max_force, -1.0, 1.0), action[1]])
         return np.asarray(action, dtype=np.float32)

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.config import ALGOS, load_hyperparams, resolve_config
+from agents.config import ALGOS, load_hyperparams, resolve_config, schedules
 from agents.core_vec_env import CoreVecEnv
 from agents.train import algo_class
 from crane_lab.cli import main
 
 #: Just enough for every algorithm to take gradient steps within a few hundred env steps.
 SMALL = {
-    "ppo": {"n_envs": 5, "n_steps": 64, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
+    "ppo": {"n_envs": 8, "n_steps": 64, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
     "sac": {"learning_starts": 100, "eval_freq": 150},
     "td3": {"learning_starts": 100, "eval_freq": 150},
 }
@@ -100,6 +100,16 @@ def test_every_algo_has_both_cranes():
     for algo in ALGOS:
         table = load_hyperparams(algo)
         assert {"CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0"} <= set(table)
+
+
+def test_linear_schedules_decay_to_zero_and_bad_ones_are_named():
+    out = schedules({"learning_rate": "lin_3e-4", "clip_range": 0.2, "gamma": 0.99})
+    lr = out["learning_rate"]
+    assert lr(1.0) == pytest.approx(3e-4) and lr(0.5) == pytest.approx(1.5e-4) and lr(0.0) == 0.0
+    assert out["clip_range"] == 0.2 and out["gamma"] == 0.99
+    for bad in ("lin_", "lin_-1", "exp_3e-4", "lin_nan"):
+        with pytest.raises(ValueError, match=f"learning_rate must be a number or 'lin_<value>'.*{bad!r}"):
+            schedules({"learning_rate": bad})
 
 
 def test_bad_algo_and_env_are_named():

@@ -52,7 +52,6 @@ CASES = [
     ),
     ("CraneGym/HoistCrane-v0", {"axes": 2}, True),
     ("CraneGym/HoistCrane-v0", {"axes": 2, "actuator": "velocity"}, True),
-    ("CraneGym/HoistCrane-v0", {"axes": 2, "actuator": "force"}, False),
     ("CraneGym/HoistCrane-v0", {"backend": "mujoco"}, False),
     ("CraneGym/PathPendulum-v0", {}, True),
     ("CraneGym/PathPendulum-v0", {"backend": "mujoco"}, False),

@@ -2,23 +2,25 @@
 # Trainer keys are described in agents/config.py; the rest go to PPO().
 
 CraneGym/Crane1D-v0:
-  n_timesteps: 1500000
+  # From scratch on the batched core: 512 cranes, rollouts of 65,536 steps, a linearly
+  # decaying learning rate; ropes over the benchmark's lengths, distances past its range.
+  n_timesteps: 40000000
   policy: MlpPolicy
   vec_env: core
-  n_envs: 40
+  n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
-  param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
-  train_task: {time_limit: 20.0}
+  param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
+  train_task: {time_limit: 20.0, distance_range: [0.5, 3.0]}
   n_steps: 128
-  batch_size: 1280
+  batch_size: 8192
   n_epochs: 10
-  learning_rate: 0.0003
+  learning_rate: lin_3.0e-4
   gamma: 0.995
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
-  eval_freq: 50000
+  eval_freq: 2000000
   eval_options:
     - {distance: 0.5}
     - {distance: 1.0}
