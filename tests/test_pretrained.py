@@ -52,8 +52,15 @@ def test_normalization_is_folded_in(env_id, algo):
     assert action.shape == env.action_space.shape
     assert np.all(np.abs(action) <= 1.0)
     if policy.normalizer is not None:
-        raw, _ = policy.model.predict(obs, deterministic=True)
-        assert not np.allclose(raw, action)
+        # Along a transfer (a bang-bang start saturates either way).
+        differs, done = False, False
+        while not (differs or done):
+            action, _ = policy.predict(obs, deterministic=True)
+            raw, _ = policy.model.predict(obs, deterministic=True)
+            differs = not np.allclose(raw, action)
+            obs, _, terminated, truncated, _ = env.step(action)
+            done = terminated or truncated
+        assert differs
     result = crane_gym.evaluate(policy, env, n_episodes=1, seed=0, options={"distance": 1.0})
     assert result.summary["episodes"] == 1
 

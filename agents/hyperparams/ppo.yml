@@ -4,7 +4,7 @@
 CraneGym/Crane1D-v0:
   # From scratch on the batched core: 512 cranes, rollouts of 65,536 steps, a linearly
   # decaying learning rate; ropes over the benchmark's lengths, distances past its range.
-  n_timesteps: 40000000
+  n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
