@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.lqr import cruise_error_limit, lqr_gain
-from baselines.policy import ObservedState, Policy, axis_layout, hoist_index, trolley_index
+from baselines.policy import ComputedForce, Policy, axis_layout, hoist_index, trolley_index
 from crane_gym.models.drives import AccelerationDrive
 
 #: Gain of the hoist's length loop [1/s].
@@ -57,14 +57,12 @@ class AxisLQR(Policy):
         self._trolley = trolley_index(env)
         self._hoist = hoist_index(env, self.hoisting)
         p = self.design
-        self.plant = type(base.plant)(p)
-        self.drives = self.plant.make_drives(name)
-        self.hoist = self.drives[-1] if self.hoisting else None
+        drives = type(base.plant)(p).make_drives(name)
+        self.hoist = drives[-1] if self.hoisting else None
         # A force drive is commanded through the design model's inverse dynamics (the drive's
         # computed-force loop): the LQR is the acceleration drive's, at max_accel.
-        self.forced = self.drives[0].kind == "force"
-        self.drive = AccelerationDrive(p.max_accel, p.max_speed) if self.forced else self.drives[0]
-        self._observed = ObservedState(env) if self.forced else None
+        self.computed_force = ComputedForce(env, p) if name == "force" else None
+        self.drive = AccelerationDrive(p.max_accel, p.max_speed) if name == "force" else drives[0]
         grid = (
             np.linspace(p.min_rope_length, p.max_rope_length, lengths) if self.hoisting else [p.rope_length]
         )
@@ -108,10 +106,9 @@ class AxisLQR(Policy):
             else:
                 u.append(wanted / p.hoist_max_speed)
         u = np.clip(np.array(u), -1.0, 1.0)
-        if self.forced:
+        if self.computed_force is not None:
             accel = u * self.drive.max_accel
             if self.hoisting:
                 accel[-1] = u[-1] * self.design.hoist_max_accel
-            force = self.plant.force_for(self._observed(obs), accel[None, :], self.drives)[0]
-            u[: self.axes] = force / self.drives[0].scale
+            u[: self.axes] = self.computed_force(obs, accel)
         return np.clip(u.astype(np.float32), -1.0, 1.0)

@@ -54,8 +54,6 @@ EXACT = 1e-12
 LENGTH_STEP = 0.05
 #: The cranes the estimator has a model of.
 COVERED = (Crane1DPlant, Crane2DPlant, HoistPlant, Hoist2DPlant)
-#: Rows of each trolley axis's hoisting-crane linearization (``x, x', theta, theta', l, l'``)
-#: in the two-axis hoisting crane's state.
 #: Observation names of a state that the observation shows as an error to the target.
 ERRORS = {"trolley_x": ("position_error", "error_x"), "trolley_y": ("error_y",)}
 

@@ -81,25 +81,43 @@ def crane1d_action_for(
     return drive.action_for(state[..., X_DOT], accel, speed_next, dt)
 
 
-class ObservedState:
-    """The plant's state as far as the observation shows it: each state entry that the
-    observation carries under the state's own name (speeds, swing angles and rates, the
-    rope length and its rate), zero for the rest (the positions, which a force drive's
-    inverse does not need). A force-driven controller's input to the plant's inverse
-    dynamics (:meth:`~crane_gym.models.forced.PointPayloadForces.force_for`)."""
+class ComputedForce:
+    """A force drive's inverse, as a drive engineer closes it: the force that gives the
+    driven coordinates the wanted accelerations, from the design model's inverse dynamics
+    (:meth:`~crane_gym.models.forced.PointPayloadForces.force_for`) in the state the
+    observation shows -- each state entry the observation carries under the state's own name
+    (speeds, swing angles and rates, the rope length and its rate), zero for the rest (the
+    positions, which the inverse does not need).
 
-    def __init__(self, env: Any) -> None:
-        layout = tuple(env.unwrapped.observation_names)
-        names = env.unwrapped.plant.state_names
+    Parameters
+    ----------
+    env : gymnasium.Env
+        A point-payload crane env on the ``"force"`` actuator.
+    design : parameters
+        The design model's parameters (nominal, or measured).
+    """
+
+    def __init__(self, env: Any, design: Any) -> None:
+        base = env.unwrapped
+        self.plant = type(base.plant)(design)
+        self.drives = self.plant.make_drives("force")
+        layout = tuple(base.observation_names)
+        names = base.plant.state_names
         pairs = [(k, layout.index(n)) for k, n in enumerate(names) if n in layout]
         self.size = len(names)
         self._entries, self._obs = (np.array(i, dtype=np.intp) for i in zip(*pairs))
 
-    def __call__(self, obs: NDArray) -> NDArray:
+    def state(self, obs: NDArray) -> NDArray:
         """The state (1, states) of the flat observation ``obs``."""
         state = np.zeros((1, self.size))
         state[0, self._entries] = obs[self._obs]
         return state
+
+    def __call__(self, obs: NDArray, accel: NDArray) -> NDArray:
+        """Normalized actions (not clipped) of the force-driven axes that give every driven
+        coordinate the accelerations ``accel`` (axes,) [m/s^2] in the observed state."""
+        force = self.plant.force_for(self.state(obs), np.asarray(accel, dtype=float)[None, :], self.drives)[0]
+        return force / self.drives[0].scale
 
 
 def observation_index(env: Any, *names: str) -> list[int]:

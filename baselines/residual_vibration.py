@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from baselines.policy import ObservedState, Policy, observation_index
+from baselines.policy import ComputedForce, Policy, observation_index
 from crane_gym.envs.transfer_core import crane_kind
 from crane_gym.models import crane1d, hoisting, path
 from crane_gym.models.plant import Plant
@@ -470,11 +470,8 @@ class ResidualVibrationInput(Policy):
         self.design: Design | None = None
         # A force-driven trolley plays the designed acceleration through the design model's
         # inverse dynamics in the observed state (then holds it at zero acceleration).
-        self._forced = kind == "hoist" and base.actuator == "force"
-        if self._forced:
-            self.plant = type(base.plant)(self.params)
-            self.drives = self.plant.make_drives("force")
-            self._observed = ObservedState(env)
+        forced = kind == "hoist" and base.actuator == "force"
+        self.computed_force = ComputedForce(env, self.params) if forced else None
 
     def _whole_periods(self, t: float) -> float:
         return round(math.ceil(t / self.dt - 1e-6) * self.dt, 9)
@@ -557,9 +554,8 @@ class ResidualVibrationInput(Policy):
         dim = self._plan.shape[1]
         action = self._plan[self._k] if self._k < len(self._plan) else np.zeros(dim)
         self._k += 1
-        if self._forced:
+        if self.computed_force is not None:
             p = self.params
-            accel = np.array([[action[0] * p.max_accel, action[1] * p.hoist_max_accel]])
-            force = self.plant.force_for(self._observed(obs), accel, self.drives)[0, 0]
-            action = np.array([np.clip(force / p.max_force, -1.0, 1.0), action[1]])
+            force = self.computed_force(obs, (action[0] * p.max_accel, action[1] * p.hoist_max_accel))[0]
+            action = np.array([np.clip(force, -1.0, 1.0), action[1]])
         return np.asarray(action, dtype=np.float32)

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.input_shaping import SHAPER_DESIGNS, Shaper
-from baselines.policy import ObservedState, Policy, axis_layout, hoist_index, trolley_index
+from baselines.policy import ComputedForce, Policy, axis_layout, hoist_index, trolley_index
 from baselines.profiles import AccelerationProfile, trapezoid
 
 
@@ -154,10 +154,9 @@ class ShapedTransfer(Policy):
         self.design = base.nominal_params.replace(**nominal) if nominal else base.nominal_params
         self.drive = drive
         # The design model's drives: every axis's inverse comes from them.
-        self.plant = type(base.plant)(self.design)
-        self.drives = self.plant.make_drives(drive)
+        self.drives = type(base.plant)(self.design).make_drives(drive)
         self.dt = base.dt
-        self._observed = ObservedState(env) if drive == "force" else None
+        self.computed_force = ComputedForce(env, self.design) if drive == "force" else None
         trolley = trolley_index(env)
         self._errors, self._speeds = trolley[:, 0], trolley[:, 1]
         self._hoist = hoist_index(env, self.hoisting)
@@ -229,13 +228,9 @@ class ShapedTransfer(Policy):
         accel = self._direction * move.mean_accel(t0, t1) + correction
         speed_next = self._direction * move.velocity(t1) + correction * self.dt
         hoist_accel = hoist.mean_accel(t0, t1)
-        if self._observed is not None:
+        if self.computed_force is not None:
             # The force that gives the planned accelerations in the observed state.
-            wanted = np.append(accel, hoist_accel) if self.hoisting else accel
-            u = (
-                self.plant.force_for(self._observed(obs), wanted[None, :], self.drives)[0]
-                / self.drives[0].scale
-            )
+            u = self.computed_force(obs, np.append(accel, hoist_accel) if self.hoisting else accel)
         else:
             u = self.drives[0].action_for(velocity, accel, speed_next, self.dt)
         if self.hoisting:
