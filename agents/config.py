@@ -29,6 +29,10 @@ consumes itself:
 ``demonstrations``
     SAC only: a classical controller's transfers that seed the run; its keys and defaults
     are :data:`agents.demonstrations.DEMONSTRATION_KEYS` (:mod:`agents.demonstrations`).
+``residual``
+    Residual agents only (``<algo>_residual``, their own ``hyperparams/<algo>_residual.yml``):
+    the classical controller the agent corrects and the correction's scale,
+    ``{"base": name, "scale": s}`` (:mod:`agents.residual`).
 
 ``policy_kwargs.activation_fn`` is given by name (``relu``, ``tanh``, ``elu``); nothing in a
 config file is evaluated. ``learning_rate`` and ``clip_range`` may be ``lin_<value>``
@@ -48,6 +52,13 @@ import yaml
 #: Algorithms with a hyperparameter file.
 ALGOS = ("ppo", "sac", "td3")
 
+#: Ending of a residual agent's name: ``ppo_residual`` is PPO learning a correction on a
+#: classical controller (:mod:`agents.residual`), configured in ``hyperparams/ppo_residual.yml``.
+RESIDUAL = "_residual"
+
+#: Every agent name: the algorithms from scratch, and their residual agents.
+AGENTS = ALGOS + tuple(a + RESIDUAL for a in ALGOS)
+
 #: Keys the trainer reads itself; the rest go to the algorithm's constructor.
 TRAINER_KEYS = (
     "n_timesteps",
@@ -61,22 +72,37 @@ TRAINER_KEYS = (
     "eval_options",
     "action_noise",
     "demonstrations",
+    "residual",
 )
 
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
 
 
 def check_algo(algo: str) -> str:
-    """Return ``algo`` lower-cased, or raise ValueError listing the known ones."""
-    if not isinstance(algo, str) or algo.lower() not in ALGOS:
-        raise ValueError(f"unknown algorithm {algo!r}; allowed: {', '.join(ALGOS)}")
+    """Return the agent name ``algo`` (an algorithm, or its residual agent) lower-cased, or
+    raise ValueError listing the known ones."""
+    if not isinstance(algo, str) or algo.lower() not in AGENTS:
+        raise ValueError(f"unknown algorithm {algo!r}; allowed: {', '.join(AGENTS)}")
     return algo.lower()
+
+
+def base_algo(algo: str) -> str:
+    """The SB3 algorithm of an agent name (``ppo_residual`` -> ``ppo``)."""
+    return check_algo(algo).removesuffix(RESIDUAL)
+
+
+def is_residual(algo: str) -> bool:
+    """Whether the agent name is a residual agent's."""
+    return check_algo(algo).endswith(RESIDUAL)
 
 
 def load_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
     """All entries of ``hyperparams/<algo>.yml``, by env id."""
     algo = check_algo(algo)
-    text = resources.files("agents").joinpath("hyperparams", f"{algo}.yml").read_text()
+    path = resources.files("agents").joinpath("hyperparams", f"{algo}.yml")
+    if not path.is_file():
+        return {}
+    text = path.read_text()
     data = yaml.safe_load(text) or {}
     if not isinstance(data, dict):
         raise ValueError(f"hyperparams/{algo}.yml must map env ids to settings")
@@ -123,6 +149,19 @@ def resolve_config(
         merged = dict(config["env_kwargs"])
         merged.update(env_kwargs)
         config["env_kwargs"] = merged
+    if is_residual(algo):
+        from agents.residual import check_residual
+
+        if "residual" not in config:
+            raise ValueError(f"hyperparams/{algo}.yml entry {env_id!r} lacks residual (its base and scale)")
+        config["residual"] = check_residual(config["residual"])
+        if config.get("vec_env") != "core":
+            raise ValueError(
+                f"a residual agent trains on the batched core: vec_env must be core, got "
+                f"{config.get('vec_env', 'dummy')!r}"
+            )
+    elif "residual" in config:
+        raise ValueError(f"{algo} learns from scratch; a residual config goes to {algo}{RESIDUAL}")
     act = config.get("policy_kwargs", {}).get("activation_fn")
     if act is not None and act not in ACTIVATIONS:
         raise ValueError(f"policy_kwargs.activation_fn {act!r} unknown; allowed: {', '.join(ACTIVATIONS)}")

@@ -62,6 +62,8 @@ class CoreVecEnv(VecEnv):
         per = num_envs // len(combos)
         self.cores = [make_core(env_id, per, params={**base, **c}, **kwargs) for c in combos]
         self.per = per
+        #: ``gym.make`` arguments of each core's cranes (sub-envs ``k * per`` to ``(k + 1) * per - 1``).
+        self.member_kwargs = [{**kwargs, "params": {**base, **c}} for c in combos]
         highs = [core.observation_bounds().astype(np.float32) for core in self.cores]
         high = np.max(highs, axis=0)
         obs_space = gym.spaces.Box(-high, high, dtype=np.float32)

@@ -4,12 +4,17 @@ Beside each SB3 model zip lie ``<Env>_<algo>_vecnormalize.pkl`` (its observation
 statistics, where the config normalizes) and ``<Env>_<algo>.json``: the resolved config,
 the measured training time and timesteps, and the score the agent reached on its recorded
 task set (per-episode metrics, reproducible deterministically).
+
+That agent is the one served (:func:`load_pretrained`), the best seed of its config. The
+other seeds trained with the same config ship beside it as ``<Env>_<algo>_seed<k>.*``
+(:func:`seeds`), so the benchmark can report every seed and their statistics.
 """
 
 from __future__ import annotations
 
 import json
 import pickle
+import re
 import shutil
 from importlib import resources
 from pathlib import Path
@@ -29,30 +34,64 @@ PRETRAINED_DIR = Path(str(resources.files("agents").joinpath("pretrained")))
 TRAINING_KEYS = ("timesteps", "train_seconds", "torch_threads", "machine", "best_timesteps", "demonstrations")
 
 
-def _stem(env_id: str, algo: str) -> str:
-    return f"{env_id.split('/')[-1]}_{algo}"
+#: Ending of the stem of a seed shipped beside the served agent.
+SEED_STEM = re.compile(r"_seed(\d+)$")
+
+
+def _stem(env_id: str, algo: str, seed: int | None = None) -> str:
+    stem = f"{env_id.split('/')[-1]}_{algo}"
+    return stem if seed is None else f"{stem}_seed{seed}"
+
+
+def _same_config(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """Whether two resolved configs are the same apart from their seed."""
+    return {k: v for k, v in a.items() if k != "seed"} == {k: v for k, v in b.items() if k != "seed"}
 
 
 def available(folder: str | Path | None = None) -> list[tuple[str, str]]:
-    """The ``(env_id, algo)`` pairs with a shipped agent."""
+    """The ``(env_id, algo)`` pairs with a served agent."""
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     pairs = []
     for path in sorted(folder.glob("*.json")):
+        if SEED_STEM.search(path.stem):
+            continue
         meta = json.loads(path.read_text())
         if (path.with_suffix(".zip")).exists():
             pairs.append((meta["env_id"], meta["algo"]))
     return pairs
 
 
-def metadata(env_id: str, algo: str, folder: str | Path | None = None) -> dict[str, Any]:
-    """The json record of a shipped agent (config, training time, recorded score)."""
+def metadata(
+    env_id: str, algo: str, folder: str | Path | None = None, seed: int | None = None
+) -> dict[str, Any]:
+    """The json record of a shipped agent (config, training time, recorded score): the
+    served one, or the given seed of its config."""
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     algo = check_algo(algo)
     path = folder / f"{_stem(env_id, algo)}.json"
     if not path.exists() or (env_id, algo) not in available(folder):
         pairs = ", ".join(f"({e}, {a})" for e, a in available(folder)) or "none"
         raise ValueError(f"no pretrained agent for ({env_id}, {algo}); available: {pairs}")
-    return json.loads(path.read_text())
+    served = json.loads(path.read_text())
+    if seed is None or seed == served["config"]["seed"]:
+        return served
+    sibling = folder / f"{_stem(env_id, algo, seed)}.json"
+    if not sibling.exists() or not sibling.with_suffix(".zip").exists():
+        shipped = ", ".join(str(k) for k in seeds(env_id, algo, folder))
+        raise ValueError(f"no seed {seed!r} of the pretrained ({env_id}, {algo}); shipped seeds: {shipped}")
+    return json.loads(sibling.read_text())
+
+
+def seeds(env_id: str, algo: str, folder: str | Path | None = None) -> list[int]:
+    """Every shipped seed of the served agent's config, the served one's included."""
+    folder = Path(folder) if folder is not None else PRETRAINED_DIR
+    served = metadata(env_id, algo, folder)
+    found = {int(served["config"]["seed"])}
+    for path in folder.glob(f"{_stem(env_id, served['algo'])}_seed*.json"):
+        match = SEED_STEM.search(path.stem)
+        if match and path.with_suffix(".zip").exists():
+            found.add(int(match.group(1)))
+    return sorted(found)
 
 
 def _load_normalizer(path: Path) -> Any:
@@ -65,34 +104,56 @@ def _load_normalizer(path: Path) -> Any:
     return normalizer
 
 
-def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None) -> NormalizedPolicy:
-    """A shipped agent as a policy whose ``predict()`` takes raw observations.
+def _as_agent(policy: NormalizedPolicy, config: dict[str, Any]) -> Any:
+    """``policy``, or for a residual agent's config the residual agent on its controller,
+    designed for the config's env."""
+    if not config.get("residual"):
+        return policy
+    from agents.residual import ResidualPolicy
+
+    env = gym.make(config["env_id"], **config.get("env_kwargs", {}))
+    agent = ResidualPolicy(policy, config["residual"], env)
+    env.close()
+    return agent
+
+
+def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, seed: int | None = None) -> Any:
+    """A shipped agent as a policy whose ``predict()`` takes raw observations: a
+    :class:`~agents.train.NormalizedPolicy`, or for a residual agent (``<algo>_residual``)
+    an :class:`~agents.residual.ResidualPolicy` on its controller designed for the env's
+    default crane (``.for_env(env)`` designs it for another).
 
     Parameters
     ----------
     env_id : str
         E.g. ``"CraneGym/Crane1D-v0"``.
-    algo : {"ppo", "sac", "td3"}
+    algo : str
+        An agent name of :data:`agents.config.AGENTS` (``"ppo"``, ``"sac"``, ``"ppo_residual"``...).
     folder : path, optional
         Where to look (default: the package's ``pretrained/``).
+    seed : int, optional
+        One of :func:`seeds` (default: the served agent, the best seed).
 
     Raises
     ------
     ValueError
-        When there is no such agent; the message lists the available ``(env_id, algo)`` pairs.
+        When there is no such agent (the message lists the available ``(env_id, algo)``
+        pairs) or no such seed (it lists the shipped seeds).
     """
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
-    meta = metadata(env_id, algo, folder)
-    stem = _stem(env_id, meta["algo"])
+    meta = metadata(env_id, algo, folder, seed)
+    sibling = seed is not None and seed != metadata(env_id, algo, folder)["config"]["seed"]
+    stem = _stem(env_id, meta["algo"], seed if sibling else None)
     model = algo_class(meta["algo"]).load(folder / f"{stem}.zip", device="cpu")
     norm_path = folder / f"{stem}_vecnormalize.pkl"
-    return NormalizedPolicy(model, _load_normalizer(norm_path))
+    return _as_agent(NormalizedPolicy(model, _load_normalizer(norm_path)), meta["config"])
 
 
 def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
     """A trained agent from a run folder of ``crane-gym train`` (its ``best_model.zip``, or
     ``model.zip``) or from a model zip, with the ``vecnormalize.pkl`` statistics saved beside
-    it; the algorithm is read from the run's ``config.yml`` unless ``algo`` names it.
+    it; the algorithm is read from the run's ``config.yml`` unless ``algo`` names it. A
+    residual agent's run gives its :class:`~agents.residual.ResidualPolicy`.
 
     Raises
     ------
@@ -110,18 +171,19 @@ def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
     else:
         raise ValueError(f"agent path must be a run folder or a model .zip, got {str(path)!r}")
     folder = model_path.parent
+    config_path = folder / "config.yml"
+    config = yaml.safe_load(config_path.read_text()) if config_path.exists() else {}
     if algo is None:
-        config = folder / "config.yml"
-        if not config.exists():
+        if not config:
             raise ValueError(
                 f"no config.yml beside {model_path.name} to tell the algorithm: pass it (--algo)"
             )
-        algo = yaml.safe_load(config.read_text())["algo"]
+        algo = config["algo"]
     algo = check_algo(algo)
     model = algo_class(algo).load(model_path, device="cpu")
     prefix = "best_" if model_path.name.startswith("best_") else ""
     norm_path = folder / f"{prefix}vecnormalize.pkl"
-    return NormalizedPolicy(model, _load_normalizer(norm_path))
+    return _as_agent(NormalizedPolicy(model, _load_normalizer(norm_path)), config)
 
 
 def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str, Any]], int]:
@@ -141,7 +203,20 @@ def score(policy: Any, env_id: str, env_kwargs: dict, options: list[dict], seed:
     return [{k: ep[k] for k in keys} for ep in result.episodes]
 
 
-def export(run_dir: str | Path, folder: str | Path | None = None, which: str = "best") -> Path:
+def _move(folder: Path, stem: str, to: str | None) -> None:
+    """Move (``to`` a stem) or remove (``to=None``) the files of a shipped agent."""
+    for suffix in (".zip", "_vecnormalize.pkl", ".json"):
+        path = folder / f"{stem}{suffix}"
+        if path.exists():
+            if to is None:
+                path.unlink()
+            else:
+                path.replace(folder / f"{to}{suffix}")
+
+
+def export(
+    run_dir: str | Path, folder: str | Path | None = None, which: str = "best", serve: bool = True
+) -> Path:
     """Copy a training run's model into the shipped set and record its score.
 
     The score is the agent's per-episode metrics on the config's ``eval_options`` at the
@@ -155,11 +230,22 @@ def export(run_dir: str | Path, folder: str | Path | None = None, which: str = "
         Destination (default: the package's ``pretrained/``).
     which : {"best", "final"}
         ``best_model.zip`` or ``model.zip``.
+    serve : bool
+        Make it the served agent of its ``(env, algo)``. A served agent of the same config
+        and another seed then ships on as a seed beside it; the seeds of another config are
+        removed with the agent they belonged to. ``False``: ship it as one more seed of the
+        served agent's config (which it must have).
 
     Returns
     -------
     Path
         The copied zip.
+
+    Raises
+    ------
+    ValueError
+        For a bad ``which``, a folder that is not a run, or (``serve=False``) a run whose
+        config is not the served agent's.
     """
     if which not in ("best", "final"):
         raise ValueError(f"which must be 'best' or 'final', got {which!r}")
@@ -168,11 +254,31 @@ def export(run_dir: str | Path, folder: str | Path | None = None, which: str = "
     folder.mkdir(parents=True, exist_ok=True)
     config = yaml.safe_load((run_dir / "config.yml").read_text())
     training = json.loads((run_dir / "training.json").read_text())
-    env_id, algo = config["env_id"], config["algo"]
-    if run_dir.name != run_name(env_id, config["seed"]):
-        raise ValueError(f"{run_dir} is not a run folder of {env_id} seed {config['seed']}")
+    env_id, algo, seed = config["env_id"], config["algo"], int(config["seed"])
+    if run_dir.name != run_name(env_id, seed):
+        raise ValueError(f"{run_dir} is not a run folder of {env_id} seed {seed}")
+    base = _stem(env_id, algo)
+    served = json.loads((folder / f"{base}.json").read_text()) if (folder / f"{base}.json").exists() else None
+    if serve:
+        if served is not None and _same_config(served["config"], config):
+            if int(served["config"]["seed"]) != seed:
+                _move(folder, base, _stem(env_id, algo, int(served["config"]["seed"])))
+            _move(folder, _stem(env_id, algo, seed), None)
+        elif served is not None:
+            for path in folder.glob(f"{base}_seed*.json"):
+                if SEED_STEM.search(path.stem):
+                    _move(folder, path.stem, None)
+        stem = base
+    else:
+        if served is None or not _same_config(served["config"], config):
+            raise ValueError(
+                f"{run_dir} does not have the config of the served ({env_id}, {algo}) agent: "
+                "ship its seeds with the config it was trained with (export it with serve=True first)"
+            )
+        if int(served["config"]["seed"]) == seed:
+            raise ValueError(f"seed {seed} is the served ({env_id}, {algo}) agent already")
+        stem = _stem(env_id, algo, seed)
     prefix = "best_" if which == "best" else ""
-    stem = _stem(env_id, algo)
     # Re-saved rather than copied: the same weights, without the run's log folder path.
     model = algo_class(algo).load(run_dir / f"{prefix}model.zip", device="cpu")
     model.tensorboard_log = None
@@ -190,7 +296,7 @@ def export(run_dir: str | Path, folder: str | Path | None = None, which: str = "
         "score": {"env_kwargs": config["env_kwargs"], "options": options, "seed": 0, "episodes": []},
     }
     (folder / f"{stem}.json").write_text(json.dumps(meta, indent=2))
-    policy = load_pretrained(env_id, algo, folder)
+    policy = load_pretrained(env_id, algo, folder, seed=None if serve else seed)
     meta["score"]["episodes"] = score(policy, env_id, config["env_kwargs"], options, 0)
     (folder / f"{stem}.json").write_text(json.dumps(meta, indent=2))
     return folder / f"{stem}.zip"

@@ -32,7 +32,14 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import crane_gym
-from agents.config import TRAINER_KEYS, check_algo, policy_kwargs_objects, resolve_config, schedules
+from agents.config import (
+    TRAINER_KEYS,
+    base_algo,
+    check_algo,
+    policy_kwargs_objects,
+    resolve_config,
+    schedules,
+)
 from agents.core_vec_env import CoreVecEnv
 from agents.demonstrations import DemonstrationCallback, check_demonstrations
 from agents.wrappers import ParameterPool, pool_combinations
@@ -45,7 +52,7 @@ def algo_class(algo: str):
     """The SB3 class of ``algo``."""
     from stable_baselines3 import PPO, SAC, TD3
 
-    return {"ppo": PPO, "sac": SAC, "td3": TD3}[check_algo(algo)]
+    return {"ppo": PPO, "sac": SAC, "td3": TD3}[base_algo(algo)]
 
 
 def fresh_run_dir(root: Path, name: str) -> Path:
@@ -98,6 +105,9 @@ class CraneEvalCallback(BaseCallback):
     evaluate_at_start : bool
         Also evaluate when training starts (after the other callbacks' starts, e.g. a policy
         seeded from demonstrations), so that the starting policy can be the best one.
+    residual : dict, optional
+        A residual agent's ``residual`` entry: the model is scored on its controller
+        (:class:`agents.residual.ResidualPolicy`).
     """
 
     def __init__(
@@ -108,6 +118,7 @@ class CraneEvalCallback(BaseCallback):
         run_dir: Path,
         seed: int = 0,
         evaluate_at_start: bool = False,
+        residual: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(verbose=0)
         if not isinstance(eval_freq, int) or eval_freq < 1:
@@ -118,6 +129,7 @@ class CraneEvalCallback(BaseCallback):
         self.run_dir = run_dir
         self.seed = seed
         self.evaluate_at_start = evaluate_at_start
+        self.residual = residual
         self.best_return = -np.inf
         self.best_timesteps: int | None = None
         self.history: list[dict[str, float]] = []
@@ -129,7 +141,11 @@ class CraneEvalCallback(BaseCallback):
 
     def evaluate_now(self) -> dict[str, float]:
         """Evaluate, log, and save the model if it is the best so far; returns the summary."""
-        policy = NormalizedPolicy(self.model, self._normalizer())
+        policy: Any = NormalizedPolicy(self.model, self._normalizer())
+        if self.residual is not None:
+            from agents.residual import ResidualPolicy
+
+            policy = ResidualPolicy(policy, self.residual, self.eval_env)
         result = crane_gym.evaluate(
             policy, self.eval_env, n_episodes=len(self.options), seed=self.seed, options=self.options
         )
@@ -198,6 +214,11 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
     else:
         raise ValueError(f"vec_env {kind!r} unknown; allowed: dummy, core")
     venv.seed(seed)
+    if config.get("residual"):
+        from agents.residual import ResidualVecEnv, training_bases
+
+        spec = config["residual"]
+        venv = ResidualVecEnv(venv, training_bases(venv, env_id, spec), spec["scale"])
     norm = config["normalize"]
     if norm:
         kwargs = dict(norm) if isinstance(norm, dict) else {}
@@ -287,7 +308,8 @@ def train(
         int(config.get("eval_freq", 10_000)),
         run_dir,
         seed=10_000 + seed,
-        evaluate_at_start=demo_spec is not None,
+        evaluate_at_start=demo_spec is not None or "residual" in config,
+        residual=config.get("residual"),
     )
     callbacks: list[BaseCallback] = [callback]
     demo_callback = None

@@ -146,39 +146,70 @@ def time_optimal_bound(env: gym.Env, task: Task) -> float | None:
 
 @dataclass
 class PolicyResult:
-    """One policy's episodes over a task set (one per task, in order)."""
+    """One policy's episodes over a task set (one per task, in order).
+
+    ``kind`` is ``"baseline"``, ``"agent"`` (a served agent) or ``"seed"`` (another seed of
+    a served agent's config, reported in the seeds table only); an agent's ``group`` is the
+    served agent's name and ``seed`` its training seed.
+    """
 
     name: str
     kind: str
     episodes: list[dict[str, Any]]
     trajectories: list[dict[str, np.ndarray]] = field(repr=False)
+    group: str | None = None
+    seed: int | None = None
 
     def summary(self) -> dict[str, float]:
         return {k: float(np.mean([float(ep[k]) for ep in self.episodes])) for k in TABLE_METRICS}
 
 
-def _policy_makers(env_id: str, agents: list[tuple[str, str]] | None, baselines_only: bool) -> list:
+def _policy_makers(
+    env_id: str, agents: list[tuple[str, str]] | None, baselines_only: bool, folder: Path | None = None
+) -> list:
     import baselines
 
-    makers = [(name, "baseline", lambda env, n=name: baselines.make(n, env)) for name in baselines.REGISTRY]
+    makers = [
+        (name, "baseline", lambda env, n=name: baselines.make(n, env), None, None)
+        for name in baselines.REGISTRY
+    ]
     if baselines_only:
         return makers
-    from agents.pretrained import available, load_pretrained, metadata
+    from agents.pretrained import available, load_pretrained, metadata, seeds
 
-    pairs = [p for p in (agents if agents is not None else available()) if p[0] == env_id]
+    pairs = [p for p in (agents if agents is not None else available(folder)) if p[0] == env_id]
     if agents is None and not pairs:
         # A robust suite without agents of its own scores the nominal crane's agents, where
         # they were trained on the drive the robust crane has (an action means the same).
         nominal = {robust: nom for nom, robust in ROBUST_IDS.items()}.get(env_id)
         drive = gym.spec(env_id).kwargs.get("actuator") if env_id in gym.registry else None
-        for pair_env, algo in available():
-            trained = metadata(pair_env, algo)["config"].get("env_kwargs", {}).get("actuator")
+        for pair_env, algo in available(folder):
+            trained = metadata(pair_env, algo, folder)["config"].get("env_kwargs", {}).get("actuator")
             if pair_env == nominal and trained == drive:
                 pairs.append((pair_env, algo))
     for pair_env, algo in pairs:
-        policy = load_pretrained(pair_env, algo)
-        makers.append((f"{algo} (agent)", "agent", lambda env, p=policy: p))
+        meta = metadata(pair_env, algo, folder)
+        name, served = _agent_name(algo, meta["config"]), meta["config"]["seed"]
+        makers.append((name, "agent", _agent_maker(load_pretrained(pair_env, algo, folder)), name, served))
+        for seed in seeds(pair_env, algo, folder):
+            if seed != served:
+                make = _agent_maker(load_pretrained(pair_env, algo, folder, seed))
+                makers.append((f"{name[:-1]}, seed {seed})", "seed", make, name, seed))
     return makers
+
+
+def _agent_name(algo: str, config: dict[str, Any]) -> str:
+    """``ppo (agent)``; a residual agent names its controller, ``ppo_residual on zv (agent)``."""
+    spec = config.get("residual")
+    return f"{algo} on {spec['base']} (agent)" if spec else f"{algo} (agent)"
+
+
+def _agent_maker(policy: Any) -> Any:
+    """The agent for a task's env: a residual agent's controller is designed for that env's
+    crane, like every classical baseline; any other agent is the same on every task."""
+    if callable(getattr(policy, "for_env", None)):
+        return lambda env, p=policy: p.for_env(env)
+    return lambda env, p=policy: p
 
 
 def run_env(
@@ -188,8 +219,11 @@ def run_env(
     agents: list[tuple[str, str]] | None = None,
     baselines_only: bool = False,
     progress: bool = True,
+    folder: str | Path | None = None,
 ) -> tuple[list[Task], list[PolicyResult], list[float | None], list[str]]:
-    """Score every applicable baseline and every shipped agent of ``env_id`` on ``tasks``.
+    """Score every applicable baseline and every shipped agent of ``env_id`` on ``tasks``
+    (the agents of ``folder``, if given, instead of the package's; see
+    :mod:`agents.pretrained`).
 
     Returns
     -------
@@ -201,14 +235,14 @@ def run_env(
     env_kwargs = dict(env_kwargs or {})
     envs = [_make_env(env_id, env_kwargs, t) for t in tasks]
     bounds = [time_optimal_bound(env, t) for env, t in zip(envs, tasks)]
-    makers = _policy_makers(env_id, agents, baselines_only)
+    makers = _policy_makers(env_id, agents, baselines_only, None if folder is None else Path(folder))
     results, skipped = [], []
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(makers) * len(tasks), desc=f"benchmark {env_id}", unit="ep")
-    for name, kind, make in makers:
+    for name, kind, make, group, seed in makers:
         episodes, trajectories = [], []
         try:
             for env, task in zip(envs, tasks):
@@ -228,7 +262,7 @@ def run_env(
             if bar is not None:
                 bar.update(len(tasks) - len(episodes))
             continue
-        results.append(PolicyResult(name, kind, episodes, trajectories))
+        results.append(PolicyResult(name, kind, episodes, trajectories, group, seed))
     if bar is not None:
         bar.close()
     for env in envs:
@@ -272,6 +306,78 @@ def task_table(tasks: list[Task], results: list[PolicyResult], bounds: list[floa
             ep = r.episodes[i]
             mark = "" if ep["success"] else "*"
             cells.append(f"{ep['transport_time']:.2f} / {ep['residual_swing']:.2f}{mark}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def seed_statistics(results: list[PolicyResult]) -> dict[str, dict[str, Any]]:
+    """Every served agent with other seeds shipped, and the best classical controller: its
+    seeds, each seed's mean return, and over seeds x tasks the IQM of the return with its
+    95 % stratified bootstrap interval (:func:`crane_lab.statistics.iqm`), the success rate
+    and the runs' count. Empty where no agent has several seeds."""
+    from crane_lab.statistics import iqm
+
+    groups: dict[str, list[PolicyResult]] = {}
+    for r in results:
+        if r.kind in ("agent", "seed") and r.group is not None:
+            groups.setdefault(r.group, []).append(r)
+    groups = {g: sorted(rs, key=lambda r: r.seed) for g, rs in groups.items() if len(rs) > 1}
+    classical = best(results, "baseline")
+    if not groups:
+        return {}
+    if classical is not None:
+        groups[classical.name] = [classical]
+    stats = {}
+    for group, runs in groups.items():
+        returns = np.array([[float(ep["return"]) for ep in r.episodes] for r in runs])
+        point, low, high = iqm(returns)
+        stats[group] = {
+            "kind": runs[0].kind,
+            "seeds": [r.seed for r in runs],
+            "mean_return": [float(np.mean(row)) for row in returns],
+            "iqm_return": [point, low, high],
+            "success": float(np.mean([float(ep["success"]) for r in runs for ep in r.episodes])),
+            "runs": len(runs),
+        }
+    return stats
+
+
+def seeds_table(
+    results: list[PolicyResult], bounds: list[float | None], stats: dict[str, dict[str, Any]]
+) -> str:
+    """Markdown table of each seed of the agents with several, and beside them the best
+    classical controller: mean return, success and worst time / bound of every run, and
+    over each group's runs x tasks the IQM of the return [95 % CI]. A classical controller
+    is one deterministic run, so its interval is its point."""
+    known = bool(bounds) and all(b is not None for b in bounds)
+    head = ["policy", "seed", "mean return", "IQM return [95 % CI]", "success"]
+    head += ["worst time / bound"] if known else []
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+
+    def worst(runs: list[PolicyResult]) -> list[str]:
+        if not known:
+            return []
+        return [f"{max(ep['transport_time'] / b for r in runs for ep, b in zip(r.episodes, bounds)):.3f}"]
+
+    by_name = {r.name: r for r in results}
+    for group, stat in stats.items():
+        if stat["kind"] == "baseline":
+            runs = [by_name[group]]
+        else:
+            runs = sorted((r for r in results if r.group == group), key=lambda r: r.seed)
+        point, low, high = stat["iqm_return"]
+        if stat["kind"] != "baseline":
+            for r in runs:
+                s = r.summary()
+                label = f"{r.seed} (served)" if r.name == group else str(r.seed)
+                cells = [group, label, f"{s['return']:.3f}", "", _cell("success", s["success"]), *worst([r])]
+                lines.append("| " + " | ".join(cells) + " |")
+            label = f"all {stat['runs']}"
+        else:
+            label = "(classical, one run)"
+        mean = float(np.mean(stat["mean_return"]))
+        cells = [f"**{group}**", label, f"{mean:.3f}", f"{point:.3f} [{low:.3f}, {high:.3f}]"]
+        cells += [_cell("success", stat["success"]), *worst(runs)]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -354,11 +460,23 @@ def benchmark(
         tasks = task_set(env_id)
         if quick:
             tasks = tasks[:2]
-        tasks, results, bounds, skipped = run_env(
+        tasks, everything, bounds, skipped = run_env(
             env_id, tasks, baselines_only=baselines_only, progress=progress
         )
+        # The other seeds of a served agent appear in the seeds table only.
+        results = [r for r in everything if r.kind != "seed"]
+        stats = seed_statistics(everything)
         text = [f"## {env_id}", "", summary_table(results, bounds), "", task_table(tasks, results, bounds)]
         text += ["", "Per task: transport time [s] / residual swing [deg]; * did not settle."]
+        if stats:
+            text += [
+                "",
+                "Every shipped seed of the agents' configs (the served agent is the best seed), and the "
+                "best classical controller: the interquartile mean of the return over seeds x tasks with "
+                "its 95 % stratified bootstrap confidence interval (rliable).",
+                "",
+                seeds_table(everything, bounds, stats),
+            ]
         if skipped:
             text += ["", "Skipped: " + "; ".join(skipped)]
         if out_dir is not None:
@@ -383,8 +501,10 @@ def benchmark(
             "tasks": [_task_record(t) for t in tasks],
             "bounds": bounds,
             "skipped": skipped,
-            "policies": {r.name: {"kind": r.kind, "episodes": r.episodes} for r in results},
+            "policies": {r.name: _policy_record(r) for r in everything},
         }
+        if stats:
+            records[env_id]["seed_statistics"] = stats
     if any(r in records for r in ROBUST_IDS.values()):
         sections.append(
             "## Nominal and robust\n\nEach controller's mean over the nominal task set and over the robust "
@@ -417,6 +537,14 @@ def benchmark(
     return markdown
 
 
+def _policy_record(result: PolicyResult) -> dict[str, Any]:
+    record: dict[str, Any] = {"kind": result.kind}
+    if result.seed is not None:
+        record["seed"] = result.seed
+    record["episodes"] = result.episodes
+    return record
+
+
 def _task_record(task: Task) -> dict[str, Any]:
     record: dict[str, Any] = {"name": task.name, "params": task.params, "options": task.options}
     if task.seed is not None:
@@ -433,7 +561,10 @@ def suite_table(records: dict[str, Any]) -> str:
     for nominal, robust in ROBUST_IDS.items():
         if nominal not in records or robust not in records:
             continue
-        pols_n, pols_r = records[nominal]["policies"], records[robust]["policies"]
+        pols_n, pols_r = (
+            {n: p for n, p in records[e]["policies"].items() if p.get("kind") != "seed"}
+            for e in (nominal, robust)
+        )
         for name in [n for n in pols_n if n in pols_r] + [n for n in pols_r if n not in pols_n]:
             cells = [_slug(nominal), name]
             for stat in ("return", "success"):

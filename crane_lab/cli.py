@@ -69,6 +69,8 @@ def evaluate_policies(
     for name in [*policies, *(agents or {})]:
         env = gym.make(env_id, **env_kwargs)
         policy = (agents or {})[name] if name not in policies else baselines.make(name, env)
+        if callable(getattr(policy, "for_env", None)):
+            policy = policy.for_env(env)  # a residual agent's controller, designed for this crane
         result = crane_gym.evaluate(
             policy, env, n_episodes=len(options), seed=seed, options=options, progress=progress
         )
@@ -240,7 +242,11 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     rp.set_defaults(func=_cmd_reproduce)
     tr = sub.add_parser("train", help="train a Stable-Baselines3 agent from the shipped hyperparameters")
-    tr.add_argument("--algo", required=True, help="ppo, sac or td3")
+    tr.add_argument(
+        "--algo",
+        required=True,
+        help="ppo, sac or td3; ppo_residual for PPO correcting a classical controller",
+    )
     tr.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--n-timesteps", type=int, help="override the config's training budget")

@@ -117,3 +117,37 @@ def test_sensitivity_curves_show_zvd_more_robust_than_zv(monkeypatch, tmp_path):
     assert "| zv |" in sensitivity.table(
         {"rope_length": {"label": "x [%]", "values": [-0.3, 0.0], "controllers": curves}}
     )
+
+
+def test_seed_statistics_report_every_seed_and_the_iqm_beside_the_best_controller():
+    from scipy import stats
+
+    from crane_lab.benchmark import PolicyResult, seed_statistics, seeds_table
+
+    def run(name, kind, returns, group=None, seed=None):
+        episodes = [
+            {"return": r, "success": r > -10, "transport_time": 10.0, "residual_swing": 0.1}
+            | {"max_swing": 1.0, "position_error": 0.0}
+            for r in returns
+        ]
+        return PolicyResult(name, kind, episodes, [], group, seed)
+
+    served = run("ppo (agent)", "agent", [-4.0, -5.0, -6.0, -20.0], "ppo (agent)", 0)
+    other = run("ppo (agent, seed 1)", "seed", [-3.0, -4.5, -7.0, -8.0], "ppo (agent)", 1)
+    zv, lqr = run("zv", "baseline", [-2.0, -3.0, -2.5, -4.0]), run("lqr", "baseline", [-5.0] * 4)
+    assert seed_statistics([served, zv, lqr]) == {}  # one seed is no statistic
+    stats_ = seed_statistics([served, other, zv, lqr])
+    assert set(stats_) == {"ppo (agent)", "zv"}  # the best controller only
+    ppo = stats_["ppo (agent)"]
+    assert ppo["seeds"] == [0, 1] and ppo["runs"] == 2 and ppo["success"] == 7 / 8
+    assert ppo["mean_return"] == [-8.75, -5.625]
+    point, low, high = ppo["iqm_return"]
+    assert point == pytest.approx(stats.trim_mean([-4, -5, -6, -20, -3, -4.5, -7, -8], 0.25))
+    assert low <= point <= high and low < high
+    assert stats_["zv"]["iqm_return"][1] == stats_["zv"]["iqm_return"][2]  # one deterministic run
+    table = seeds_table([served, other, zv, lqr], [8.0] * 4, stats_)
+    assert "| ppo (agent) | 0 (served) | -8.750 |" in table
+    assert "| ppo (agent) | 1 | -5.625 |" in table
+    assert "| **ppo (agent)** | all 2 | -7.188 |" in table
+    assert "| **zv** | (classical, one run) | -2.875 |" in table
+    assert table.count("1.250") == 4  # worst time / bound of each row

@@ -9,9 +9,11 @@ import pytest
 import crane_gym
 from agents import load_pretrained
 from agents.config import resolve_config
-from agents.pretrained import available, metadata, recorded_tasks, score
+from agents.pretrained import available, metadata, recorded_tasks, score, seeds
 
 PAIRS = available()
+#: Every shipped seed of every served agent.
+SEEDED = [(env_id, algo, seed) for env_id, algo in PAIRS for seed in seeds(env_id, algo)]
 #: Episodes of each recorded task set replayed here (the rest stay for the benchmark).
 SUBSET = 2
 
@@ -21,9 +23,9 @@ def test_agents_are_shipped_for_every_crane():
     assert {"CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0"} <= envs
 
 
-@pytest.mark.parametrize(("env_id", "algo"), PAIRS)
-def test_shipped_agent_reaches_its_recorded_score(env_id, algo):
-    meta = metadata(env_id, algo)
+@pytest.mark.parametrize(("env_id", "algo", "seed"), SEEDED)
+def test_shipped_agent_reaches_its_recorded_score(env_id, algo, seed):
+    meta = metadata(env_id, algo, seed=seed)
     # The record of how it was trained: the shipped config's budget, spent in full, and
     # the measured wall-clock time (machine-dependent, reported rather than pinned).
     assert meta["training"]["timesteps"] >= meta["config"]["n_timesteps"]
@@ -31,9 +33,9 @@ def test_shipped_agent_reaches_its_recorded_score(env_id, algo):
     # Trained with the shipped hyperparameters: the recorded config is the yml entry.
     recorded = {k: v for k, v in meta["config"].items() if k not in ("algo", "env_id", "seed")}
     assert recorded == resolve_config(algo, env_id)
-    env_kwargs, options, seed = recorded_tasks(meta)
-    policy = load_pretrained(env_id, algo)
-    got = score(policy, env_id, env_kwargs, options[:SUBSET], seed)
+    env_kwargs, options, base_seed = recorded_tasks(meta)
+    policy = load_pretrained(env_id, algo, seed=seed)
+    got = score(policy, env_id, env_kwargs, options[:SUBSET], base_seed)
     for ep, want in zip(got, meta["score"]["episodes"][:SUBSET]):
         assert ep["success"] == want["success"]
         assert ep["transport_time"] == pytest.approx(want["transport_time"], abs=1e-9)
