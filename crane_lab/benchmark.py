@@ -10,6 +10,7 @@ an agent reads the rope length in its observation -- and scored on every task.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass, field
@@ -164,18 +165,33 @@ class PolicyResult:
         return {k: float(np.mean([float(ep[k]) for ep in self.episodes])) for k in TABLE_METRICS}
 
 
-def _policy_makers(
+@dataclass(frozen=True)
+class PolicySpec:
+    """A policy of the benchmark, as data, so that its episodes can run in any process.
+
+    ``source`` is ``("baseline", name)`` or ``("agent", env_id, algo, folder, seed)``
+    (:func:`agents.pretrained.load_pretrained`'s arguments); ``kind``, ``group`` and
+    ``seed`` are those of :class:`PolicyResult`.
+    """
+
+    name: str
+    kind: str
+    source: tuple
+    group: str | None = None
+    seed: int | None = None
+
+
+def policy_specs(
     env_id: str, agents: list[tuple[str, str]] | None, baselines_only: bool, folder: Path | None = None
-) -> list:
+) -> list[PolicySpec]:
+    """Every baseline, and every shipped agent of ``env_id`` (``agents``: those pairs only)
+    with each of its seeds."""
     import baselines
 
-    makers = [
-        (name, "baseline", lambda env, n=name: baselines.make(n, env), None, None)
-        for name in baselines.REGISTRY
-    ]
+    specs = [PolicySpec(name, "baseline", ("baseline", name)) for name in baselines.REGISTRY]
     if baselines_only:
-        return makers
-    from agents.pretrained import available, load_pretrained, metadata, seeds
+        return specs
+    from agents.pretrained import available, metadata, seeds
 
     pairs = [p for p in (agents if agents is not None else available(folder)) if p[0] == env_id]
     if agents is None and not pairs:
@@ -187,15 +203,16 @@ def _policy_makers(
             trained = metadata(pair_env, algo, folder)["config"].get("env_kwargs", {}).get("actuator")
             if pair_env == nominal and trained == drive:
                 pairs.append((pair_env, algo))
+    where = None if folder is None else str(folder)
     for pair_env, algo in pairs:
         meta = metadata(pair_env, algo, folder)
         name, served = _agent_name(algo, meta["config"]), meta["config"]["seed"]
-        makers.append((name, "agent", _agent_maker(load_pretrained(pair_env, algo, folder)), name, served))
+        specs.append(PolicySpec(name, "agent", ("agent", pair_env, algo, where, None), name, served))
         for seed in seeds(pair_env, algo, folder):
             if seed != served:
-                make = _agent_maker(load_pretrained(pair_env, algo, folder, seed))
-                makers.append((f"{name[:-1]}, seed {seed})", "seed", make, name, seed))
-    return makers
+                source = ("agent", pair_env, algo, where, seed)
+                specs.append(PolicySpec(f"{name[:-1]}, seed {seed})", "seed", source, name, seed))
+    return specs
 
 
 def _agent_name(algo: str, config: dict[str, Any]) -> str:
@@ -204,12 +221,40 @@ def _agent_name(algo: str, config: dict[str, Any]) -> str:
     return f"{algo} on {spec['base']} (agent)" if spec else f"{algo} (agent)"
 
 
-def _agent_maker(policy: Any) -> Any:
-    """The agent for a task's env: a residual agent's controller is designed for that env's
-    crane, like every classical baseline; any other agent is the same on every task."""
-    if callable(getattr(policy, "for_env", None)):
-        return lambda env, p=policy: p.for_env(env)
-    return lambda env, p=policy: p
+@functools.lru_cache(maxsize=64)
+def _load_agent(env_id: str, algo: str, folder: str | None, seed: int | None) -> Any:
+    from agents.pretrained import load_pretrained
+
+    return load_pretrained(env_id, algo, folder, seed)
+
+
+def build_policy(spec: PolicySpec, env: gym.Env) -> Any:
+    """The policy of ``spec`` for a task's env: a classical controller designed for that
+    env's crane, as its paper designs it; a shipped agent (loaded once per process), a
+    residual agent's controller designed for that crane like every classical baseline."""
+    if spec.source[0] == "baseline":
+        import baselines
+
+        return baselines.make(spec.source[1], env)
+    agent = _load_agent(*spec.source[1:])
+    return agent.for_env(env) if callable(getattr(agent, "for_env", None)) else agent
+
+
+def run_episode(env_id: str, env_kwargs: dict[str, Any], task: Task, spec: PolicySpec) -> dict[str, Any]:
+    """One benchmark episode: ``spec``'s policy on ``task``, from a fresh env (the task's
+    seed fixes everything), as ``{"episode": metrics, "trajectory": arrays}``, or
+    ``{"skipped": reason}`` where the controller refuses the crane (a ``ValueError``)."""
+    env = _make_env(env_id, env_kwargs, task)
+    try:
+        policy = build_policy(spec, env)
+        seed = SEED if task.seed is None else task.seed
+        result = crane_gym.evaluate(policy, env, n_episodes=1, seed=seed, options=task.options or None)
+    except ValueError as exc:
+        # A controller refuses an env or actuator its method does not cover.
+        return {"skipped": str(exc)}
+    finally:
+        env.close()
+    return {"episode": {"task": task.name, **result.episodes[0]}, "trajectory": result.trajectories[0]}
 
 
 def run_env(
@@ -220,10 +265,14 @@ def run_env(
     baselines_only: bool = False,
     progress: bool = True,
     folder: str | Path | None = None,
+    executor: str = "local",
+    address: str | None = None,
 ) -> tuple[list[Task], list[PolicyResult], list[float | None], list[str]]:
     """Score every applicable baseline and every shipped agent of ``env_id`` on ``tasks``
     (the agents of ``folder``, if given, instead of the package's; see
-    :mod:`agents.pretrained`).
+    :mod:`agents.pretrained`). Each episode is one call of :func:`run_episode`, run by
+    ``executor`` (:mod:`crane_lab.executors`: ``"local"``, or ``"ray"`` at ``address``);
+    the results are the same whichever runs them.
 
     Returns
     -------
@@ -231,42 +280,31 @@ def run_env(
         The tasks, one :class:`PolicyResult` per policy, the time-optimal bound of each task
         (None where unknown), and the reasons baselines were skipped.
     """
+    from crane_lab.executors import run_calls
+
     tasks = task_set(env_id) if tasks is None else tasks
     env_kwargs = dict(env_kwargs or {})
-    envs = [_make_env(env_id, env_kwargs, t) for t in tasks]
-    bounds = [time_optimal_bound(env, t) for env, t in zip(envs, tasks)]
-    makers = _policy_makers(env_id, agents, baselines_only, None if folder is None else Path(folder))
-    results, skipped = [], []
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(makers) * len(tasks), desc=f"benchmark {env_id}", unit="ep")
-    for name, kind, make, group, seed in makers:
-        episodes, trajectories = [], []
-        try:
-            for env, task in zip(envs, tasks):
-                policy = make(env)
-                seed = SEED if task.seed is None else task.seed
-                result = crane_gym.evaluate(
-                    policy, env, n_episodes=1, seed=seed, options=task.options or None
-                )
-                episodes.append({"task": task.name, **result.episodes[0]})
-                trajectories.append(result.trajectories[0])
-                if bar is not None:
-                    bar.update(1)
-        except ValueError as exc:
-            # A controller refuses an env or actuator its method does not cover.
-            skipped.append(f"{name}: {exc}")
-            print(f"skipped {name} on {env_id}: {exc}")
-            if bar is not None:
-                bar.update(len(tasks) - len(episodes))
-            continue
-        results.append(PolicyResult(name, kind, episodes, trajectories, group, seed))
-    if bar is not None:
-        bar.close()
-    for env in envs:
+    bounds = []
+    for task in tasks:
+        env = _make_env(env_id, env_kwargs, task)
+        bounds.append(time_optimal_bound(env, task))
         env.close()
+    specs = policy_specs(env_id, agents, baselines_only, None if folder is None else Path(folder))
+    calls = [(env_id, env_kwargs, task, spec) for spec in specs for task in tasks]
+    outcomes = run_calls(
+        run_episode, calls, executor=executor, address=address, progress=progress, desc=f"benchmark {env_id}"
+    )
+    results, skipped = [], []
+    for k, spec in enumerate(specs):
+        mine = outcomes[k * len(tasks) : (k + 1) * len(tasks)]
+        refused = [o["skipped"] for o in mine if "skipped" in o]
+        if refused:
+            skipped.append(f"{spec.name}: {refused[0]}")
+            print(f"skipped {spec.name} on {env_id}: {refused[0]}")
+            continue
+        episodes = [o["episode"] for o in mine]
+        trajectories = [o["trajectory"] for o in mine]
+        results.append(PolicyResult(spec.name, spec.kind, episodes, trajectories, spec.group, spec.seed))
     return tasks, results, bounds, skipped
 
 
@@ -429,6 +467,8 @@ def benchmark(
     baselines_only: bool = False,
     progress: bool = True,
     sensitivity: bool | None = None,
+    executor: str = "local",
+    address: str | None = None,
 ) -> str:
     """Run the benchmark on each env, write ``BENCHMARK.md``, ``results.json`` and the plots
     into ``out``; returns the Markdown text. Where a nominal crane and its robust suite are
@@ -449,7 +489,14 @@ def benchmark(
         Progress bars.
     sensitivity : bool, optional
         Draw the sensitivity curves (default: on a full run of every env, not ``quick``).
+    executor : {"local", "ray"}
+        Who runs the episodes (:mod:`crane_lab.executors`); the output is the same.
+    address : str, optional
+        The Ray cluster's address (default: a local Ray instance).
     """
+    from crane_lab.executors import check_executor
+
+    check_executor(executor)
     if sensitivity is None:
         sensitivity = env_ids is None and not quick
     if env_ids is None:
@@ -461,7 +508,12 @@ def benchmark(
         if quick:
             tasks = tasks[:2]
         tasks, everything, bounds, skipped = run_env(
-            env_id, tasks, baselines_only=baselines_only, progress=progress
+            env_id,
+            tasks,
+            baselines_only=baselines_only,
+            progress=progress,
+            executor=executor,
+            address=address,
         )
         # The other seeds of a served agent appear in the seeds table only.
         results = [r for r in everything if r.kind != "seed"]

@@ -172,17 +172,67 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_train(args: argparse.Namespace) -> int:
     from agents.train import train
 
-    run_dir = train(
+    options = {
+        "n_timesteps": args.n_timesteps,
+        "env_kwargs": args.env_kwargs,
+        "log_folder": args.log_folder,
+        "progress": not args.no_progress,
+        "hyperparams": args.hyperparams,
+    }
+    if args.seeds is None:
+        if args.executor != "local" or args.ray_address:
+            raise ValueError("--executor and --ray-address run several seeds: give them with --seeds")
+        run_dir = train(args.algo, args.env, seed=args.seed, **options)
+        print(f"model, config and logs written to {run_dir} (a new folder: earlier runs are kept)")
+        return 0
+    from crane_lab.experiments import seeds_table, train_seeds
+
+    if args.executor == "ray":
+        options["progress"] = False  # the workers' bars would interleave
+    summary = train_seeds(args.algo, args.env, args.seeds, args.executor, args.ray_address, **options)
+    print(seeds_table(summary))
+    print(f"one run folder per seed; the summary is {summary['path']}")
+    return 0
+
+
+def _executor_arguments(parser: argparse.ArgumentParser, what: str) -> None:
+    from crane_lab.executors import EXECUTORS, INSTALL_RAY
+
+    parser.add_argument(
+        "--executor",
+        choices=EXECUTORS,
+        default="local",
+        help=f"who runs {what}: this process, or Ray ({INSTALL_RAY}); the results are the same",
+    )
+    parser.add_argument(
+        "--ray-address",
+        metavar="ADDR",
+        help="a Ray cluster to run on (HOST:PORT of `ray start --head`, or auto); default: a local Ray",
+    )
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from crane_lab.tune import tune
+
+    result = tune(
         args.algo,
         args.env,
+        args.trials,
+        args.search_space,
+        storage=args.storage,
+        executor=args.executor,
+        address=args.ray_address,
         seed=args.seed,
         n_timesteps=args.n_timesteps,
         env_kwargs=args.env_kwargs,
-        log_folder=args.log_folder,
-        progress=not args.no_progress,
         hyperparams=args.hyperparams,
     )
-    print(f"model, config and logs written to {run_dir} (a new folder: earlier runs are kept)")
+    print(result["entry"])
+    resumed = f"; {result['interrupted']} interrupted trial(s) run again" if result["interrupted"] else ""
+    print(
+        f"{result['finished']} trials finished ({result['ran']} by this call{resumed}); best evaluation "
+        f"return {result['best_value']:.3f}; the entry is in {result['path']}"
+    )
     return 0
 
 
@@ -196,6 +246,8 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         baselines_only=args.baselines_only,
         progress=not args.no_progress,
         sensitivity=args.sensitivity,
+        executor=args.executor,
+        address=args.ray_address,
     )
     print(text)
     if args.out:
@@ -248,7 +300,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="ppo, sac or td3; ppo_residual for PPO correcting a classical controller",
     )
     tr.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
-    tr.add_argument("--seed", type=int, default=0)
+    seeds = tr.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=int, default=0)
+    seeds.add_argument(
+        "--seeds", type=int, nargs="+", metavar="N", help="one run per seed, and their statistics"
+    )
     tr.add_argument("--n-timesteps", type=int, help="override the config's training budget")
     tr.add_argument("--env-kwargs", type=_json_dict, help="gym.make kwargs as JSON, merged over the config's")
     tr.add_argument("--log-folder", default="logs", help="root folder of the run folders")
@@ -258,7 +314,24 @@ def build_parser() -> argparse.ArgumentParser:
         help="JSON object of entries replacing the config's, e.g. '{\"learning_starts\": 100}'",
     )
     tr.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _executor_arguments(tr, "the --seeds runs")
     tr.set_defaults(func=_cmd_train)
+    tu = sub.add_parser("tune", help="a resumable hyperparameter sweep over a zoo config's keys (Optuna)")
+    tu.add_argument("--algo", required=True, help="ppo, sac, td3 or ppo_residual")
+    tu.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
+    tu.add_argument("--trials", type=int, required=True, help="trials to have finished (a rerun resumes)")
+    tu.add_argument(
+        "--search-space", required=True, metavar="FILE", help="yml of the config's keys and ranges"
+    )
+    tu.add_argument("--storage", default="tune", metavar="DIR", help="the study, the trials' runs, best.yml")
+    tu.add_argument("--seed", type=int, default=0, help="seed of the sampler and of every trial's run")
+    tu.add_argument("--n-timesteps", type=int, help="each trial's budget (default: the config's)")
+    tu.add_argument("--env-kwargs", type=_json_dict, help="gym.make kwargs as JSON, merged over the config's")
+    tu.add_argument(
+        "--hyperparams", type=_json_dict, help="JSON entries replacing the config's in every trial"
+    )
+    _executor_arguments(tu, "the trials (Ray Tune with OptunaSearch)")
+    tu.set_defaults(func=_cmd_tune)
     bm = sub.add_parser("benchmark", help="every baseline and shipped agent on each env's fixed task set")
     bm.add_argument("envs", nargs="*", help="env ids (default: every env with a task set)")
     bm.add_argument("--out", default="benchmark", help="folder for BENCHMARK.md, results.json and the plots")
@@ -271,6 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="draw the sensitivity curves (default: on a full run of every env)",
     )
+    _executor_arguments(bm, "the episodes")
     bm.set_defaults(func=_cmd_benchmark)
     return parser
 
@@ -279,10 +353,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``crane-gym`` command."""
     import gymnasium as gym
 
+    from crane_lab.executors import MissingExtra
+
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, TypeError, gym.error.Error) as exc:
+    except (ValueError, TypeError, MissingExtra, gym.error.Error) as exc:
         print(f"crane-gym: error: {exc}", file=sys.stderr)
         return 2
 

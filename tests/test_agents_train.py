@@ -198,3 +198,105 @@ def test_core_vec_env_takes_the_backend_and_reset_options_and_refuses_rendering(
     assert not np.allclose(obs[:, index], -1.25)
     with pytest.raises(ValueError, match="does not render.*render_mode='rgb_array'"):
         CoreVecEnv("CraneGym/Crane1D-v0", 2, {"render_mode": "rgb_array"})
+
+
+#: A PPO run of a few gradient steps, for the commands that train several.
+TINY_PPO = {"n_envs": 8, "n_steps": 16, "batch_size": 64, "n_epochs": 1, "eval_freq": 10**6}
+TINY_PPO["eval_options"] = [{"distance": 0.5}, {"distance": 1.0}]
+
+
+def tiny_train_args(folder) -> list[str]:
+    return [
+        "train", "--algo", "ppo", "--env", "CraneGym/Crane1D-v0", "--n-timesteps", "128",
+        "--log-folder", str(folder), "--no-progress", "--env-kwargs", '{"task": {"time_limit": 3.0}}',
+        "--hyperparams", json.dumps(TINY_PPO),
+    ]  # fmt: skip
+
+
+def test_train_seeds_writes_one_run_per_seed_and_their_statistics(tmp_path, capsys):
+    assert main([*tiny_train_args(tmp_path), "--seeds", "4", "7"]) == 0
+    printed = capsys.readouterr().out
+    runs = sorted(p.name for p in (tmp_path / "ppo").iterdir() if p.is_dir())
+    assert runs == ["Crane1D-v0_4", "Crane1D-v0_7"]
+    for seed in (4, 7):
+        config = yaml.safe_load((tmp_path / "ppo" / f"Crane1D-v0_{seed}" / "config.yml").read_text())
+        assert config["seed"] == seed and config["n_steps"] == 16
+    summary = json.loads((tmp_path / "ppo" / "Crane1D-v0_seeds.json").read_text())
+    assert [r["seed"] for r in summary["runs"]] == [4, 7]
+    assert all(len(r["returns"]) == 2 for r in summary["runs"])
+    point, low, high = summary["iqm_return"]
+    assert low <= point <= high
+    assert "| 4 |" in printed and "| all | IQM" in printed
+    with pytest.raises(ValueError, match=r"seeds must be distinct integers, at least one, got \[1, 1\]"):
+        from crane_lab.experiments import train_seeds
+
+        train_seeds("ppo", "CraneGym/Crane1D-v0", [1, 1])
+    assert main([*tiny_train_args(tmp_path), "--executor", "ray"]) == 2
+    assert "give them with --seeds" in capsys.readouterr().err
+
+
+SPACE = """learning_rate: {low: 1.0e-5, high: 1.0e-3, log: true}
+policy_kwargs.log_std_init: {choices: [-1.0, -2.0]}
+"""
+
+
+def tiny_tune_args(storage, space, trials) -> list[str]:
+    return [
+        "tune", "--algo", "ppo", "--env", "CraneGym/Crane1D-v0", "--trials", str(trials),
+        "--search-space", str(space), "--storage", str(storage), "--n-timesteps", "128",
+        "--env-kwargs", '{"task": {"time_limit": 3.0}}', "--hyperparams", json.dumps(TINY_PPO),
+    ]  # fmt: skip
+
+
+def test_tune_finishes_resumes_and_writes_a_yml_entry(tmp_path, capsys):
+    import optuna
+
+    from crane_lab.tune import _study
+
+    space = tmp_path / "space.yml"
+    space.write_text(SPACE)
+    storage = tmp_path / "sweep"
+    assert main(tiny_tune_args(storage, space, 1)) == 0
+    assert "1 trials finished (1 by this call)" in capsys.readouterr().out
+    # Stopped mid-trial: a trial left running in the study.
+    _study(storage.resolve(), "ppo", "CraneGym/Crane1D-v0", 0).ask()
+    assert main(tiny_tune_args(storage, space, 2)) == 0
+    out = capsys.readouterr().out
+    assert "2 trials finished (1 by this call; 1 interrupted trial(s) run again)" in out
+    assert sorted(p.name for p in (storage / "runs").iterdir()) == ["trial_0", "trial_2"]
+    study = optuna.load_study(
+        study_name="ppo-CraneGym/Crane1D-v0", storage=f"sqlite:///{storage / 'study.db'}"
+    )
+    states = [t.state.name for t in study.trials]
+    assert states == ["COMPLETE", "FAIL", "COMPLETE"]
+    # The entry: the config with the best trial's values, the file's own budget.
+    entry = yaml.safe_load((storage / "best.yml").read_text())["CraneGym/Crane1D-v0"]
+    best = study.best_trial.params
+    assert entry["learning_rate"] == best["learning_rate"]
+    assert entry["policy_kwargs"]["log_std_init"] == best["policy_kwargs.log_std_init"]
+    assert entry["policy_kwargs"]["net_arch"] == [64, 64]
+    assert entry["n_timesteps"] == resolve_config("ppo", "CraneGym/Crane1D-v0")["n_timesteps"]
+    assert entry == {**resolve_config("ppo", "CraneGym/Crane1D-v0", hyperparams=entry)}
+    # Nothing left to run.
+    assert main(tiny_tune_args(storage, space, 2)) == 0
+    assert "2 trials finished (0 by this call)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("gama: {low: 0.9, high: 0.99}\n", r"'gama' is not a key of the ppo config .*gamma"),
+        ("gamma: {low: 0.99, high: 0.9}\n", r"needs low < high"),
+        ("learning_rate: {low: 0.0, high: 0.1, log: true}\n", r"low > 0 with log"),
+        ("gamma: {choices: []}\n", r"choices must be a non-empty list"),
+        ("gamma: [0.9, 0.99]\n", r"'gamma' must be a dict"),
+        ("n_epochs: {low: 1, high: 5, type: long}\n", r"type must be float or int, got 'long'"),
+    ],
+)
+def test_bad_search_spaces_are_named(tmp_path, text, message):
+    from crane_lab.tune import load_space
+
+    path = tmp_path / "space.yml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        load_space(path, "ppo", "CraneGym/Crane1D-v0")
