@@ -370,7 +370,7 @@ def seed_statistics(results: list[PolicyResult]) -> dict[str, dict[str, Any]]:
         returns = np.array([[float(ep["return"]) for ep in r.episodes] for r in runs])
         point, low, high = iqm(returns)
         stats[group] = {
-            "kind": runs[0].kind,
+            "kind": "baseline" if runs[0].kind == "baseline" else "agent",
             "seeds": [r.seed for r in runs],
             "mean_return": [float(np.mean(row)) for row in returns],
             "iqm_return": [point, low, high],

@@ -195,14 +195,14 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _executor_arguments(parser: argparse.ArgumentParser, what: str) -> None:
+def _executor_arguments(parser: argparse.ArgumentParser, what: str, note: str = "") -> None:
     from crane_lab.executors import EXECUTORS, INSTALL_RAY
 
     parser.add_argument(
         "--executor",
         choices=EXECUTORS,
         default="local",
-        help=f"who runs {what}: this process, or Ray ({INSTALL_RAY}); the results are the same",
+        help=f"who runs {what}: this process, or Ray ({INSTALL_RAY}){note}",
     )
     parser.add_argument(
         "--ray-address",
@@ -330,7 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument(
         "--hyperparams", type=_json_dict, help="JSON entries replacing the config's in every trial"
     )
-    _executor_arguments(tu, "the trials (Ray Tune with OptunaSearch)")
+    _executor_arguments(tu, "the trials", ", as Ray Tune trials through OptunaSearch, several at a time")
     tu.set_defaults(func=_cmd_tune)
     bm = sub.add_parser("benchmark", help="every baseline and shipped agent on each env's fixed task set")
     bm.add_argument("envs", nargs="*", help="env ids (default: every env with a task set)")
@@ -344,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="draw the sensitivity curves (default: on a full run of every env)",
     )
-    _executor_arguments(bm, "the episodes")
+    _executor_arguments(bm, "the episodes", "; the results are the same")
     bm.set_defaults(func=_cmd_benchmark)
     return parser
 
