@@ -348,12 +348,13 @@ def task_table(tasks: list[Task], results: list[PolicyResult], bounds: list[floa
     return "\n".join(lines)
 
 
-def seed_statistics(results: list[PolicyResult]) -> dict[str, dict[str, Any]]:
+def seed_statistics(results: list[PolicyResult], reps: int | None = None) -> dict[str, dict[str, Any]]:
     """Every served agent with other seeds shipped, and the best classical controller: its
     seeds, each seed's mean return, and over seeds x tasks the IQM of the return with its
     95 % stratified bootstrap interval (:func:`crane_lab.statistics.iqm`), the success rate
-    and the runs' count. Empty where no agent has several seeds."""
-    from crane_lab.statistics import iqm
+    and the runs' count (``reps`` bootstrap replications, default
+    :data:`crane_lab.statistics.REPS`). Empty where no agent has several seeds."""
+    from crane_lab.statistics import REPS, iqm
 
     groups: dict[str, list[PolicyResult]] = {}
     for r in results:
@@ -368,7 +369,7 @@ def seed_statistics(results: list[PolicyResult]) -> dict[str, dict[str, Any]]:
     stats = {}
     for group, runs in groups.items():
         returns = np.array([[float(ep["return"]) for ep in r.episodes] for r in runs])
-        point, low, high = iqm(returns)
+        point, low, high = iqm(returns, reps=REPS if reps is None else reps)
         stats[group] = {
             "kind": "baseline" if runs[0].kind == "baseline" else "agent",
             "seeds": [r.seed for r in runs],

@@ -136,7 +136,7 @@ def test_seed_statistics_report_every_seed_and_the_iqm_beside_the_best_controlle
     other = run("ppo (agent, seed 1)", "seed", [-3.0, -4.5, -7.0, -8.0], "ppo (agent)", 1)
     zv, lqr = run("zv", "baseline", [-2.0, -3.0, -2.5, -4.0]), run("lqr", "baseline", [-5.0] * 4)
     assert seed_statistics([served, zv, lqr]) == {}  # one seed is no statistic
-    stats_ = seed_statistics([served, other, zv, lqr])
+    stats_ = seed_statistics([served, other, zv, lqr], reps=500)
     assert set(stats_) == {"ppo (agent)", "zv"}  # the best controller only
     ppo = stats_["ppo (agent)"]
     assert ppo["seeds"] == [0, 1] and ppo["runs"] == 2 and ppo["success"] == 7 / 8

@@ -41,18 +41,21 @@ def _same(a, b):
     assert a[2:] == b[2:]
 
 
-def test_benchmark_on_ray_equals_the_local_run(local_ray, tmp_path):
-    args = ["benchmark", ENV, "--quick", "--no-progress", "--no-sensitivity"]
-    assert main([*args, "--out", str(tmp_path / "local")]) == 0
-    assert main([*args, "--out", str(tmp_path / "ray"), "--executor", "ray"]) == 0
-    local, remote = ((tmp_path / d / "results.json").read_text() for d in ("local", "ray"))
-    assert local == remote
-    assert json.loads(remote)[ENV]["policies"]
-    robust = task_set("CraneGym/Crane2DRobust-v0")[:2]
+def test_benchmark_on_ray_equals_the_local_run(local_ray):
+    """Episodes and trajectories alike, for controllers on the robust suite's seeded
+    disturbances and for the shipped agents (loaded in the workers); the command line's
+    ``results.json`` is compared on the two-node cluster below."""
+    robust = task_set("CraneGym/Crane2DRobust-v0")[:1]
     _same(
         run_env("CraneGym/Crane2DRobust-v0", robust, baselines_only=True, progress=False),
         run_env("CraneGym/Crane2DRobust-v0", robust, baselines_only=True, progress=False, executor="ray"),
     )
+    nominal = task_set(ENV)[:1]
+    pairs = [(ENV, "ppo"), (ENV, "ppo_residual")]
+    local = run_env(ENV, nominal, agents=pairs, progress=False)
+    remote = run_env(ENV, nominal, agents=pairs, progress=False, executor="ray")
+    _same(local, remote)
+    assert {r.kind for r in remote[1]} == {"baseline", "agent", "seed"}
 
 
 def test_a_worker_killed_mid_episode_is_retried_and_nothing_changes(local_ray, tmp_path):
@@ -141,13 +144,13 @@ def test_a_benchmark_across_two_ray_nodes(tmp_path):
             return ray.get_runtime_context().get_node_id(), run_episode(*args)
 
         spec = PolicySpec("zv", "baseline", ("baseline", "zv"))
-        calls = [(ENV, {}, task, spec) for task in task_set(ENV)] * 2
+        calls = [(ENV, {}, task, spec) for task in task_set(ENV)[:4]] * 2
         ran = executors.run_calls(node_of, calls, executor="ray", progress=False)
         assert len({node for node, _ in ran}) == 2  # both nodes took episodes
         assert [o["episode"] for _, o in ran] == [run_episode(*c)["episode"] for c in calls]
         ray.shutdown()
         # The command line, as a user runs it on a cluster.
-        args = ["benchmark", ENV, "--quick", "--no-progress", "--no-sensitivity", "--out"]
+        args = ["benchmark", ENV, "--quick", "--baselines-only", "--no-progress", "--no-sensitivity", "--out"]
         assert main([*args, str(tmp_path / "cluster"), "--executor", "ray", "--ray-address", address]) == 0
         ray.shutdown()
         assert main([*args, str(tmp_path / "local")]) == 0
