@@ -140,13 +140,19 @@ def run_trial(
     return float(json.loads((run / "training.json").read_text())[METRIC])
 
 
+def _storage(storage: Path) -> Any:
+    import optuna
+
+    return optuna.storages.RDBStorage(f"sqlite:///{storage / 'study.db'}")
+
+
 def _study(storage: Path, algo: str, env_id: str, seed: int) -> Any:
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     return optuna.create_study(
         study_name=f"{algo}-{env_id}",
-        storage=f"sqlite:///{storage / 'study.db'}",
+        storage=_storage(storage),
         direction="maximize",
         sampler=optuna.samplers.TPESampler(seed=seed),
         load_if_exists=True,
@@ -157,9 +163,9 @@ def _close_interrupted(study: Any) -> int:
     """Mark the trials a stopped sweep left running as failed; their number."""
     from optuna.trial import TrialState
 
-    stale = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.RUNNING]
+    stale = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
     for t in stale:
-        study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
+        study.tell(t.number, state=TrialState.FAIL)
     return len(stale)
 
 
@@ -213,7 +219,7 @@ def tune(
 
         study.optimize(objective, n_trials=remaining)
     elif remaining:
-        ray = init_ray(address)
+        init_ray(address)
         from ray import tune as ray_tune
         from ray.tune.search.optuna import OptunaSearch
 
@@ -226,7 +232,7 @@ def tune(
             metric="value",
             mode="max",
             study_name=study.study_name,
-            storage=study._storage,
+            storage=_storage(storage),
             seed=seed,
         )
         session = len(list((storage / "ray").glob("session_*"))) if (storage / "ray").exists() else 0
@@ -240,7 +246,6 @@ def tune(
             ),
         )
         tuner.fit()
-        del ray
         study = _study(storage, algo, env_id, seed)
     done = study.get_trials(states=(TrialState.COMPLETE,))
     if not done:
