@@ -61,25 +61,29 @@ def available(folder: str | Path | None = None) -> list[tuple[str, str]]:
     return pairs
 
 
+def _record(env_id: str, algo: str, folder: Path, seed: int | None) -> Path:
+    """The json of the served agent of ``(env_id, algo)``, or of the given seed of its config."""
+    algo = check_algo(algo)
+    path = folder / f"{_stem(env_id, algo)}.json"
+    if not path.exists() or (env_id, algo) not in available(folder):
+        pairs = ", ".join(f"({e}, {a})" for e, a in available(folder)) or "none"
+        raise ValueError(f"no pretrained agent for ({env_id}, {algo}); available: {pairs}")
+    if seed is None or seed == json.loads(path.read_text())["config"]["seed"]:
+        return path
+    sibling = folder / f"{_stem(env_id, algo, seed)}.json"
+    if not sibling.exists() or not sibling.with_suffix(".zip").exists():
+        shipped = ", ".join(str(k) for k in seeds(env_id, algo, folder))
+        raise ValueError(f"no seed {seed!r} of the pretrained ({env_id}, {algo}); shipped seeds: {shipped}")
+    return sibling
+
+
 def metadata(
     env_id: str, algo: str, folder: str | Path | None = None, seed: int | None = None
 ) -> dict[str, Any]:
     """The json record of a shipped agent (config, training time, recorded score): the
     served one, or the given seed of its config."""
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
-    algo = check_algo(algo)
-    path = folder / f"{_stem(env_id, algo)}.json"
-    if not path.exists() or (env_id, algo) not in available(folder):
-        pairs = ", ".join(f"({e}, {a})" for e, a in available(folder)) or "none"
-        raise ValueError(f"no pretrained agent for ({env_id}, {algo}); available: {pairs}")
-    served = json.loads(path.read_text())
-    if seed is None or seed == served["config"]["seed"]:
-        return served
-    sibling = folder / f"{_stem(env_id, algo, seed)}.json"
-    if not sibling.exists() or not sibling.with_suffix(".zip").exists():
-        shipped = ", ".join(str(k) for k in seeds(env_id, algo, folder))
-        raise ValueError(f"no seed {seed!r} of the pretrained ({env_id}, {algo}); shipped seeds: {shipped}")
-    return json.loads(sibling.read_text())
+    return json.loads(_record(env_id, algo, folder, seed).read_text())
 
 
 def seeds(env_id: str, algo: str, folder: str | Path | None = None) -> list[int]:
@@ -141,11 +145,10 @@ def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, se
         pairs) or no such seed (it lists the shipped seeds).
     """
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
-    meta = metadata(env_id, algo, folder, seed)
-    sibling = seed is not None and seed != metadata(env_id, algo, folder)["config"]["seed"]
-    stem = _stem(env_id, meta["algo"], seed if sibling else None)
-    model = algo_class(meta["algo"]).load(folder / f"{stem}.zip", device="cpu")
-    norm_path = folder / f"{stem}_vecnormalize.pkl"
+    record = _record(env_id, algo, folder, seed)
+    meta = json.loads(record.read_text())
+    model = algo_class(meta["algo"]).load(record.with_suffix(".zip"), device="cpu")
+    norm_path = folder / f"{record.stem}_vecnormalize.pkl"
     return _as_agent(NormalizedPolicy(model, _load_normalizer(norm_path)), meta["config"])
 
 
@@ -265,9 +268,9 @@ def export(
                 _move(folder, base, _stem(env_id, algo, int(served["config"]["seed"])))
             _move(folder, _stem(env_id, algo, seed), None)
         elif served is not None:
-            for path in folder.glob(f"{base}_seed*.json"):
-                if SEED_STEM.search(path.stem):
-                    _move(folder, path.stem, None)
+            for other in seeds(env_id, algo, folder):
+                if other != int(served["config"]["seed"]):
+                    _move(folder, _stem(env_id, algo, other), None)
         stem = base
     else:
         if served is None or not _same_config(served["config"], config):

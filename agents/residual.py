@@ -13,7 +13,6 @@ the controller and the scale, e.g. ``{"base": "zv", "scale": 0.5}``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
@@ -42,8 +41,6 @@ def check_residual(spec: Any) -> dict[str, Any]:
     scale = spec["scale"]
     if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not (0.0 < float(scale) <= 2.0):
         raise ValueError(f"residual scale must be a number in (0, 2], got {scale!r}")
-    if not math.isfinite(float(scale)):
-        raise ValueError(f"residual scale must be finite, got {scale!r}")
     return {"base": spec["base"], "scale": float(scale)}
 
 

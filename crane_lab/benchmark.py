@@ -327,8 +327,7 @@ def summary_table(results: list[PolicyResult], bounds: list[float | None]) -> st
         s = r.summary()
         cells = [r.name, *[_cell(m, s[m]) for m in TABLE_METRICS]]
         if known:
-            ratio = max(ep["transport_time"] / b for ep, b in zip(r.episodes, bounds))
-            cells.append(f"{ratio:.3f}")
+            cells.append(f"{_worst_ratio([r], bounds):.3f}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -348,6 +347,25 @@ def task_table(tasks: list[Task], results: list[PolicyResult], bounds: list[floa
     return "\n".join(lines)
 
 
+def _seed_groups(results: list[PolicyResult]) -> dict[str, list[PolicyResult]]:
+    """The runs of each served agent with other seeds (by seed), and then the best classical
+    controller's one run; empty where no agent has several seeds."""
+    groups: dict[str, list[PolicyResult]] = {}
+    for r in results:
+        if r.kind in ("agent", "seed") and r.group is not None:
+            groups.setdefault(r.group, []).append(r)
+    groups = {g: sorted(rs, key=lambda r: r.seed) for g, rs in groups.items() if len(rs) > 1}
+    classical = best(results, "baseline")
+    if groups and classical is not None:
+        groups[classical.name] = [classical]
+    return groups
+
+
+def _worst_ratio(runs: list[PolicyResult], bounds: list[float]) -> float:
+    """The largest ratio of an episode's transport time to its task's time-optimal bound."""
+    return max(ep["transport_time"] / b for r in runs for ep, b in zip(r.episodes, bounds))
+
+
 def seed_statistics(results: list[PolicyResult], reps: int | None = None) -> dict[str, dict[str, Any]]:
     """Every served agent with other seeds shipped, and the best classical controller: its
     seeds, each seed's mean return, and over seeds x tasks the IQM of the return with its
@@ -356,18 +374,8 @@ def seed_statistics(results: list[PolicyResult], reps: int | None = None) -> dic
     :data:`crane_lab.statistics.REPS`). Empty where no agent has several seeds."""
     from crane_lab.statistics import REPS, iqm
 
-    groups: dict[str, list[PolicyResult]] = {}
-    for r in results:
-        if r.kind in ("agent", "seed") and r.group is not None:
-            groups.setdefault(r.group, []).append(r)
-    groups = {g: sorted(rs, key=lambda r: r.seed) for g, rs in groups.items() if len(rs) > 1}
-    classical = best(results, "baseline")
-    if not groups:
-        return {}
-    if classical is not None:
-        groups[classical.name] = [classical]
     stats = {}
-    for group, runs in groups.items():
+    for group, runs in _seed_groups(results).items():
         returns = np.array([[float(ep["return"]) for ep in r.episodes] for r in runs])
         point, low, high = iqm(returns, reps=REPS if reps is None else reps)
         stats[group] = {
@@ -394,16 +402,11 @@ def seeds_table(
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
 
     def worst(runs: list[PolicyResult]) -> list[str]:
-        if not known:
-            return []
-        return [f"{max(ep['transport_time'] / b for r in runs for ep, b in zip(r.episodes, bounds)):.3f}"]
+        return [f"{_worst_ratio(runs, bounds):.3f}"] if known else []
 
-    by_name = {r.name: r for r in results}
+    groups = _seed_groups(results)
     for group, stat in stats.items():
-        if stat["kind"] == "baseline":
-            runs = [by_name[group]]
-        else:
-            runs = sorted((r for r in results if r.group == group), key=lambda r: r.seed)
+        runs = groups[group]
         point, low, high = stat["iqm_return"]
         if stat["kind"] != "baseline":
             for r in runs:
