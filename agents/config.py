@@ -29,6 +29,10 @@ consumes itself:
 ``demonstrations``
     SAC only: a classical controller's transfers that seed the run; its keys and defaults
     are :data:`agents.demonstrations.DEMONSTRATION_KEYS` (:mod:`agents.demonstrations`).
+``frame_stack``
+    Optional: the policy sees the last ``frame_stack`` observations side by side (SB3's
+    :class:`~stable_baselines3.common.vec_env.VecFrameStack`, under the normalization), a
+    history for the robust suite's delayed, noisy sensor and lagging drive. Default 1.
 ``residual``
     Residual agents only (``<algo>_residual``, their own ``hyperparams/<algo>_residual.yml``):
     the classical controller the agent corrects and the correction's scale,
@@ -73,6 +77,7 @@ TRAINER_KEYS = (
     "action_noise",
     "demonstrations",
     "residual",
+    "frame_stack",
 )
 
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
@@ -84,6 +89,13 @@ def check_algo(algo: str) -> str:
     if not isinstance(algo, str) or algo.lower() not in AGENTS:
         raise ValueError(f"unknown algorithm {algo!r}; allowed: {', '.join(AGENTS)}")
     return algo.lower()
+
+
+def check_frame_stack(n: Any) -> int:
+    """``n`` as a number of stacked observations (an integer >= 1), or ValueError naming it."""
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"frame_stack must be an integer >= 1, got {n!r}")
+    return n
 
 
 def base_algo(algo: str) -> str:
@@ -160,8 +172,14 @@ def resolve_config(
                 f"a residual agent trains on the batched core: vec_env must be core, got "
                 f"{config.get('vec_env', 'dummy')!r}"
             )
+        if config.get("frame_stack", 1) != 1:
+            raise ValueError(
+                "a residual agent sees the current observation and its controller's action: "
+                "frame_stack must be 1"
+            )
     elif "residual" in config:
         raise ValueError(f"{algo} learns from scratch; a residual config goes to {algo}{RESIDUAL}")
+    check_frame_stack(config.get("frame_stack", 1))
     act = config.get("policy_kwargs", {}).get("activation_fn")
     if act is not None and act not in ACTIVATIONS:
         raise ValueError(f"policy_kwargs.activation_fn {act!r} unknown; allowed: {', '.join(ACTIVATIONS)}")

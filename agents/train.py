@@ -29,13 +29,14 @@ import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecFrameStack, VecNormalize
 
 import crane_gym
 from agents.config import (
     TRAINER_KEYS,
     base_algo,
     check_algo,
+    check_frame_stack,
     policy_kwargs_objects,
     resolve_config,
     schedules,
@@ -71,18 +72,42 @@ def run_name(env_id: str, seed: int) -> str:
     return f"{env_id.split('/')[-1]}_{seed}"
 
 
+def stack_frames(history: np.ndarray | None, observation: np.ndarray, n: int, start: bool) -> np.ndarray:
+    """The last ``n`` observations side by side, oldest first, zeros before the episode's
+    first: what SB3's :class:`~stable_baselines3.common.vec_env.VecFrameStack` feeds a policy
+    trained on it, for one env. ``history`` is the previous call's result (``None``, or
+    ``start``, begins an episode)."""
+    obs = np.asarray(observation, dtype=np.float32)
+    if history is None or start:
+        history = np.zeros(obs.shape[:-1] + (obs.shape[-1] * n,), dtype=np.float32)
+    return np.concatenate([history[..., obs.shape[-1] :], obs], axis=-1)
+
+
 class NormalizedPolicy:
     """A model and (optionally) observation-normalization statistics as one policy whose
-    ``predict`` takes raw observations."""
+    ``predict`` takes raw observations.
 
-    def __init__(self, model: Any, normalizer: VecNormalize | None = None) -> None:
+    With ``frame_stack`` > 1 the model was trained on the last ``frame_stack`` observations
+    (``frame_stack`` in the config): ``predict`` keeps them as its ``state``, the way a
+    recurrent SB3 policy keeps its hidden state, and starts afresh where ``episode_start``
+    is true (or no state is given).
+    """
+
+    def __init__(self, model: Any, normalizer: VecNormalize | None = None, frame_stack: int = 1) -> None:
         self.model = model
         self.normalizer = normalizer
+        self.frame_stack = check_frame_stack(frame_stack)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation, dtype=np.float32)
+        if self.frame_stack > 1:
+            start = episode_start is not None and bool(np.asarray(episode_start).any())
+            state = obs = stack_frames(state, obs, self.frame_stack, start)
         if self.normalizer is not None and self.normalizer.norm_obs:
             obs = self.normalizer.normalize_obs(obs).astype(np.float32)
+        if self.frame_stack > 1:
+            action, _ = self.model.predict(obs, deterministic=deterministic)
+            return action, state
         return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
 
 
@@ -108,6 +133,8 @@ class CraneEvalCallback(BaseCallback):
     residual : dict, optional
         A residual agent's ``residual`` entry: the model is scored on its controller
         (:class:`agents.residual.ResidualPolicy`).
+    frame_stack : int
+        The config's ``frame_stack``: the model sees that many observations.
     """
 
     def __init__(
@@ -119,6 +146,7 @@ class CraneEvalCallback(BaseCallback):
         seed: int = 0,
         evaluate_at_start: bool = False,
         residual: dict[str, Any] | None = None,
+        frame_stack: int = 1,
     ) -> None:
         super().__init__(verbose=0)
         if not isinstance(eval_freq, int) or eval_freq < 1:
@@ -130,6 +158,7 @@ class CraneEvalCallback(BaseCallback):
         self.seed = seed
         self.evaluate_at_start = evaluate_at_start
         self.residual = residual
+        self.frame_stack = frame_stack
         self.best_return = -np.inf
         self.best_timesteps: int | None = None
         self.history: list[dict[str, float]] = []
@@ -141,7 +170,7 @@ class CraneEvalCallback(BaseCallback):
 
     def evaluate_now(self) -> dict[str, float]:
         """Evaluate, log, and save the model if it is the best so far; returns the summary."""
-        policy: Any = NormalizedPolicy(self.model, self._normalizer())
+        policy: Any = NormalizedPolicy(self.model, self._normalizer(), self.frame_stack)
         if self.residual is not None:
             from agents.residual import ResidualPolicy
 
@@ -219,6 +248,8 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
 
         spec = config["residual"]
         venv = ResidualVecEnv(venv, training_bases(venv, env_id, spec), spec["scale"])
+    if config.get("frame_stack", 1) > 1:
+        venv = VecFrameStack(venv, config["frame_stack"])
     norm = config["normalize"]
     if norm:
         kwargs = dict(norm) if isinstance(norm, dict) else {}
@@ -310,6 +341,7 @@ def train(
         seed=10_000 + seed,
         evaluate_at_start=demo_spec is not None or "residual" in config,
         residual=config.get("residual"),
+        frame_stack=config.get("frame_stack", 1),
     )
     callbacks: list[BaseCallback] = [callback]
     demo_callback = None
