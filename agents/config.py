@@ -33,6 +33,10 @@ consumes itself:
     Optional: the policy sees the last ``frame_stack`` observations side by side (SB3's
     :class:`~stable_baselines3.common.vec_env.VecFrameStack`, under the normalization), a
     history for the robust suite's delayed, noisy sensor and lagging drive. Default 1.
+``curriculum``
+    Optional: ``{tolerance: f, until: u}``, training cranes count as settled within ``f``
+    times the task's tolerances at first, tightened geometrically to the task's own by the
+    fraction ``u`` of the budget (:mod:`agents.curriculum`; batched core only).
 ``residual``
     Residual agents only (``<algo>_residual``, their own ``hyperparams/<algo>_residual.yml``):
     the classical controller the agent corrects and the correction's scale,
@@ -78,6 +82,7 @@ TRAINER_KEYS = (
     "demonstrations",
     "residual",
     "frame_stack",
+    "curriculum",
 )
 
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
@@ -180,6 +185,15 @@ def resolve_config(
     elif "residual" in config:
         raise ValueError(f"{algo} learns from scratch; a residual config goes to {algo}{RESIDUAL}")
     check_frame_stack(config.get("frame_stack", 1))
+    if "curriculum" in config:
+        from agents.curriculum import check_curriculum
+
+        config["curriculum"] = check_curriculum(config["curriculum"])
+        if config.get("vec_env") != "core":
+            raise ValueError(
+                f"a tolerance curriculum scales the batched core's tasks: vec_env must be core, got "
+                f"{config.get('vec_env', 'dummy')!r}"
+            )
     act = config.get("policy_kwargs", {}).get("activation_fn")
     if act is not None and act not in ACTIVATIONS:
         raise ValueError(f"policy_kwargs.activation_fn {act!r} unknown; allowed: {', '.join(ACTIVATIONS)}")

@@ -62,6 +62,8 @@ class CoreVecEnv(VecEnv):
         per = num_envs // len(combos)
         self.cores = [make_core(env_id, per, params={**base, **c}, **kwargs) for c in combos]
         self.per = per
+        #: Each core's own task, whose tolerances :meth:`scale_tolerances` scales.
+        self.tasks = [core.task for core in self.cores]
         #: ``gym.make`` arguments of each core's cranes (sub-envs ``k * per`` to ``(k + 1) * per - 1``).
         self.member_kwargs = [{**kwargs, "params": {**base, **c}} for c in combos]
         highs = [core.observation_bounds().astype(np.float32) for core in self.cores]
@@ -130,6 +132,14 @@ class CoreVecEnv(VecEnv):
             self._lengths[ended] = 0
             obs = self._observe()
         return obs, reward, done, infos
+
+    def scale_tolerances(self, factor: float) -> None:
+        """Every crane settles within ``factor`` times its task's own tolerances from the next
+        step on (a training curriculum, :mod:`agents.curriculum`); 1 restores the task's own."""
+        for core, task in zip(self.cores, self.tasks):
+            core.set_tolerances(
+                factor * task.position_tolerance, factor * task.speed_tolerance, factor * task.swing_tolerance
+            )
 
     def close(self) -> None:
         return None

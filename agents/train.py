@@ -344,6 +344,10 @@ def train(
         frame_stack=config.get("frame_stack", 1),
     )
     callbacks: list[BaseCallback] = [callback]
+    if config.get("curriculum"):
+        from agents.curriculum import ToleranceCurriculum
+
+        callbacks.insert(0, ToleranceCurriculum(config["curriculum"], int(config["n_timesteps"])))
     demo_callback = None
     if demo_spec is not None:
         members = pool_combinations(config.get("param_pool"))

@@ -97,3 +97,25 @@ CraneGym/HoistCraneRobust-v0:
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
   eval_freq: 2000000
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
+
+CraneGym/Crane2DRobust-v0:
+  # From scratch on the batched core under the robust conditions (the env's own draws of
+  # load, rope lengths, wind, pushes, sensor and drive), the Crane1D recipe; 25 s training
+  # episodes, evaluated on eight draws of its own seeds.
+  n_timesteps: 18000000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 512
+  normalize: {norm_obs: true, norm_reward: true}
+  train_task: {time_limit: 25.0}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_3.0e-4
+  gamma: 0.995
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  eval_freq: 2000000
+  eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]

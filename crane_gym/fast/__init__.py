@@ -106,6 +106,11 @@ class FastStep:
         }
         self.task[:] = [values[k] for k in TASK_FIELDS]
 
+    def set_tolerances(self, task: Any) -> None:
+        """Read the settled set's tolerances of ``task`` again (the rest is unchanged)."""
+        for name in ("position_tolerance", "speed_tolerance", "swing_tolerance"):
+            self.task[TASK_FIELDS.index(name)] = getattr(task, name)
+
     def __getstate__(self) -> dict[str, Any]:
         # Modules and compiled functions are not pickled: the module is imported again.
         state = dict(self.__dict__)

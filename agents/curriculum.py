@@ -1,0 +1,95 @@
+"""A curriculum on the settling tolerance: training cranes first count as settled within
+looser tolerances, tightened to the task's own over the first part of the run.
+
+A from-scratch policy explores with noise that rarely holds the payload within 1 cm, 1 cm/s
+and 0.5 deg at once; until an exploring crane settles, an episode's only end is the time
+limit and the shaped reward (:mod:`crane_gym.reward`) says nothing about stopping. With
+the settled set ``factor`` times larger, settling is found early, and the factor shrinks
+geometrically to 1 by the fraction ``until`` of the budget, after which training, like
+every evaluation, uses the env's own task. The reward's terms are not changed: only when
+an episode counts as settled.
+
+The config key is ``curriculum: {tolerance: <start factor >= 1>, until: <fraction in (0, 1]>}``
+(batched core only, :class:`agents.core_vec_env.CoreVecEnv`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecEnv
+
+from agents.core_vec_env import CoreVecEnv
+
+#: The keys of a ``curriculum`` entry.
+CURRICULUM_KEYS = ("tolerance", "until")
+
+
+def check_curriculum(spec: Any) -> dict[str, float]:
+    """``spec`` as ``{"tolerance": factor >= 1, "until": fraction in (0, 1]}``, or ValueError
+    naming what is wrong."""
+    if not isinstance(spec, dict) or set(spec) != set(CURRICULUM_KEYS):
+        raise ValueError(
+            f"curriculum must be a dict with the keys {', '.join(CURRICULUM_KEYS)}, got {spec!r}"
+        )
+    factor, until = spec["tolerance"], spec["until"]
+    for name, value in (("tolerance", factor), ("until", until)):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise ValueError(f"curriculum {name} must be a finite number, got {value!r}")
+    if factor < 1:
+        raise ValueError(f"curriculum tolerance is a factor on the task's tolerances, >= 1; got {factor!r}")
+    if not 0 < until <= 1:
+        raise ValueError(f"curriculum until is a fraction of the budget in (0, 1], got {until!r}")
+    return {"tolerance": float(factor), "until": float(until)}
+
+
+def tolerance_factor(spec: dict[str, float], timesteps: int, budget: int) -> float:
+    """The factor at ``timesteps`` of ``budget``: ``tolerance`` at the start, falling
+    geometrically to 1 at ``until * budget``, then 1."""
+    done = min(1.0, timesteps / (spec["until"] * budget))
+    return spec["tolerance"] ** (1.0 - done)
+
+
+def core_env(venv: VecEnv) -> CoreVecEnv:
+    """The batched core under ``venv``'s wrappers (normalization, stacking, residual)."""
+    env: Any = venv
+    while not isinstance(env, CoreVecEnv):
+        if not hasattr(env, "venv"):
+            raise ValueError(
+                f"a tolerance curriculum needs the batched core (vec_env: core), got {type(env).__name__}"
+            )
+        env = env.venv
+    return env
+
+
+class ToleranceCurriculum(BaseCallback):
+    """Scale the training cranes' tolerances before each rollout (logged as
+    ``train/tolerance_factor``) and restore the task's own when training ends.
+
+    Parameters
+    ----------
+    spec : dict
+        The config's ``curriculum`` entry (:func:`check_curriculum`).
+    budget : int
+        The run's ``n_timesteps``.
+    """
+
+    def __init__(self, spec: dict[str, Any], budget: int) -> None:
+        super().__init__(verbose=0)
+        self.spec = check_curriculum(spec)
+        self.budget = int(budget)
+        self.factor = self.spec["tolerance"]
+
+    def _on_rollout_start(self) -> None:
+        self.factor = tolerance_factor(self.spec, self.num_timesteps, self.budget)
+        core_env(self.training_env).scale_tolerances(self.factor)
+        self.logger.record("train/tolerance_factor", self.factor)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        self.factor = 1.0
+        core_env(self.training_env).scale_tolerances(1.0)
