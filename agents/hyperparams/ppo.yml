@@ -30,22 +30,25 @@ CraneGym/Crane1D-v0:
     - {distance: 2.5}
 
 CraneGym/Crane2D-v0:
-  train_task: {time_limit: 20.0}
-  n_timesteps: 1500000
+  # From scratch on the batched core: the Crane1D recipe on both axes (512 cranes, eight
+  # rope lengths over the benchmark's, the env's own targets, 20 s training episodes).
+  n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
-  n_envs: 40
+  n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
+  param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
+  train_task: {time_limit: 20.0}
   n_steps: 128
-  batch_size: 1280
+  batch_size: 8192
   n_epochs: 10
-  learning_rate: 0.0003
+  learning_rate: lin_3.0e-4
   gamma: 0.995
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
-  eval_freq: 50000
+  eval_freq: 2000000
   eval_options:
     - {target: [1.8, 0.0]}
     - {target: [0.0, 1.5]}
@@ -76,16 +79,43 @@ CraneGym/HoistCrane-v0:
     - {distance: 1.0, initial_length: 2.5, target_length: 1.5}
     - {distance: -1.5, initial_length: 1.8, target_length: 1.0}
 
-CraneGym/HoistCraneRobust-v0:
+CraneGym/Crane1DRobust-v0:
   # From scratch on the batched core under the robust conditions (the env's own draws of
-  # load, rope lengths, wind, pushes, sensor and drive), the Crane1D recipe; 25 s training
-  # episodes, evaluated on eight draws of its own seeds.
-  n_timesteps: 14000000
+  # load, rope length, wind, pushes, sensor and drive): the Crane1D recipe with a curriculum
+  # on the settling tolerance (3x the task's at first, the task's own from half the run);
+  # 25 s training episodes, evaluated on eight draws of its own seeds.
+  n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   train_task: {time_limit: 25.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_3.0e-4
+  gamma: 0.995
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  eval_freq: 2000000
+  eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
+
+CraneGym/HoistCraneRobust-v0:
+  # From scratch on the batched core under the robust conditions (the env's own draws of
+  # load, rope lengths, wind, pushes, sensor and drive), the Crane1D recipe with a curriculum
+  # on the settling tolerance (5x the task's at first, the task's own from 60 % of the run):
+  # without it no exploring crane settled in 14M steps. 25 s training episodes, evaluated on
+  # eight draws of its own seeds.
+  n_timesteps: 20000000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 512
+  normalize: {norm_obs: true, norm_reward: true}
+  train_task: {time_limit: 25.0}
+  curriculum: {tolerance: 5.0, until: 0.6}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
@@ -99,15 +129,16 @@ CraneGym/HoistCraneRobust-v0:
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
 
 CraneGym/Crane2DRobust-v0:
-  # From scratch on the batched core under the robust conditions (the env's own draws of
-  # load, rope lengths, wind, pushes, sensor and drive), the Crane1D recipe; 25 s training
-  # episodes, evaluated on eight draws of its own seeds.
-  n_timesteps: 18000000
+  # From scratch on the batched core under the robust conditions: the Crane1DRobust recipe
+  # with less exploration noise at the start (std 0.22): the force drives have no speed
+  # limit, and with std 0.37 the first run's cranes mostly ran off the rail.
+  n_timesteps: 20000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   train_task: {time_limit: 25.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
@@ -116,6 +147,6 @@ CraneGym/Crane2DRobust-v0:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.5}
   eval_freq: 2000000
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
