@@ -566,7 +566,8 @@ def benchmark(
             "## Nominal and robust\n\nEach controller's mean over the nominal task set and over the robust "
             'suite\'s seeded tasks (`conditions="robust"`: unknown mass and rope length, wind, pushes, a '
             "realistic sensor and drive; controllers designed on the nominal crane, fed through the Kalman "
-            "filter and delay predictor).\n\n" + suite_table(records)
+            "filter and delay predictor; an agent trained on the robust suite has its robust cells "
+            "alone).\n\n" + suite_table(records)
         )
     if sensitivity:
         from crane_lab import sensitivity as sens
@@ -610,7 +611,11 @@ def _task_record(task: Task) -> dict[str, Any]:
 
 def suite_table(records: dict[str, Any]) -> str:
     """Markdown table of each controller's mean return and success on every crane's
-    nominal task set beside its robust suite (:data:`crane_gym.registration.ROBUST_IDS`)."""
+    nominal task set beside its robust suite (:data:`crane_gym.registration.ROBUST_IDS`).
+
+    Only a classical controller is the same policy on both (designed for each crane): an
+    agent of the robust suite was trained there, so it gets its robust cells alone, even
+    where a nominal agent has its name."""
 
     head = ["crane", "policy", "nominal return", "robust return", "nominal success", "robust success"]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
@@ -621,11 +626,12 @@ def suite_table(records: dict[str, Any]) -> str:
             {n: p for n, p in records[e]["policies"].items() if p.get("kind") != "seed"}
             for e in (nominal, robust)
         )
-        for name in [n for n in pols_n if n in pols_r] + [n for n in pols_r if n not in pols_n]:
+        both = [n for n in pols_n if n in pols_r and pols_r[n].get("kind", "baseline") == "baseline"]
+        for name in both + [n for n in pols_r if n not in both]:
             cells = [_slug(nominal), name]
             for stat in ("return", "success"):
                 for pols in (pols_n, pols_r):
-                    if name not in pols:
+                    if name not in pols or (pols is pols_n and name not in both):
                         cells.append("")
                         continue
                     value = float(np.mean([float(ep[stat]) for ep in pols[name]["episodes"]]))

@@ -93,6 +93,13 @@ def test_robust_tasks_are_seeded_draws_and_the_suites_sit_side_by_side():
     }
     table = suite_table(records)
     assert "| Crane1D-v0 | lqr |" in table and "robust return" in table
+    # An agent of the robust suite is not the nominal agent of its name: no nominal cells.
+    for env_id, ret in (("CraneGym/Crane1D-v0", -4.0), ("CraneGym/Crane1DRobust-v0", -11.0)):
+        records[env_id]["policies"]["ppo (agent)"] = {
+            "kind": "agent",
+            "episodes": [{"return": ret, "success": True}],
+        }
+    assert "| Crane1D-v0 | ppo (agent) |  | -11.000 |  | 100% |" in suite_table(records)
 
 
 def test_sensitivity_curves_show_zvd_more_robust_than_zv(monkeypatch, tmp_path):

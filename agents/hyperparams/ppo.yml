@@ -104,18 +104,16 @@ CraneGym/Crane1DRobust-v0:
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
 
 CraneGym/HoistCraneRobust-v0:
-  # From scratch on the batched core under the robust conditions (the env's own draws of
-  # load, rope lengths, wind, pushes, sensor and drive), the Crane1D recipe with a curriculum
-  # on the settling tolerance (5x the task's at first, the task's own from 60 % of the run):
-  # without it no exploring crane settled in 14M steps. 25 s training episodes, evaluated on
-  # eight draws of its own seeds.
-  n_timesteps: 20000000
+  # From scratch on the batched core under the robust conditions: the Crane1D recipe on the
+  # env's own draws, 25 s training episodes, evaluated on eight draws of its own seeds. Not
+  # shipped: in 14M steps no episode settled, the hoist cycling about its target length
+  # (with curriculum: {tolerance: 5.0, until: 0.6} nothing settled in 6M steps either).
+  n_timesteps: 14000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   train_task: {time_limit: 25.0}
-  curriculum: {tolerance: 5.0, until: 0.6}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
@@ -130,8 +128,9 @@ CraneGym/HoistCraneRobust-v0:
 
 CraneGym/Crane2DRobust-v0:
   # From scratch on the batched core under the robust conditions: the Crane1DRobust recipe
-  # with less exploration noise at the start (std 0.22): the force drives have no speed
-  # limit, and with std 0.37 the first run's cranes mostly ran off the rail.
+  # with less exploration noise at the start (std 0.22 for 0.37; the force drives have no
+  # speed limit). Not shipped: with either noise every evaluation episode ran off the rail
+  # (the travel limit) in the runs' first 4-9M steps.
   n_timesteps: 20000000
   policy: MlpPolicy
   vec_env: core
