@@ -627,14 +627,16 @@ def suite_table(records: dict[str, Any]) -> str:
             for e in (nominal, robust)
         )
         both = [n for n in pols_n if n in pols_r and pols_r[n].get("kind", "baseline") == "baseline"]
-        for name in both + [n for n in pols_r if n not in both]:
+        rows = [(n, (pols_n[n], pols_r[n])) for n in both]
+        rows += [(n, (None, p)) for n, p in pols_r.items() if n not in both]
+        for name, runs in rows:
             cells = [_slug(nominal), name]
             for stat in ("return", "success"):
-                for pols in (pols_n, pols_r):
-                    if name not in pols or (pols is pols_n and name not in both):
+                for run in runs:
+                    if run is None:
                         cells.append("")
                         continue
-                    value = float(np.mean([float(ep[stat]) for ep in pols[name]["episodes"]]))
+                    value = float(np.mean([float(ep[stat]) for ep in run["episodes"]]))
                     cells.append(_cell(stat, value))
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
