@@ -105,10 +105,12 @@ CraneGym/Crane1DRobust-v0:
 
 CraneGym/HoistCraneRobust-v0:
   # From scratch on the batched core under the robust conditions: the Crane1D recipe on the
-  # env's own draws, 25 s training episodes, evaluated on eight draws of its own seeds. Not
-  # shipped: in 14M steps no episode settled, the hoist cycling about its target length
-  # (with curriculum: {tolerance: 5.0, until: 0.6} nothing settled in 6M steps either).
-  n_timesteps: 14000000
+  # env's own draws with a shorter discount (gamma 0.99), 25 s training episodes, evaluated
+  # on eight draws of its own seeds. With gamma 0.995 no episode settled in 14M steps, the
+  # hoist cycling about its target length (with curriculum: {tolerance: 5.0, until: 0.6}
+  # nothing settled in 6M steps either): the shorter discount prices each step's distance
+  # left twice as high, the one term that tells holding the target from passing through it.
+  n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
@@ -118,7 +120,7 @@ CraneGym/HoistCraneRobust-v0:
   batch_size: 8192
   n_epochs: 10
   learning_rate: lin_3.0e-4
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
