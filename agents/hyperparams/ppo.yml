@@ -131,9 +131,11 @@ CraneGym/HoistCraneRobust-v0:
 CraneGym/Crane2DRobust-v0:
   # From scratch on the batched core under the robust conditions: the Crane1DRobust recipe
   # with less exploration noise at the start (std 0.22 for 0.37; the force drives have no
-  # speed limit). Not shipped: with either noise every evaluation episode ran off the rail
-  # (the travel limit) in the runs' first 4-9M steps.
-  n_timesteps: 20000000
+  # speed limit) and the HoistCraneRobust discount (gamma 0.99). With gamma 0.995 every
+  # evaluation episode ran off the rail (the travel limit) in the runs' first 4-9M steps,
+  # with either noise; with 0.99 the girder still overshot in a slow cycle at 6M steps and
+  # settled 6-7 of 8 evaluation draws from 10M.
+  n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
@@ -144,7 +146,7 @@ CraneGym/Crane2DRobust-v0:
   batch_size: 8192
   n_epochs: 10
   learning_rate: lin_3.0e-4
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
