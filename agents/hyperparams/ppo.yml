@@ -57,22 +57,25 @@ CraneGym/Crane2D-v0:
     - {target: [0.5, -2.0]}
 
 CraneGym/HoistCrane-v0:
-  train_task: {time_limit: 20.0}
-  n_timesteps: 1500000
+  # From scratch on the batched core: the HoistCraneRobust recipe (gamma 0.99) on the
+  # nominal crane, 512 cranes over the env's own distances and rope lengths, 20 s
+  # training episodes.
+  n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
-  n_envs: 40
+  n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
+  train_task: {time_limit: 20.0}
   n_steps: 128
-  batch_size: 1280
+  batch_size: 8192
   n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.995
+  learning_rate: lin_3.0e-4
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
-  eval_freq: 50000
+  eval_freq: 2000000
   eval_options:
     - {distance: 1.8, initial_length: 2.0, target_length: 1.2}
     - {distance: 2.2, initial_length: 1.5, target_length: 2.2}
