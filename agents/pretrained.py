@@ -30,8 +30,17 @@ from agents.train import NormalizedPolicy, algo_class, run_name
 PRETRAINED_DIR = Path(str(resources.files("agents").joinpath("pretrained")))
 
 
-#: What a shipped agent's json keeps of its run's ``training.json``.
-TRAINING_KEYS = ("timesteps", "train_seconds", "torch_threads", "machine", "best_timesteps", "demonstrations")
+#: What a shipped agent's json keeps of its run's ``training.json`` (``evaluations``: the
+#: periodic evaluations, its learning curve; :mod:`crane_lab.learning_curves`).
+TRAINING_KEYS = (
+    "timesteps",
+    "train_seconds",
+    "torch_threads",
+    "machine",
+    "best_timesteps",
+    "demonstrations",
+    "evaluations",
+)
 
 
 #: Ending of the stem of a seed shipped beside the served agent.

@@ -569,6 +569,16 @@ def benchmark(
             "filter and delay predictor; an agent trained on the robust suite has its robust cells "
             "alone).\n\n" + suite_table(records)
         )
+    if out_dir is not None and not baselines_only:
+        from crane_lab import learning_curves
+
+        picture = learning_curves.plot(learning_curves.curves(env_ids), out_dir / "learning_curves.png")
+        if picture is not None:
+            sections.append(
+                "## Learning curves\n\nEach shipped agent's periodic evaluation during training (its "
+                "config's evaluation tasks, not the benchmark's), where its json keeps the history; "
+                f"the star marks the model that ships.\n\n![learning curves]({picture.name})"
+            )
     if sensitivity:
         from crane_lab import sensitivity as sens
 

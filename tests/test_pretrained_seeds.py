@@ -45,6 +45,9 @@ def test_seeds_ship_beside_the_served_agent(runs, tmp_path):
     assert seeds(ENV, "ppo", tmp_path) == [0, 2]
     assert metadata(ENV, "ppo", tmp_path)["config"]["seed"] == 0
     assert metadata(ENV, "ppo", tmp_path, seed=2)["config"]["seed"] == 2
+    # The run's periodic evaluations (its learning curve) ship in the json.
+    history = json.loads((same[2] / "training.json").read_text())["evaluations"]
+    assert history and metadata(ENV, "ppo", tmp_path, seed=2)["training"]["evaluations"] == history
     served, second = load_pretrained(ENV, "ppo", tmp_path), load_pretrained(ENV, "ppo", tmp_path, seed=2)
     assert load_pretrained(ENV, "ppo", tmp_path, seed=0).model.seed == served.model.seed == 0
     assert second.model.seed == 2
