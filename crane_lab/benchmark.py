@@ -23,6 +23,7 @@ import numpy as np
 import crane_gym
 from crane_gym.metrics import METRIC_UNITS
 from crane_gym.registration import ROBUST_IDS
+from crane_gym.render.plots import save_figure
 
 #: Columns of the benchmark tables.
 TABLE_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
@@ -453,11 +454,7 @@ def plot_tradeoff(results: list[PolicyResult], path: Path, title: str) -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"{title} (hollow: did not settle)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def _slug(env_id: str) -> str:

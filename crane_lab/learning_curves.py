@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.pretrained import available, metadata, seeds
+from crane_gym.render.plots import save_figure
 
 
 def curves(
@@ -79,9 +80,4 @@ def plot(runs: dict[str, list[dict[str, Any]]], path: str | Path) -> Path | None
         for ax in (top, bottom):
             ax.grid(True, alpha=0.3)
     fig.suptitle("Shipped agents: periodic evaluation during training (star: the shipped model)")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

@@ -28,6 +28,7 @@ import numpy as np
 
 import crane_gym
 from crane_gym.conditions.robust import WIND
+from crane_gym.render.plots import save_figure
 
 #: Model errors of the sweeps (relative).
 ERRORS = (-0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4)
@@ -132,11 +133,7 @@ def plot(results: dict[str, Any], path: Path) -> Path:
     axes[1, 0].set_ylabel("residual swing [deg] (dotted: tolerance)")
     axes[0, -1].legend(fontsize=8)
     fig.suptitle("Sensitivity of the classical controllers (Crane1D, designed on the nominal crane)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def table(results: dict[str, Any]) -> str:
