@@ -96,15 +96,25 @@ def metadata(
 
 
 def seeds(env_id: str, algo: str, folder: str | Path | None = None) -> list[int]:
-    """Every shipped seed of the served agent's config, the served one's included."""
+    """Every shipped seed of the served agent's config: the served one first, then the
+    others in ascending order."""
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     served = metadata(env_id, algo, folder)
-    found = {int(served["config"]["seed"])}
+    others = set()
     for path in folder.glob(f"{_stem(env_id, served['algo'])}_seed*.json"):
         match = SEED_STEM.search(path.stem)
         if match and path.with_suffix(".zip").exists():
-            found.add(int(match.group(1)))
-    return sorted(found)
+            others.add(int(match.group(1)))
+    first = int(served["config"]["seed"])
+    return [first] + sorted(others - {first})
+
+
+def agent_name(algo: str, config: dict[str, Any], seed: int | None = None) -> str:
+    """How reports name an agent: ``ppo (agent)``, a residual agent with its controller
+    (``ppo_residual on zv (agent)``), a given seed as ``ppo (agent, seed 2)``."""
+    spec = config.get("residual")
+    base = f"{algo} on {spec['base']}" if spec else algo
+    return f"{base} (agent)" if seed is None else f"{base} (agent, seed {seed})"
 
 
 def _load_normalizer(path: Path) -> Any:

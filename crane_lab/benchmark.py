@@ -192,7 +192,7 @@ def policy_specs(
     specs = [PolicySpec(name, "baseline", ("baseline", name)) for name in baselines.REGISTRY]
     if baselines_only:
         return specs
-    from agents.pretrained import available, metadata, seeds
+    from agents.pretrained import agent_name, available, metadata, seeds
 
     pairs = [p for p in (agents if agents is not None else available(folder)) if p[0] == env_id]
     if agents is None and not pairs:
@@ -207,19 +207,12 @@ def policy_specs(
     where = None if folder is None else str(folder)
     for pair_env, algo in pairs:
         meta = metadata(pair_env, algo, folder)
-        name, served = _agent_name(algo, meta["config"]), meta["config"]["seed"]
+        name, served = agent_name(algo, meta["config"]), meta["config"]["seed"]
         specs.append(PolicySpec(name, "agent", ("agent", pair_env, algo, where, None), name, served))
-        for seed in seeds(pair_env, algo, folder):
-            if seed != served:
-                source = ("agent", pair_env, algo, where, seed)
-                specs.append(PolicySpec(f"{name[:-1]}, seed {seed})", "seed", source, name, seed))
+        for seed in seeds(pair_env, algo, folder)[1:]:
+            source = ("agent", pair_env, algo, where, seed)
+            specs.append(PolicySpec(agent_name(algo, meta["config"], seed), "seed", source, name, seed))
     return specs
-
-
-def _agent_name(algo: str, config: dict[str, Any]) -> str:
-    """``ppo (agent)``; a residual agent names its controller, ``ppo_residual on zv (agent)``."""
-    spec = config.get("residual")
-    return f"{algo} on {spec['base']} (agent)" if spec else f"{algo} (agent)"
 
 
 @functools.lru_cache(maxsize=64)

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from agents.pretrained import available, metadata, seeds
+from agents.pretrained import agent_name, available, metadata, seeds
 from crane_gym.render.plots import save_figure
 
 
@@ -28,16 +28,17 @@ def curves(
     for env_id, algo in available(folder):
         if env_ids is not None and env_id not in env_ids:
             continue
-        served = metadata(env_id, algo, folder)["config"]["seed"]
-        for seed in [served] + [s for s in seeds(env_id, algo, folder) if s != served]:
-            training = metadata(env_id, algo, folder, seed=seed)["training"]
+        shipped = seeds(env_id, algo, folder)
+        for seed in shipped:
+            meta = metadata(env_id, algo, folder, seed=seed)
+            training = meta["training"]
             history = training.get("evaluations")
             if not history:
                 continue
             out.setdefault(env_id, []).append(
                 {
-                    "label": f"{algo} seed {seed}" + (" (served)" if seed == served else ""),
-                    "served": seed == served,
+                    "label": agent_name(algo, meta["config"], seed),
+                    "served": seed == shipped[0],
                     "timesteps": [e["timesteps"] for e in history],
                     "return": [e["return"] for e in history],
                     "success": [e["success"] for e in history],
@@ -79,5 +80,5 @@ def plot(runs: dict[str, list[dict[str, Any]]], path: str | Path) -> Path | None
         top.legend(fontsize=7, loc="lower right")
         for ax in (top, bottom):
             ax.grid(True, alpha=0.3)
-    fig.suptitle("Shipped agents: periodic evaluation during training (star: the shipped model)")
+    fig.suptitle("Periodic evaluation during training (solid: the served seed; star: its shipped model)")
     return save_figure(fig, path)

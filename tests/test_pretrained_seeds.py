@@ -62,7 +62,7 @@ def test_seeds_ship_beside_the_served_agent(runs, tmp_path):
     # Serving another seed of the same config keeps the one it replaces as a seed.
     export(same[1], tmp_path, which="final")
     assert metadata(ENV, "ppo", tmp_path)["config"]["seed"] == 1
-    assert seeds(ENV, "ppo", tmp_path) == [0, 1, 2]
+    assert seeds(ENV, "ppo", tmp_path) == [1, 0, 2]  # the served seed first
     record = json.loads((tmp_path / "Crane1D-v0_ppo_seed0.json").read_text())
     assert record["config"]["seed"] == 0 and len(record["score"]["episodes"]) == 1
     assert not (tmp_path / "Crane1D-v0_ppo_seed1.json").exists()
