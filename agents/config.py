@@ -57,15 +57,20 @@ from typing import Any
 
 import yaml
 
-#: Algorithms with a hyperparameter file.
-ALGOS = ("ppo", "sac", "td3")
+#: Algorithms with a hyperparameter file; ``ppo_lstm`` is PPO with a recurrent (LSTM) policy,
+#: ``sb3-contrib``'s RecurrentPPO, for the robust suite's delayed and noisy sensor.
+ALGOS = ("ppo", "sac", "td3", "ppo_lstm")
 
 #: Ending of a residual agent's name: ``ppo_residual`` is PPO learning a correction on a
 #: classical controller (:mod:`agents.residual`), configured in ``hyperparams/ppo_residual.yml``.
 RESIDUAL = "_residual"
 
-#: Every agent name: the algorithms from scratch, and their residual agents.
-AGENTS = ALGOS + tuple(a + RESIDUAL for a in ALGOS)
+#: Every agent name: the algorithms from scratch, and the residual agents of the
+#: feed-forward ones.
+AGENTS = ALGOS + tuple(a + RESIDUAL for a in ("ppo", "sac", "td3"))
+
+#: The on-policy algorithms, which collect whole rollouts of ``n_steps`` x ``n_envs``.
+ON_POLICY = ("ppo", "ppo_lstm")
 
 #: Keys the trainer reads itself; the rest go to the algorithm's constructor.
 TRAINER_KEYS = (

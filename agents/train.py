@@ -33,6 +33,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecFrameStack,
 
 import crane_gym
 from agents.config import (
+    ON_POLICY,
     TRAINER_KEYS,
     base_algo,
     check_algo,
@@ -50,9 +51,13 @@ LOGGED_METRICS = ("transport_time", "residual_swing", "max_swing", "position_err
 
 
 def algo_class(algo: str):
-    """The SB3 class of ``algo``."""
+    """The SB3 (or ``sb3-contrib``) class of ``algo``."""
     from stable_baselines3 import PPO, SAC, TD3
 
+    if base_algo(algo) == "ppo_lstm":
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[base_algo(algo)]
 
 
@@ -272,7 +277,8 @@ def train(
 
     Parameters
     ----------
-    algo : {"ppo", "sac", "td3"}
+    algo : {"ppo", "sac", "td3", "ppo_lstm"}
+        Or a residual agent (``"ppo_residual"``...).
     env_id : str
         An env id with an entry in the hyperparameter file.
     seed : int
@@ -303,7 +309,7 @@ def train(
         demo_spec = check_demonstrations(demo_spec, algo)
     run_dir = fresh_run_dir(Path(log_folder) / algo, run_name(env_id, seed))
     budget = int(config["n_timesteps"])
-    if algo == "ppo":
+    if base_algo(algo) in ON_POLICY:
         rollout = int(config.get("n_steps", 2048)) * int(config["n_envs"])
         trained = -(-budget // rollout) * rollout
         if trained != budget:

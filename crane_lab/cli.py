@@ -297,7 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument(
         "--algo",
         required=True,
-        help="ppo, sac or td3; ppo_residual for PPO correcting a classical controller",
+        help="ppo, sac, td3, ppo_lstm (a recurrent policy); "
+        "ppo_residual for PPO correcting a classical controller",
     )
     tr.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
     seeds = tr.add_mutually_exclusive_group()
@@ -317,7 +318,7 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_arguments(tr, "the --seeds runs")
     tr.set_defaults(func=_cmd_train)
     tu = sub.add_parser("tune", help="a resumable hyperparameter sweep over a zoo config's keys (Optuna)")
-    tu.add_argument("--algo", required=True, help="ppo, sac, td3 or ppo_residual")
+    tu.add_argument("--algo", required=True, help="ppo, sac, td3, ppo_lstm or ppo_residual")
     tu.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
     tu.add_argument("--trials", type=int, required=True, help="trials to have finished (a rerun resumes)")
     tu.add_argument(

@@ -20,6 +20,7 @@ SMALL = {
     "ppo": {"n_envs": 8, "n_steps": 64, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
     "sac": {"learning_starts": 100, "eval_freq": 150},
     "td3": {"learning_starts": 100, "eval_freq": 150},
+    "ppo_lstm": {"n_envs": 8, "n_steps": 64, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
 }
 
 
@@ -300,3 +301,29 @@ def test_bad_search_spaces_are_named(tmp_path, text, message):
     path.write_text(text)
     with pytest.raises(ValueError, match=message):
         load_space(path, "ppo", "CraneGym/Crane1D-v0")
+
+
+def test_recurrent_agent_carries_its_memory_through_evaluation(tmp_path):
+    """``ppo_lstm``: the loaded agent returns its LSTM state, the state changes the next
+    action (the same observation with a fresh memory acts otherwise), and the run's own
+    final evaluation is reproduced from the saved model."""
+    import crane_gym
+    from agents.pretrained import load_run
+    from agents.train import train
+
+    hp = {**SMALL["ppo_lstm"], "eval_options": [{"distance": 0.5}, {"distance": -1.0}]}
+    env_kwargs = {"task": {"time_limit": 10.0}}
+    run = train(
+        "ppo_lstm", "CraneGym/Crane1D-v0", 1, 512, env_kwargs, tmp_path, progress=False, hyperparams=hp
+    )
+    policy = load_run(run / "model.zip")
+    obs = np.array([0.3, 0.1, 0.05, -0.2, 1.0], dtype=np.float32)
+    first, state = policy.predict(obs, episode_start=np.array([True]))
+    assert state is not None and len(state) == 2  # the actor's and the critic's (h, c)
+    again, _ = policy.predict(obs, state=state, episode_start=np.array([False]))
+    fresh, _ = policy.predict(obs, state=state, episode_start=np.array([True]))
+    assert np.array_equal(fresh, first) and not np.array_equal(again, first)
+    env = gym.make("CraneGym/Crane1D-v0", **env_kwargs)
+    result = crane_gym.evaluate(policy, env, n_episodes=2, seed=10_000 + 1, options=hp["eval_options"])
+    final = json.loads((run / "training.json").read_text())["final"]
+    assert result.summary["return"] == pytest.approx(final["return"], abs=1e-9)

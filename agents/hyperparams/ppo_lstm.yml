@@ -1,0 +1,82 @@
+# PPO with a recurrent policy (sb3-contrib's RecurrentPPO, an LSTM of 64 units before the
+# actor's and the critic's 64-64 layers), keyed by env id. Data only: nothing here is
+# evaluated. Trainer keys are described in agents/config.py; the rest go to RecurrentPPO().
+# Each entry is the ppo.yml recipe of its crane with the memory in place of the
+# feed-forward policy, so that the two differ in the history the policy keeps and nothing
+# else: it is meant for the robust suite, whose sensor is delayed and noisy.
+
+CraneGym/Crane1D-v0:
+  # The Crane1D recipe (ppo.yml) with the recurrent policy.
+  n_timesteps: 6000000
+  policy: MlpLstmPolicy
+  vec_env: core
+  n_envs: 512
+  normalize: {norm_obs: true, norm_reward: true}
+  param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
+  train_task: {time_limit: 20.0, distance_range: [0.5, 3.0]}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], lstm_hidden_size: 64, activation_fn: tanh, log_std_init: -1.0}
+  eval_freq: 2000000
+  eval_options:
+    - {distance: 0.5}
+    - {distance: 1.0}
+    - {distance: 1.8}
+    - {distance: 2.2}
+    - {distance: -1.5}
+    - {distance: 2.5}
+
+CraneGym/Crane2D-v0:
+  # The Crane2D recipe (ppo.yml) with the recurrent policy.
+  n_timesteps: 6000000
+  policy: MlpLstmPolicy
+  vec_env: core
+  n_envs: 512
+  normalize: {norm_obs: true, norm_reward: true}
+  param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
+  train_task: {time_limit: 20.0}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], lstm_hidden_size: 64, activation_fn: tanh, log_std_init: -1.0}
+  eval_freq: 2000000
+  eval_options:
+    - {target: [1.8, 0.0]}
+    - {target: [0.0, 1.5]}
+    - {target: [1.2, 1.2]}
+    - {target: [-1.0, 0.6]}
+    - {target: [0.5, -2.0]}
+
+CraneGym/Crane1DRobust-v0:
+  # The Crane1DRobust recipe (ppo.yml: tolerance curriculum 3x to half the run, gamma
+  # 0.99, 25 s episodes, eight evaluation draws) with the recurrent policy, 6M steps (the
+  # feed-forward agent's best evaluation came at 4M).
+  n_timesteps: 6000000
+  policy: MlpLstmPolicy
+  vec_env: core
+  n_envs: 512
+  normalize: {norm_obs: true, norm_reward: true}
+  train_task: {time_limit: 25.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], lstm_hidden_size: 64, activation_fn: tanh, log_std_init: -1.0}
+  eval_freq: 2000000
+  eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
