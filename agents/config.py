@@ -33,6 +33,10 @@ consumes itself:
     Optional: the policy sees the last ``frame_stack`` observations side by side (SB3's
     :class:`~stable_baselines3.common.vec_env.VecFrameStack`, under the normalization), a
     history for the robust suite's delayed, noisy sensor and lagging drive. Default 1.
+``obs_zoom``
+    Optional: ``[[index, scale], ...]``, the policy also sees ``tanh(o_index / scale)`` for
+    each listed observation, a magnified view of the error near the target
+    (:mod:`agents.zoom`).
 ``curriculum``
     Optional: ``{tolerance: f, until: u}``, training cranes count as settled within ``f``
     times the task's tolerances at first, tightened geometrically to the task's own by the
@@ -87,6 +91,7 @@ TRAINER_KEYS = (
     "demonstrations",
     "residual",
     "frame_stack",
+    "obs_zoom",
     "curriculum",
 )
 
@@ -190,6 +195,14 @@ def resolve_config(
     elif "residual" in config:
         raise ValueError(f"{algo} learns from scratch; a residual config goes to {algo}{RESIDUAL}")
     check_frame_stack(config.get("frame_stack", 1))
+    if "obs_zoom" in config:
+        from agents.zoom import check_zoom
+
+        check_zoom(config["obs_zoom"])
+        if config.get("residual"):
+            raise ValueError(
+                "a residual agent sees the current observation and its controller's action: no obs_zoom"
+            )
     if "curriculum" in config:
         from agents.curriculum import check_curriculum
 

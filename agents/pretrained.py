@@ -169,8 +169,7 @@ def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, se
     model = algo_class(meta["algo"]).load(record.with_suffix(".zip"), device="cpu")
     norm_path = folder / f"{record.stem}_vecnormalize.pkl"
     return _as_agent(
-        NormalizedPolicy(model, _load_normalizer(norm_path), meta["config"].get("frame_stack", 1)),
-        meta["config"],
+        NormalizedPolicy.for_config(model, _load_normalizer(norm_path), meta["config"]), meta["config"]
     )
 
 
@@ -208,9 +207,7 @@ def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
     model = algo_class(algo).load(model_path, device="cpu")
     prefix = "best_" if model_path.name.startswith("best_") else ""
     norm_path = folder / f"{prefix}vecnormalize.pkl"
-    return _as_agent(
-        NormalizedPolicy(model, _load_normalizer(norm_path), config.get("frame_stack", 1)), config
-    )
+    return _as_agent(NormalizedPolicy.for_config(model, _load_normalizer(norm_path), config), config)
 
 
 def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str, Any]], int]:

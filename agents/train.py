@@ -45,6 +45,8 @@ from agents.config import (
 from agents.core_vec_env import CoreVecEnv
 from agents.demonstrations import DemonstrationCallback, check_demonstrations
 from agents.wrappers import ParameterPool, pool_combinations
+from agents.zoom import VecZoom, check_zoom
+from agents.zoom import zoom as zoom_features
 
 #: The crane metrics logged at every evaluation.
 LOGGED_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
@@ -95,16 +97,34 @@ class NormalizedPolicy:
     With ``frame_stack`` > 1 the model was trained on the last ``frame_stack`` observations
     (``frame_stack`` in the config): ``predict`` keeps them as its ``state``, the way a
     recurrent SB3 policy keeps its hidden state, and starts afresh where ``episode_start``
-    is true (or no state is given).
+    is true (or no state is given). With ``zoom`` (the config's ``obs_zoom``) the model was
+    trained on the observation with its magnified features (:func:`agents.zoom.zoom`),
+    added here first, as in training.
     """
 
-    def __init__(self, model: Any, normalizer: VecNormalize | None = None, frame_stack: int = 1) -> None:
+    def __init__(
+        self,
+        model: Any,
+        normalizer: VecNormalize | None = None,
+        frame_stack: int = 1,
+        zoom: list | None = None,
+    ) -> None:
         self.model = model
         self.normalizer = normalizer
         self.frame_stack = check_frame_stack(frame_stack)
+        self.zoom = check_zoom(zoom) if zoom else None
+
+    @classmethod
+    def for_config(
+        cls, model: Any, normalizer: VecNormalize | None, config: dict[str, Any]
+    ) -> NormalizedPolicy:
+        """The policy of a model trained with ``config`` (its ``frame_stack`` and ``obs_zoom``)."""
+        return cls(model, normalizer, config.get("frame_stack", 1), config.get("obs_zoom"))
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation, dtype=np.float32)
+        if self.zoom is not None:
+            obs = zoom_features(obs, self.zoom)
         if self.frame_stack > 1:
             start = episode_start is not None and bool(np.asarray(episode_start).any())
             state = obs = stack_frames(state, obs, self.frame_stack, start)
@@ -140,6 +160,8 @@ class CraneEvalCallback(BaseCallback):
         (:class:`agents.residual.ResidualPolicy`).
     frame_stack : int
         The config's ``frame_stack``: the model sees that many observations.
+    zoom : list, optional
+        The config's ``obs_zoom``: the model sees those magnified features too.
     """
 
     def __init__(
@@ -152,6 +174,7 @@ class CraneEvalCallback(BaseCallback):
         evaluate_at_start: bool = False,
         residual: dict[str, Any] | None = None,
         frame_stack: int = 1,
+        zoom: list | None = None,
     ) -> None:
         super().__init__(verbose=0)
         if not isinstance(eval_freq, int) or eval_freq < 1:
@@ -164,6 +187,7 @@ class CraneEvalCallback(BaseCallback):
         self.evaluate_at_start = evaluate_at_start
         self.residual = residual
         self.frame_stack = frame_stack
+        self.zoom = zoom
         self.best_return = -np.inf
         self.best_timesteps: int | None = None
         self.history: list[dict[str, float]] = []
@@ -175,7 +199,7 @@ class CraneEvalCallback(BaseCallback):
 
     def evaluate_now(self) -> dict[str, float]:
         """Evaluate, log, and save the model if it is the best so far; returns the summary."""
-        policy: Any = NormalizedPolicy(self.model, self._normalizer(), self.frame_stack)
+        policy: Any = NormalizedPolicy(self.model, self._normalizer(), self.frame_stack, self.zoom)
         if self.residual is not None:
             from agents.residual import ResidualPolicy
 
@@ -253,6 +277,8 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
 
         spec = config["residual"]
         venv = ResidualVecEnv(venv, training_bases(venv, env_id, spec), spec["scale"])
+    if config.get("obs_zoom"):
+        venv = VecZoom(venv, config["obs_zoom"])
     if config.get("frame_stack", 1) > 1:
         venv = VecFrameStack(venv, config["frame_stack"])
     norm = config["normalize"]
@@ -348,6 +374,7 @@ def train(
         evaluate_at_start=demo_spec is not None or "residual" in config,
         residual=config.get("residual"),
         frame_stack=config.get("frame_stack", 1),
+        zoom=config.get("obs_zoom"),
     )
     callbacks: list[BaseCallback] = [callback]
     if config.get("curriculum"):
