@@ -3,7 +3,9 @@
 
 CraneGym/Crane1D-v0:
   # From scratch on the batched core: 512 cranes, rollouts of 65,536 steps, a linearly
-  # decaying learning rate; ropes over the benchmark's lengths, distances past its range.
+  # decaying learning rate; ropes over the benchmark's lengths, distances past its range;
+  # gamma 0.99 (with 0.995 the three seeds got -4.18, -4.05 and -5.77 on the benchmark,
+  # with 0.99 -3.30, -4.88 and -3.63).
   n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
@@ -15,7 +17,7 @@ CraneGym/Crane1D-v0:
   batch_size: 8192
   n_epochs: 10
   learning_rate: lin_3.0e-4
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
