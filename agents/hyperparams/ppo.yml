@@ -33,7 +33,9 @@ CraneGym/Crane1D-v0:
 
 CraneGym/Crane2D-v0:
   # From scratch on the batched core: the Crane1D recipe on both axes (512 cranes, eight
-  # rope lengths over the benchmark's, the env's own targets, 20 s training episodes).
+  # rope lengths over the benchmark's, the env's own targets, 20 s training episodes),
+  # gamma 0.99 (with 0.995 one seed got -7.07 on the benchmark; with 0.99 the three seeds
+  # -4.56, -4.76 and -4.09).
   n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
@@ -45,7 +47,7 @@ CraneGym/Crane2D-v0:
   batch_size: 8192
   n_epochs: 10
   learning_rate: lin_3.0e-4
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
