@@ -90,9 +90,10 @@ CraneGym/Crane1DRobust-v0:
   # From scratch on the batched core under the robust conditions (the env's own draws of
   # load, rope length, wind, pushes, sensor and drive): the Crane1D recipe with a curriculum
   # on the settling tolerance (3x the task's at first, the task's own from half the run),
-  # the robust suite's discount (gamma 0.99); 25 s training episodes, evaluated on eight
-  # draws of its own seeds. With gamma 0.995 and 16M steps: best -12.2 at 4M, benchmark
-  # -11.52 (this entry: -10.06).
+  # the robust suite's discount (gamma 0.99), a learning rate from 1e-4; 25 s training
+  # episodes, evaluated on eight draws of its own seeds. With gamma 0.995 and 16M steps:
+  # best -12.2 at 4M, benchmark -11.52; with the rate from 3e-4 the three seeds peaked at
+  # 4M and slowed after it, benchmark -10.06, -10.89 and -12.79.
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -103,7 +104,7 @@ CraneGym/Crane1DRobust-v0:
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
-  learning_rate: lin_3.0e-4
+  learning_rate: lin_1.0e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
