@@ -192,6 +192,10 @@ def resolve_config(
                 "a residual agent sees the current observation and its controller's action: "
                 "frame_stack must be 1"
             )
+        if "obs_zoom" in config:
+            raise ValueError(
+                "a residual agent sees the current observation and its controller's action: no obs_zoom"
+            )
     elif "residual" in config:
         raise ValueError(f"{algo} learns from scratch; a residual config goes to {algo}{RESIDUAL}")
     check_frame_stack(config.get("frame_stack", 1))
@@ -199,10 +203,6 @@ def resolve_config(
         from agents.zoom import check_zoom
 
         check_zoom(config["obs_zoom"])
-        if config.get("residual"):
-            raise ValueError(
-                "a residual agent sees the current observation and its controller's action: no obs_zoom"
-            )
     if "curriculum" in config:
         from agents.curriculum import check_curriculum
 

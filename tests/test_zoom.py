@@ -60,6 +60,8 @@ def test_bad_zoom_is_named(spec, match):
 def test_config_checks_its_zoom():
     with pytest.raises(ValueError, match="scale must be a finite number > 0, got -1"):
         resolve_config("ppo", ENV, hyperparams={"obs_zoom": [[0, -1]]})
+    with pytest.raises(ValueError, match="a residual agent .*: no obs_zoom"):
+        resolve_config("ppo_residual", ENV, hyperparams={"obs_zoom": SPEC})
 
 
 def test_vec_zoom_widens_the_space_and_zooms_final_observations():

@@ -62,9 +62,9 @@ CraneGym/Crane1DRobust-v0:
   # The Crane1DRobust recipe (ppo.yml: tolerance curriculum 3x to half the run, gamma
   # 0.99, 25 s episodes, eight evaluation draws) as it was with a learning rate from 3e-4,
   # with the recurrent policy, 6M steps (the feed-forward seeds' best evaluations came at
-  # 4M). Seed 0: best evaluation at 2M
-  # (-9.34, 7 of 8 settled), benchmark -10.11 with 10 of 12 draws settled, against the
-  # feed-forward seeds' -10.06, -10.89 and -12.79: no better, at a quarter of the speed.
+  # 4M). Seed 0: best evaluation at 2M (-9.34, 7 of 8 settled), benchmark -10.11 with 10
+  # of 12 draws settled, against the feed-forward seeds' -10.06, -10.89 and -12.79: no
+  # better, at a quarter of the speed.
   n_timesteps: 6000000
   policy: MlpLstmPolicy
   vec_env: core
