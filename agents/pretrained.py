@@ -24,7 +24,7 @@ import gymnasium as gym
 import yaml
 
 from agents.config import check_algo
-from agents.train import NormalizedPolicy, algo_class, run_name
+from agents.train import algo_class, run_name, trained_agent
 
 #: Folder of the shipped agents inside the package.
 PRETRAINED_DIR = Path(str(resources.files("agents").joinpath("pretrained")))
@@ -127,19 +127,6 @@ def _load_normalizer(path: Path) -> Any:
     return normalizer
 
 
-def _as_agent(policy: NormalizedPolicy, config: dict[str, Any]) -> Any:
-    """``policy``, or for a residual agent's config the residual agent on its controller,
-    designed for the config's env."""
-    if not config.get("residual"):
-        return policy
-    from agents.residual import ResidualPolicy
-
-    env = gym.make(config["env_id"], **config.get("env_kwargs", {}))
-    agent = ResidualPolicy(policy, config["residual"], env)
-    env.close()
-    return agent
-
-
 def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, seed: int | None = None) -> Any:
     """A shipped agent as a policy whose ``predict()`` takes raw observations: a
     :class:`~agents.train.NormalizedPolicy`, or for a residual agent (``<algo>_residual``)
@@ -168,12 +155,10 @@ def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, se
     meta = json.loads(record.read_text())
     model = algo_class(meta["algo"]).load(record.with_suffix(".zip"), device="cpu")
     norm_path = folder / f"{record.stem}_vecnormalize.pkl"
-    return _as_agent(
-        NormalizedPolicy.for_config(model, _load_normalizer(norm_path), meta["config"]), meta["config"]
-    )
+    return trained_agent(model, _load_normalizer(norm_path), meta["config"])
 
 
-def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
+def load_run(path: str | Path, algo: str | None = None) -> Any:
     """A trained agent from a run folder of ``crane-gym train`` (its ``best_model.zip``, or
     ``model.zip``) or from a model zip, with the ``vecnormalize.pkl`` statistics saved beside
     it; the algorithm is read from the run's ``config.yml`` unless ``algo`` names it. A
@@ -207,7 +192,7 @@ def load_run(path: str | Path, algo: str | None = None) -> NormalizedPolicy:
     model = algo_class(algo).load(model_path, device="cpu")
     prefix = "best_" if model_path.name.startswith("best_") else ""
     norm_path = folder / f"{prefix}vecnormalize.pkl"
-    return _as_agent(NormalizedPolicy.for_config(model, _load_normalizer(norm_path), config), config)
+    return trained_agent(model, _load_normalizer(norm_path), config)
 
 
 def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str, Any]], int]:

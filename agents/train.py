@@ -136,6 +136,26 @@ class NormalizedPolicy:
         return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
 
 
+def trained_agent(
+    model: Any, normalizer: VecNormalize | None, config: dict[str, Any], env: gym.Env | None = None
+) -> Any:
+    """The agent of a model trained with ``config``, taking raw observations: its
+    :meth:`NormalizedPolicy.for_config`, or for a residual agent's config the
+    :class:`agents.residual.ResidualPolicy` on its controller designed for ``env`` (default:
+    an env made from the config's ``env_id`` and ``env_kwargs``)."""
+    policy = NormalizedPolicy.for_config(model, normalizer, config)
+    if not config.get("residual"):
+        return policy
+    from agents.residual import ResidualPolicy
+
+    if env is not None:
+        return ResidualPolicy(policy, config["residual"], env)
+    design = gym.make(config["env_id"], **config.get("env_kwargs", {}))
+    agent = ResidualPolicy(policy, config["residual"], design)
+    design.close()
+    return agent
+
+
 class CraneEvalCallback(BaseCallback):
     """Every ``eval_freq`` env steps, score the current policy with :func:`crane_gym.evaluate`
     on a fixed, seeded task set, log the crane metrics, and keep the best model.
@@ -155,13 +175,10 @@ class CraneEvalCallback(BaseCallback):
     evaluate_at_start : bool
         Also evaluate when training starts (after the other callbacks' starts, e.g. a policy
         seeded from demonstrations), so that the starting policy can be the best one.
-    residual : dict, optional
-        A residual agent's ``residual`` entry: the model is scored on its controller
-        (:class:`agents.residual.ResidualPolicy`).
-    frame_stack : int
-        The config's ``frame_stack``: the model sees that many observations.
-    zoom : list, optional
-        The config's ``obs_zoom``: the model sees those magnified features too.
+    config : dict, optional
+        The resolved training config: the model is scored as :func:`trained_agent` builds it
+        (its ``frame_stack``, ``obs_zoom``, and a residual agent on its controller designed
+        for ``eval_env``). Default: a plain policy.
     """
 
     def __init__(
@@ -172,9 +189,7 @@ class CraneEvalCallback(BaseCallback):
         run_dir: Path,
         seed: int = 0,
         evaluate_at_start: bool = False,
-        residual: dict[str, Any] | None = None,
-        frame_stack: int = 1,
-        zoom: list | None = None,
+        config: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(verbose=0)
         if not isinstance(eval_freq, int) or eval_freq < 1:
@@ -185,9 +200,7 @@ class CraneEvalCallback(BaseCallback):
         self.run_dir = run_dir
         self.seed = seed
         self.evaluate_at_start = evaluate_at_start
-        self.residual = residual
-        self.frame_stack = frame_stack
-        self.zoom = zoom
+        self.config = dict(config or {})
         self.best_return = -np.inf
         self.best_timesteps: int | None = None
         self.history: list[dict[str, float]] = []
@@ -199,11 +212,7 @@ class CraneEvalCallback(BaseCallback):
 
     def evaluate_now(self) -> dict[str, float]:
         """Evaluate, log, and save the model if it is the best so far; returns the summary."""
-        policy: Any = NormalizedPolicy(self.model, self._normalizer(), self.frame_stack, self.zoom)
-        if self.residual is not None:
-            from agents.residual import ResidualPolicy
-
-            policy = ResidualPolicy(policy, self.residual, self.eval_env)
+        policy = trained_agent(self.model, self._normalizer(), self.config, self.eval_env)
         result = crane_gym.evaluate(
             policy, self.eval_env, n_episodes=len(self.options), seed=self.seed, options=self.options
         )
@@ -372,9 +381,7 @@ def train(
         run_dir,
         seed=10_000 + seed,
         evaluate_at_start=demo_spec is not None or "residual" in config,
-        residual=config.get("residual"),
-        frame_stack=config.get("frame_stack", 1),
-        zoom=config.get("obs_zoom"),
+        config=config,
     )
     callbacks: list[BaseCallback] = [callback]
     if config.get("curriculum"):
