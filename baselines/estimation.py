@@ -180,16 +180,12 @@ class KalmanPredictor(Wrapped):
             self.applied.append(wanted)
         return self.applied[t]
 
-    def predict(
-        self,
-        observation: NDArray,
-        state: Any = None,
-        episode_start: NDArray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray, Any]:
-        """The controller's action on the predicted observation."""
+    def observe(self, observation: NDArray, episode_start: bool = False) -> NDArray:
+        """The observation of the state predicted to the period the next action reaches the
+        plant, from the newest ``observation`` (filtered) and the actions :meth:`record`
+        was told of; the entries the filter does not estimate are as measured."""
         obs = np.asarray(observation, dtype=float).reshape(-1)
-        if episode_start is not None and bool(np.asarray(episode_start).ravel()[0]):
+        if episode_start:
             if self.rope_col is not None:
                 self._design(float(obs[self.rope_col]))
             self._reset(obs)
@@ -213,6 +209,23 @@ class KalmanPredictor(Wrapped):
             z = self.Ad @ z + self.Bd @ self._applied(t)
         shown = obs.copy()
         shown[self.obs_cols] = z[self.state_rows]
-        action, state = self.controller.predict(shown.astype(np.float32), state, episode_start, deterministic)
+        return shown
+
+    def record(self, action: NDArray) -> None:
+        """Tell the filter the action sent in the present period (normalized; clipped to
+        [-1, 1] as the env clips it)."""
         self.actions.append(np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0))
+
+    def predict(
+        self,
+        observation: NDArray,
+        state: Any = None,
+        episode_start: NDArray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray, Any]:
+        """The controller's action on the predicted observation."""
+        start = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
+        shown = self.observe(observation, start)
+        action, state = self.controller.predict(shown.astype(np.float32), state, episode_start, deterministic)
+        self.record(action)
         return action, state
