@@ -37,6 +37,10 @@ consumes itself:
     Optional: ``[[index, scale], ...]``, the policy also sees ``tanh(o_index / scale)`` for
     each listed observation, a magnified view of the error near the target
     (:mod:`agents.zoom`).
+``obs_estimator``
+    Optional, ``true``: the policy sees the robust suite's delayed, noisy sensor through the
+    Kalman filter and delay predictor every classical controller there gets
+    (:mod:`agents.estimated`; batched core only). Default ``false``.
 ``curriculum``
     Optional: ``{tolerance: f, until: u}``, training cranes count as settled within ``f``
     times the task's tolerances at first, tightened geometrically to the task's own by the
@@ -92,6 +96,7 @@ TRAINER_KEYS = (
     "residual",
     "frame_stack",
     "obs_zoom",
+    "obs_estimator",
     "curriculum",
 )
 
@@ -196,8 +201,20 @@ def resolve_config(
             raise ValueError(
                 "a residual agent sees the current observation and its controller's action: no obs_zoom"
             )
+        if config.get("obs_estimator"):
+            raise ValueError(
+                "a residual agent's controller already sees through the estimator: no obs_estimator"
+            )
     elif "residual" in config:
         raise ValueError(f"{algo} learns from scratch; a residual config goes to {algo}{RESIDUAL}")
+    if "obs_estimator" in config:
+        if not isinstance(config["obs_estimator"], bool):
+            raise ValueError(f"obs_estimator must be true or false, got {config['obs_estimator']!r}")
+        if config["obs_estimator"] and config.get("vec_env") != "core":
+            raise ValueError(
+                f"obs_estimator runs one estimator per crane of the batched core: vec_env must be core, "
+                f"got {config.get('vec_env', 'dummy')!r}"
+            )
     check_frame_stack(config.get("frame_stack", 1))
     if "obs_zoom" in config:
         from agents.zoom import check_zoom

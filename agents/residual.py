@@ -111,18 +111,9 @@ def training_bases(venv: Any, env_id: str, spec: dict[str, Any]) -> list[Any]:
     """One ``spec["base"]`` controller per sub-env of a :class:`~agents.core_vec_env.CoreVecEnv`,
     each designed for its core's crane (its member of the parameter pool)."""
     import baselines
+    from agents.estimated import per_crane
 
-    members = getattr(venv, "member_kwargs", None)
-    if members is None:
-        raise ValueError(
-            f"a residual agent trains on the batched core (vec_env: core), got {type(venv).__name__}"
-        )
-    bases = []
-    for kwargs in members:
-        design = gym.make(env_id, **kwargs)
-        bases += [baselines.make(spec["base"], design) for _ in range(venv.per)]
-        design.close()
-    return bases
+    return per_crane(venv, env_id, lambda design: baselines.make(spec["base"], design), "a residual agent")
 
 
 class ResidualPolicy:

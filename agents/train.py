@@ -140,18 +140,27 @@ def trained_agent(
     model: Any, normalizer: VecNormalize | None, config: dict[str, Any], env: gym.Env | None = None
 ) -> Any:
     """The agent of a model trained with ``config``, taking raw observations: its
-    :meth:`NormalizedPolicy.for_config`, or for a residual agent's config the
-    :class:`agents.residual.ResidualPolicy` on its controller designed for ``env`` (default:
-    an env made from the config's ``env_id`` and ``env_kwargs``)."""
+    :meth:`NormalizedPolicy.for_config`; for a residual agent's config the
+    :class:`agents.residual.ResidualPolicy` on its controller designed for ``env``, for an
+    ``obs_estimator`` config the :class:`agents.estimated.EstimatedPolicy` on the estimator
+    designed for ``env`` (default: an env made from the config's ``env_id`` and
+    ``env_kwargs``)."""
     policy = NormalizedPolicy.for_config(model, normalizer, config)
-    if not config.get("residual"):
-        return policy
-    from agents.residual import ResidualPolicy
+    if config.get("obs_estimator"):
+        from agents.estimated import EstimatedPolicy
 
+        wrapper: Any = EstimatedPolicy
+    elif config.get("residual"):
+        from agents.residual import ResidualPolicy
+
+        def wrapper(agent: Any, design: gym.Env) -> Any:
+            return ResidualPolicy(agent, config["residual"], design)
+    else:
+        return policy
     if env is not None:
-        return ResidualPolicy(policy, config["residual"], env)
+        return wrapper(policy, env)
     design = gym.make(config["env_id"], **config.get("env_kwargs", {}))
-    agent = ResidualPolicy(policy, config["residual"], design)
+    agent = wrapper(policy, design)
     design.close()
     return agent
 
@@ -286,6 +295,10 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
 
         spec = config["residual"]
         venv = ResidualVecEnv(venv, training_bases(venv, env_id, spec), spec["scale"])
+    if config.get("obs_estimator"):
+        from agents.estimated import VecEstimate, estimator, per_crane
+
+        venv = VecEstimate(venv, per_crane(venv, env_id, estimator, "obs_estimator"))
     if config.get("obs_zoom"):
         venv = VecZoom(venv, config["obs_zoom"])
     if config.get("frame_stack", 1) > 1:

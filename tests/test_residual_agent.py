@@ -44,6 +44,21 @@ def test_a_zero_residual_is_the_controller_itself():
     assert zero.agent.seen[0].shape == (env.observation_space.shape[0] + 1,)
 
 
+def test_on_the_robust_suite_the_controller_sees_through_its_estimator():
+    """Under a delayed, noisy sensor the residual agent's controller is the one the benchmark
+    scores: fed through the Kalman filter and delay predictor, in training and evaluation."""
+    env_id = "CraneGym/Crane1DRobust-v0"
+    spec = {"base": "lqr_digital_redesign", "scale": 0.5}
+    env = gym.make(env_id)
+    zero = ResidualPolicy(Constant(0.0), spec, env)
+    assert isinstance(zero.base, baselines.KalmanPredictor)
+    with_residual = crane_gym.evaluate(zero, env, n_episodes=2, seed=3)
+    alone = crane_gym.evaluate(baselines.make(spec["base"], env), env, n_episodes=2, seed=3)
+    assert [e["return"] for e in with_residual.episodes] == [e["return"] for e in alone.episodes]
+    venv = CoreVecEnv(env_id, 2, {"task": {"time_limit": 25.0}})
+    assert all(isinstance(b, baselines.KalmanPredictor) for b in training_bases(venv, env_id, spec))
+
+
 def test_the_correction_is_scaled_and_the_action_stays_in_bounds():
     base = np.array([[0.2], [0.9], [-0.95]])
     assert combine(base, np.ones((3, 1)), 0.5) == pytest.approx(np.array([[0.7], [1.0], [-0.45]]))
