@@ -120,6 +120,8 @@ CraneGym/HoistCraneRobust-v0:
   # hoist cycling about its target length (with curriculum: {tolerance: 5.0, until: 0.6}
   # nothing settled in 6M steps either): the shorter discount prices each step's distance
   # left twice as high, the one term that tells holding the target from passing through it.
+  # A learning rate from 1e-4 (the Crane1DRobust one): with 3e-4 the three seeds peaked at
+  # 4-10M and fell after, benchmark -9.92, -11.23 and -10.10.
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -129,7 +131,7 @@ CraneGym/HoistCraneRobust-v0:
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
-  learning_rate: lin_3.0e-4
+  learning_rate: lin_1.0e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
@@ -144,7 +146,8 @@ CraneGym/Crane2DRobust-v0:
   # speed limit) and the HoistCraneRobust discount (gamma 0.99). With gamma 0.995 every
   # evaluation episode ran off the rail (the travel limit) in the runs' first 4-9M steps,
   # with either noise; with 0.99 the girder still overshot in a slow cycle at 6M steps and
-  # settled 6-7 of 8 evaluation draws from 10M.
+  # settled 6-7 of 8 evaluation draws from 10M. A learning rate from 1e-4 (the Crane1DRobust
+  # one): with 3e-4 the three seeds' benchmark was -18.04, -10.01 and -11.17.
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -155,7 +158,7 @@ CraneGym/Crane2DRobust-v0:
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
-  learning_rate: lin_3.0e-4
+  learning_rate: lin_1.0e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
