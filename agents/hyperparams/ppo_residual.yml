@@ -31,3 +31,31 @@ CraneGym/Crane1D-v0:
     - {distance: 2.2}
     - {distance: -1.5}
     - {distance: 2.5}
+
+CraneGym/Crane1DRobust-v0:
+  # On lqr_digital_redesign, the robust suite's best controller, which sees the sensor
+  # through the Kalman filter and delay predictor (baselines.make); the agent sees the raw
+  # delayed, noisy sensor and the controller's action. The robust suite's discount, training
+  # episodes and settling curriculum, evaluated on eight draws of its own seeds. Less noise
+  # than on Crane1D: with log_std_init -1.5 and no curriculum no training episode settled
+  # (the noise kept the load off the 1 cm / 0.5 deg box; returns about -20 throughout) and
+  # the evaluation fell from -1.6 at the start to -24.4 at 1.5M steps.
+  residual: {base: lqr_digital_redesign, scale: 0.5}
+  n_timesteps: 3000000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 256
+  normalize: {norm_obs: true, norm_reward: true}
+  train_task: {time_limit: 25.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_1.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.5}
+  eval_freq: 500000
+  eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
