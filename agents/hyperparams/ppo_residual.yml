@@ -59,3 +59,54 @@ CraneGym/Crane1DRobust-v0:
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.5}
   eval_freq: 500000
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
+
+CraneGym/Crane2DRobust-v0:
+  # The Crane1DRobust residual recipe on lqr, the best controller of the 2D robust crane.
+  # Not shipped: on seed 0 the evaluation went -4.56 (lqr itself, at the start), -4.45 at
+  # 1M, -4.43 at 1.5M (the best, -4.731 on the benchmark against lqr's -4.755) and -27.0 at
+  # 2M, the training episodes settling less and less once the curriculum ended (96 % at
+  # 1M, 9 % at 2M).
+  residual: {base: lqr, scale: 0.5}
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 256
+  normalize: {norm_obs: true, norm_reward: true}
+  train_task: {time_limit: 25.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_1.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.5}
+  eval_freq: 500000
+  eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
+
+CraneGym/HoistCraneRobust-v0:
+  # The Crane1DRobust residual recipe on lqr, the best controller of the hoisting robust
+  # crane. As on the 2D crane, the training episodes settle less and less once the
+  # curriculum ends (seed 0: 98 % at 0.9M, 22 % at 1.9M) and the last evaluation collapses
+  # (-34.2 at 2M); the best evaluation (1.5M on seed 0) is what ships.
+  residual: {base: lqr, scale: 0.5}
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  vec_env: core
+  n_envs: 256
+  normalize: {norm_obs: true, norm_reward: true}
+  train_task: {time_limit: 25.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
+  n_steps: 128
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: lin_1.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.5}
+  eval_freq: 500000
+  eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
