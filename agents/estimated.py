@@ -42,21 +42,6 @@ def estimator(env: gym.Env) -> Any:
     return KalmanPredictor(None, env)
 
 
-def per_crane(venv: Any, env_id: str, build: Any, who: str) -> list[Any]:
-    """``build(env)`` once per sub-env of a :class:`~agents.core_vec_env.CoreVecEnv`, each on
-    an env made for its core's crane (its member of the parameter pool); ``who`` names the
-    caller in the error for another vector env."""
-    members = getattr(venv, "member_kwargs", None)
-    if members is None:
-        raise ValueError(f"{who} trains on the batched core (vec_env: core), got {type(venv).__name__}")
-    out = []
-    for kwargs in members:
-        design = gym.make(env_id, **kwargs)
-        out += [build(design) for _ in range(venv.per)]
-        design.close()
-    return out
-
-
 class VecEstimate(VecEnvWrapper):
     """An SB3 vector env whose observations are seen through one estimator per sub-env.
 

@@ -111,7 +111,7 @@ def training_bases(venv: Any, env_id: str, spec: dict[str, Any]) -> list[Any]:
     """One ``spec["base"]`` controller per sub-env of a :class:`~agents.core_vec_env.CoreVecEnv`,
     each designed for its core's crane (its member of the parameter pool)."""
     import baselines
-    from agents.estimated import per_crane
+    from agents.core_vec_env import per_crane
 
     return per_crane(venv, env_id, lambda design: baselines.make(spec["base"], design), "a residual agent")
 

@@ -186,8 +186,9 @@ class CraneEvalCallback(BaseCallback):
         seeded from demonstrations), so that the starting policy can be the best one.
     config : dict, optional
         The resolved training config: the model is scored as :func:`trained_agent` builds it
-        (its ``frame_stack``, ``obs_zoom``, and a residual agent on its controller designed
-        for ``eval_env``). Default: a plain policy.
+        (its ``frame_stack`` and ``obs_zoom``; a residual agent on its controller, an
+        ``obs_estimator`` agent on its estimator, designed for ``eval_env``). Default: a plain
+        policy.
     """
 
     def __init__(
@@ -296,7 +297,8 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
         spec = config["residual"]
         venv = ResidualVecEnv(venv, training_bases(venv, env_id, spec), spec["scale"])
     if config.get("obs_estimator"):
-        from agents.estimated import VecEstimate, estimator, per_crane
+        from agents.core_vec_env import per_crane
+        from agents.estimated import VecEstimate, estimator
 
         venv = VecEstimate(venv, per_crane(venv, env_id, estimator, "obs_estimator"))
     if config.get("obs_zoom"):

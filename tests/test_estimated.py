@@ -13,8 +13,8 @@ import pytest
 import baselines
 import crane_gym
 from agents.config import resolve_config
-from agents.core_vec_env import CoreVecEnv
-from agents.estimated import EstimatedPolicy, VecEstimate, estimator, per_crane
+from agents.core_vec_env import CoreVecEnv, per_crane
+from agents.estimated import EstimatedPolicy, VecEstimate, estimator
 from agents.pretrained import load_run
 from agents.train import train
 
