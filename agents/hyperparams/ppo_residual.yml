@@ -65,7 +65,9 @@ CraneGym/Crane2DRobust-v0:
   # Not shipped: on seed 0 the evaluation went -4.56 (lqr itself, at the start), -4.45 at
   # 1M, -4.43 at 1.5M (the best, -4.731 on the benchmark against lqr's -4.755) and -27.0 at
   # 2M, the training episodes settling less and less once the curriculum ended (96 % at
-  # 1M, 9 % at 2M).
+  # 1M, 9 % at 2M). With log_std_init -3.5 (std 0.03) no seed collapsed (every training
+  # episode settled to 2M), but the three seeds got -4.755, -4.748 and -4.654 on the
+  # benchmark: 0-2 % on lqr.
   residual: {base: lqr, scale: 0.5}
   n_timesteps: 2000000
   policy: MlpPolicy
