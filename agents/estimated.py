@@ -22,23 +22,29 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from baselines.estimation import KalmanPredictor, covers
 
-def estimator(env: gym.Env) -> Any:
-    """The Kalman filter and delay predictor for ``env`` (no controller of its own).
 
-    Raises
-    ------
-    ValueError
-        For an env the estimator has no model of, or one without a sensor or drive lag to
-        estimate through (it names the env and what is covered).
-    """
-    from baselines.estimation import KalmanPredictor, covers
-
+def check_covered(env: gym.Env) -> None:
+    """ValueError, naming the env and what is covered, for an env the estimator has no
+    model of or one without a sensor or drive lag to estimate through."""
     if not covers(env):
         raise ValueError(
             "obs_estimator needs a point-mass 1D, 2D or hoisting crane whose conditions have a sensor "
             f"or a drive lag (e.g. the robust suite's CraneGym/Crane1DRobust-v0), got {env.unwrapped!r}"
         )
+
+
+def estimator(env: gym.Env) -> KalmanPredictor:
+    """The Kalman filter and delay predictor for ``env`` (no controller of its own); its
+    :meth:`~baselines.estimation.KalmanPredictor.observe` and ``record`` are the filter.
+
+    Raises
+    ------
+    ValueError
+        For an env it does not cover (:func:`check_covered`).
+    """
+    check_covered(env)
     return KalmanPredictor(None, env)
 
 
@@ -84,8 +90,10 @@ class VecEstimate(VecEnvWrapper):
         return shown, reward, done, infos
 
 
-class EstimatedPolicy:
-    """A trained agent fed the estimate of its env's state, as one policy.
+class EstimatedPolicy(KalmanPredictor):
+    """A trained agent fed the estimate of its env's state, as one policy: the
+    :class:`~baselines.estimation.KalmanPredictor` a classical controller gets, around the
+    agent.
 
     ``predict`` takes the env's raw observation, one env at a time (the estimator is a
     filter with a state); :meth:`for_env` gives the same agent on the estimator designed for
@@ -97,27 +105,21 @@ class EstimatedPolicy:
         The model, taking the estimated observation (e.g. an
         :class:`agents.train.NormalizedPolicy`).
     env : gymnasium.Env
-        The env the estimator is designed for (:func:`estimator`).
+        The env the estimator is designed for (:func:`check_covered`).
     """
 
     def __init__(self, agent: Any, env: gym.Env) -> None:
-        self.agent = agent
-        self.estimator = estimator(env)
+        check_covered(env)
+        super().__init__(agent, env)
 
     def for_env(self, env: gym.Env) -> EstimatedPolicy:
         """The same agent on the estimator designed for ``env``."""
-        return EstimatedPolicy(self.agent, env)
+        return EstimatedPolicy(self.controller, env)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(observation, dtype=np.float32)
+        obs = np.asarray(observation)
         if obs.ndim > 1 and obs.shape[0] != 1:
             raise ValueError(
                 f"EstimatedPolicy acts on one env at a time, got observations of shape {obs.shape}"
             )
-        start = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
-        shown = self.estimator.observe(obs.reshape(-1), start).astype(np.float32).reshape(obs.shape)
-        action, state = self.agent.predict(
-            shown, state=state, episode_start=episode_start, deterministic=deterministic
-        )
-        self.estimator.record(action)
-        return action, state
+        return super().predict(observation, state, episode_start, deterministic)
