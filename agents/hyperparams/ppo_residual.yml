@@ -61,13 +61,16 @@ CraneGym/Crane1DRobust-v0:
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
 
 CraneGym/Crane2DRobust-v0:
-  # The Crane1DRobust residual recipe on lqr, the best controller of the 2D robust crane.
-  # Not shipped: on seed 0 the evaluation went -4.56 (lqr itself, at the start), -4.45 at
-  # 1M, -4.43 at 1.5M (the best, -4.731 on the benchmark against lqr's -4.755) and -27.0 at
-  # 2M, the training episodes settling less and less once the curriculum ended (96 % at
-  # 1M, 9 % at 2M). With log_std_init -3.5 (std 0.03) no seed collapsed (every training
-  # episode settled to 2M), but the three seeds got -4.755, -4.748 and -4.654 on the
-  # benchmark: 0-2 % on lqr.
+  # The Crane1DRobust residual recipe on lqr, the best controller of the 2D robust crane,
+  # with the settling curriculum spread over the whole run (until 1.0: the tolerance factor
+  # falls from 3 to 1.3 at 1.5M steps and to 1 at the end). With the curriculum ending at
+  # half the run, seed 0's evaluation went -4.56 (lqr itself), -4.45 at 1M, -4.43 at 1.5M
+  # and -27.0 at 2M, the training episodes settling less and less once the tolerance was
+  # the task's own (96 % at 1M, 9 % at 2M); its best got -4.731 on the benchmark against
+  # lqr's -4.755. With that schedule and log_std_init -3.5 (std 0.03) no seed collapsed,
+  # but the three seeds got -4.755, -4.748 and -4.654: 0-2 % on lqr. With until 1.0 and
+  # log_std_init -3.0 (std 0.05) the evaluation went -4.62, -4.49, -4.47 at 0.5, 1 and
+  # 1.5M (stopped there).
   residual: {base: lqr, scale: 0.5}
   n_timesteps: 2000000
   policy: MlpPolicy
@@ -75,7 +78,7 @@ CraneGym/Crane2DRobust-v0:
   n_envs: 256
   normalize: {norm_obs: true, norm_reward: true}
   train_task: {time_limit: 25.0}
-  curriculum: {tolerance: 3.0, until: 0.5}
+  curriculum: {tolerance: 3.0, until: 1.0}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
@@ -90,9 +93,11 @@ CraneGym/Crane2DRobust-v0:
 
 CraneGym/HoistCraneRobust-v0:
   # The Crane1DRobust residual recipe on lqr, the best controller of the hoisting robust
-  # crane. As on the 2D crane, the training episodes settle less and less once the
+  # crane. As on the 2D crane with that schedule, the training episodes settle less once the
   # curriculum ends (seed 0: 98 % at 0.9M, 22 % at 1.9M) and the last evaluation collapses
-  # (-34.2 at 2M); the best evaluation (1.5M on seed 0) is what ships.
+  # (-34.2 at 2M); the best evaluation (1.5M on seed 0) is what ships. With the curriculum
+  # over the whole run (the 2D crane's until 1.0) seed 0 got -4.495 on the benchmark
+  # against -4.115 (best evaluation -4.39 at 2M, from -4.67).
   residual: {base: lqr, scale: 0.5}
   n_timesteps: 2000000
   policy: MlpPolicy
