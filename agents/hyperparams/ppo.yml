@@ -93,7 +93,11 @@ CraneGym/Crane1DRobust-v0:
   # the robust suite's discount (gamma 0.99), a learning rate from 1e-4; 25 s training
   # episodes, evaluated on eight draws of its own seeds. With gamma 0.995 and 16M steps:
   # best -12.2 at 4M, benchmark -11.52; with the rate from 3e-4 the three seeds peaked at
-  # 4M and slowed after it, benchmark -10.06, -10.89 and -12.79.
+  # 4M and slowed after it, benchmark -10.06, -10.89 and -12.79. The HoistCraneRobust
+  # exploration (gSDE, log_std_init -3.0): with white noise of std 0.37 no training episode
+  # settled in 12M steps and the seeds got -8.87, -10.91 and -12.68 (two settling 11 of 12
+  # draws); with gSDE 30-80 % of them settle from 2.5M and the seeds get -6.30, -6.16 and
+  # -6.77, every draw settled.
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -109,7 +113,9 @@ CraneGym/Crane1DRobust-v0:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
   eval_freq: 2000000
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
 
@@ -121,7 +127,11 @@ CraneGym/HoistCraneRobust-v0:
   # nothing settled in 6M steps either): the shorter discount prices each step's distance
   # left twice as high, the one term that tells holding the target from passing through it.
   # A learning rate from 1e-4 (the Crane1DRobust one): with 3e-4 the three seeds peaked at
-  # 4-10M and fell after, benchmark -9.92, -11.23 and -10.10.
+  # 4-10M and fell after, benchmark -9.92, -11.23 and -10.10. State-dependent exploration
+  # (gSDE: the noise is a random matrix, drawn anew every 8 steps, times the policy's last
+  # features, so it varies smoothly with the state): with white noise of std 0.37 no training episode settled in 12M steps and
+  # the three seeds got -9.44, -7.47 and -9.32; with gSDE 30-70 % of them settle from 4M
+  # and the seeds get -4.95, -5.01 and -4.67 (lqr -5.60).
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -136,18 +146,22 @@ CraneGym/HoistCraneRobust-v0:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
   eval_freq: 2000000
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
 
 CraneGym/Crane2DRobust-v0:
   # From scratch on the batched core under the robust conditions: the Crane1DRobust recipe
-  # with less exploration noise at the start (std 0.22 for 0.37; the force drives have no
-  # speed limit) and the HoistCraneRobust discount (gamma 0.99). With gamma 0.995 every
-  # evaluation episode ran off the rail (the travel limit) in the runs' first 4-9M steps,
-  # with either noise; with 0.99 the girder still overshot in a slow cycle at 6M steps and
+  # with the HoistCraneRobust discount (gamma 0.99). With gamma 0.995 every evaluation
+  # episode ran off the rail (the travel limit) in the runs' first 4-9M steps, with white
+  # noise of std 0.37 or 0.22 (the force drives have no speed limit); with 0.99 the girder still overshot in a slow cycle at 6M steps and
   # settled 6-7 of 8 evaluation draws from 10M. A learning rate from 1e-4 (the Crane1DRobust
-  # one): with 3e-4 the three seeds' benchmark was -18.04, -10.01 and -11.17.
+  # one): with 3e-4 the three seeds' benchmark was -18.04, -10.01 and -11.17. The
+  # HoistCraneRobust exploration (gSDE, log_std_init -3.0): with white noise of std 0.22 no
+  # training episode settled in 12M steps and the seeds got -10.24, -8.56 and -8.46; with
+  # gSDE 15-60 % of them settle from 4M and the seeds get -10.01, -7.83 and -7.56.
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -163,6 +177,8 @@ CraneGym/Crane2DRobust-v0:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.5}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
   eval_freq: 2000000
   eval_options: [{}, {}, {}, {}, {}, {}, {}, {}]
