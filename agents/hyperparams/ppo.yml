@@ -5,7 +5,10 @@ CraneGym/Crane1D-v0:
   # From scratch on the batched core: 512 cranes, rollouts of 65,536 steps, a linearly
   # decaying learning rate; ropes over the benchmark's lengths, distances past its range;
   # gamma 0.99 (with 0.995 the three seeds got -4.18, -4.05 and -5.77 on the benchmark,
-  # with 0.99 -3.30, -4.88 and -3.63).
+  # with 0.99 -3.30, -4.88 and -3.63). State-dependent exploration (gSDE: the noise is a
+  # random matrix, drawn anew every 8 steps, times the policy's last features): with white
+  # noise (log_std_init -1.0) the seeds' worst tasks took 1.31x, 1.85x and 1.80x the
+  # time-optimal bound, with gSDE -2.78, -3.13 and -3.63 and 1.25x, 1.29x and 1.67x.
   n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
@@ -21,7 +24,9 @@ CraneGym/Crane1D-v0:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
   eval_freq: 2000000
   eval_options:
     - {distance: 0.5}
@@ -35,7 +40,9 @@ CraneGym/Crane2D-v0:
   # From scratch on the batched core: the Crane1D recipe on both axes (512 cranes, eight
   # rope lengths over the benchmark's, the env's own targets, 20 s training episodes),
   # gamma 0.99 (with 0.995 one seed got -7.07 on the benchmark; with 0.99 the three seeds
-  # -4.56, -4.76 and -4.09).
+  # -4.56, -4.76 and -4.09). With the robust cranes' gSDE (use_sde, sde_sample_freq 8,
+  # log_std_init -3.0) the three seeds got -6.18, -31.16 (nothing learned: every
+  # evaluation -34.6 from 4M) and -3.07: the best seed better, the other two worse.
   n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
@@ -61,9 +68,10 @@ CraneGym/Crane2D-v0:
     - {target: [0.5, -2.0]}
 
 CraneGym/HoistCrane-v0:
-  # From scratch on the batched core: the HoistCraneRobust recipe (gamma 0.99) on the
-  # nominal crane, 512 cranes over the env's own distances and rope lengths, 20 s
-  # training episodes.
+  # From scratch on the batched core: the HoistCraneRobust recipe (gamma 0.99, gSDE) on
+  # the nominal crane, 512 cranes over the env's own distances and rope lengths, 20 s
+  # training episodes. With white noise (log_std_init -1.0, no gSDE) the three seeds got
+  # -7.24, -5.53 and -5.29 on the benchmark; with gSDE -3.98, -6.03 and -3.80 (zv -2.33).
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -78,7 +86,9 @@ CraneGym/HoistCrane-v0:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
   eval_freq: 2000000
   eval_options:
     - {distance: 1.8, initial_length: 2.0, target_length: 1.2}
