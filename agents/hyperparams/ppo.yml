@@ -42,7 +42,8 @@ CraneGym/Crane2D-v0:
   # gamma 0.99 (with 0.995 one seed got -7.07 on the benchmark; with 0.99 the three seeds
   # -4.56, -4.76 and -4.09). With the robust cranes' gSDE (use_sde, sde_sample_freq 8,
   # log_std_init -3.0) the three seeds got -6.18, -31.16 (nothing learned: every
-  # evaluation -34.6 from 4M) and -3.07: the best seed better, the other two worse.
+  # evaluation -34.6 from 4M) and -3.07: the best seed better, the other two worse. With
+  # log_std_init -2.0 seed 1 got -3.80 (the only seed run).
   n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
@@ -140,7 +141,7 @@ CraneGym/HoistCraneRobust-v0:
   # 4-10M and fell after, benchmark -9.92, -11.23 and -10.10. State-dependent exploration
   # (gSDE: the noise is a random matrix, drawn anew every 8 steps, times the policy's last
   # features, so it varies smoothly with the state): with white noise of std 0.37 no training episode settled in 12M steps and
-  # the three seeds got -9.44, -7.47 and -9.32; with gSDE 30-70 % of them settle from 4M
+  # the three seeds got -9.44, -7.47 and -9.32; with gSDE 20-70 % of them settle from 4M
   # and the seeds get -4.95, -5.01 and -4.67 (lqr -5.60).
   n_timesteps: 12000000
   policy: MlpPolicy
