@@ -43,7 +43,7 @@ CraneGym/Crane2D-v0:
   # -4.56, -4.76 and -4.09). With the robust cranes' gSDE (use_sde, sde_sample_freq 8,
   # log_std_init -3.0) the three seeds got -6.18, -31.16 (nothing learned: every
   # evaluation -34.6 from 4M) and -3.07: the best seed better, the other two worse. With
-  # log_std_init -2.0 seed 1 got -3.80 (the only seed run).
+  # gSDE from log_std_init -2.0 (this entry) -4.70, -3.80 and -3.43, every task settled.
   n_timesteps: 16000000
   policy: MlpPolicy
   vec_env: core
@@ -59,7 +59,9 @@ CraneGym/Crane2D-v0:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.0}
   eval_freq: 2000000
   eval_options:
     - {target: [1.8, 0.0]}
