@@ -142,9 +142,10 @@ CraneGym/HoistCraneRobust-v0:
   # A learning rate from 1e-4 (the Crane1DRobust one): with 3e-4 the three seeds peaked at
   # 4-10M and fell after, benchmark -9.92, -11.23 and -10.10. State-dependent exploration
   # (gSDE: the noise is a random matrix, drawn anew every 8 steps, times the policy's last
-  # features, so it varies smoothly with the state): with white noise of std 0.37 no training episode settled in 12M steps and
-  # the three seeds got -9.44, -7.47 and -9.32; with gSDE 20-70 % of them settle from 4M
-  # and the seeds get -4.95, -5.01 and -4.67 (lqr -5.60).
+  # features, so it varies smoothly with the state): with white noise of std 0.37 no
+  # training episode settled in 12M steps and the three seeds got -9.44, -7.47 and -9.32;
+  # with gSDE 20-70 % of them settle from 4M and the seeds get -4.95, -5.01 and -4.67
+  # (lqr -5.60).
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
@@ -169,12 +170,13 @@ CraneGym/Crane2DRobust-v0:
   # From scratch on the batched core under the robust conditions: the Crane1DRobust recipe
   # with the HoistCraneRobust discount (gamma 0.99). With gamma 0.995 every evaluation
   # episode ran off the rail (the travel limit) in the runs' first 4-9M steps, with white
-  # noise of std 0.37 or 0.22 (the force drives have no speed limit); with 0.99 the girder still overshot in a slow cycle at 6M steps and
-  # settled 6-7 of 8 evaluation draws from 10M. A learning rate from 1e-4 (the Crane1DRobust
-  # one): with 3e-4 the three seeds' benchmark was -18.04, -10.01 and -11.17. The
-  # HoistCraneRobust exploration (gSDE, log_std_init -3.0): with white noise of std 0.22 no
-  # training episode settled in 12M steps and the seeds got -10.24, -8.56 and -8.46; with
-  # gSDE 15-60 % of them settle from 4M and the seeds get -10.01, -7.83 and -7.56.
+  # noise of std 0.37 or 0.22 (the force drives have no speed limit); with 0.99 the girder
+  # still overshot in a slow cycle at 6M steps and settled 6-7 of 8 evaluation draws from
+  # 10M. A learning rate from 1e-4 (the Crane1DRobust one): with 3e-4 the three seeds'
+  # benchmark was -18.04, -10.01 and -11.17. The HoistCraneRobust exploration (gSDE,
+  # log_std_init -3.0): with white noise of std 0.22 no training episode settled in 12M
+  # steps and the seeds got -10.24, -8.56 and -8.46; with gSDE 15-60 % of them settle from
+  # 4M and the seeds get -10.01, -7.83 and -7.56.
   n_timesteps: 12000000
   policy: MlpPolicy
   vec_env: core
