@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from baselines.estimation import KalmanPredictor, covers
+from baselines.estimation import BatchKalmanPredictor, KalmanPredictor, covers
 
 
 def check_covered(env: gym.Env) -> None:
@@ -51,43 +51,53 @@ def estimator(env: gym.Env) -> KalmanPredictor:
 class VecEstimate(VecEnvWrapper):
     """An SB3 vector env whose observations are seen through one estimator per sub-env.
 
+    The filters run as one :class:`~baselines.estimation.BatchKalmanPredictor` (the
+    estimator's equations on arrays, one row per sub-env), each row on the design of its
+    estimator.
+
     Parameters
     ----------
     venv : VecEnv
         The cranes (same-step autoreset, the final observation in ``terminal_observation``).
     estimators : list
-        One :func:`estimator` per sub-env.
+        One :func:`estimator` per sub-env: the design of its row.
+
+    Attributes
+    ----------
+    batch : BatchKalmanPredictor
+        The filters; ``batch.estimate[i]`` is sub-env ``i``'s present estimate.
     """
 
     def __init__(self, venv: VecEnv, estimators: list[Any]) -> None:
         if len(estimators) != venv.num_envs:
             raise ValueError(f"need one estimator per sub-env ({venv.num_envs}), got {len(estimators)}")
         self.estimators = list(estimators)
+        self.batch = BatchKalmanPredictor(self.estimators)
         super().__init__(venv)
-
-    def _shown(self, i: int, obs: np.ndarray, start: bool) -> np.ndarray:
-        return self.estimators[i].observe(obs, start).astype(obs.dtype)
 
     def reset(self) -> np.ndarray:
         obs = self.venv.reset()
-        return np.stack([self._shown(i, obs[i], True) for i in range(self.num_envs)])
+        return self.batch.observe(obs, np.ones(self.num_envs, dtype=bool)).astype(obs.dtype)
 
     def step_async(self, actions: np.ndarray) -> None:
-        actions = np.asarray(actions)
-        for i, est in enumerate(self.estimators):
-            est.record(actions[i])
+        self.batch.record(actions)
         self.venv.step_async(actions)
 
     def step_wait(self):
         obs, reward, done, infos = self.venv.step_wait()
-        shown = np.empty_like(obs)
-        for i in range(self.num_envs):
-            if done[i]:
-                # The final state as the estimator sees it, for the value bootstrap of a
-                # truncated episode; then it starts on the next episode's first reading.
-                infos[i]["terminal_observation"] = self._shown(i, infos[i]["terminal_observation"], False)
-            shown[i] = self._shown(i, obs[i], bool(done[i]))
-        return shown, reward, done, infos
+        done = np.asarray(done, dtype=bool)
+        last = obs.copy()
+        for i in np.flatnonzero(done):
+            last[i] = infos[i]["terminal_observation"]
+        # The final state as the estimator sees it, for the value bootstrap of a truncated
+        # episode; then the finished rows start on the next episode's first reading.
+        seen = self.batch.observe(last, np.zeros(self.num_envs, dtype=bool)).astype(obs.dtype)
+        for i in np.flatnonzero(done):
+            infos[i]["terminal_observation"] = seen[i].copy()
+        if done.any():
+            rows = np.flatnonzero(done)
+            seen[rows] = self.batch.observe(obs[rows], np.ones(rows.size, dtype=bool), rows).astype(obs.dtype)
+        return seen, reward, done, infos
 
 
 class EstimatedPolicy(KalmanPredictor):

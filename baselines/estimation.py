@@ -229,3 +229,156 @@ class KalmanPredictor(Wrapped):
         action, state = self.controller.predict(shown.astype(np.float32), state, episode_start, deterministic)
         self.record(action)
         return action, state
+
+
+class BatchKalmanPredictor:
+    """:class:`KalmanPredictor`'s filter and delay prediction for a batch of cranes, with no
+    controller: the same equations on ``(N, ...)`` arrays, one design per row.
+
+    Each row is the filter of one crane; ``designers[i]`` is the :class:`KalmanPredictor`
+    whose design (model, gain, gain schedule) row ``i`` uses, so the rows of a parameter
+    pool keep their own nominal models. The sensor and drive specs (delays, rate limit)
+    must agree across the rows.
+
+    Parameters
+    ----------
+    designers : list of KalmanPredictor
+        One per row (the same object may serve several rows).
+
+    Attributes
+    ----------
+    estimate : ndarray
+        ``(N, states)``: each row's present estimate of its state, after each observation.
+    step : ndarray
+        ``(N,)``: the periods since each row's episode started.
+    """
+
+    def __init__(self, designers: list[KalmanPredictor]) -> None:
+        if not designers:
+            raise ValueError("BatchKalmanPredictor needs at least one designer, got none")
+        first = designers[0]
+        for d in designers:
+            same = (d.sensor.delay, d.drive.delay, d.drive.rate_limit, d.dt, tuple(d.obs_cols)) == (
+                first.sensor.delay,
+                first.drive.delay,
+                first.drive.rate_limit,
+                first.dt,
+                tuple(first.obs_cols),
+            )
+            if not same:
+                raise ValueError(
+                    "the rows of a BatchKalmanPredictor need one sensor delay, drive delay, rate limit, "
+                    f"period and set of estimated entries; got {d!r} beside {first!r}"
+                )
+        self.designers = list(designers)
+        n, m = len(designers), first.scale.size
+        self.sensor_delay, self.drive_delay = first.sensor.delay, first.drive.delay
+        self.rate_limit, self.dt = first.drive.rate_limit, first.dt
+        self.state_rows, self.obs_cols = first.state_rows, first.obs_cols
+        self.rope_col, self.hoisting, self.length_row = first.rope_col, first.hoisting, first.length_row
+        self.states = first.states
+        # The periods a prediction reaches back and forward, plus the one being recorded.
+        self.horizon = self.sensor_delay + self.drive_delay + 2
+        self.length = np.full(n, math.nan)
+        self._schedule: dict[tuple[int, float], tuple] = {}
+        self.Ad = np.empty((n, self.states, self.states))
+        self.Bd = np.empty((n, self.states, m))
+        self.gain = np.empty((n, self.states, first.gain.shape[1]))
+        for i, d in enumerate(designers):
+            self.length[i] = d.length
+            self.Ad[i], self.Bd[i], self.gain[i] = d.Ad, d.Bd, d.gain
+        self.post = np.zeros((n, self.states))
+        self.estimate = np.zeros((n, self.states))
+        self.step = np.zeros(n, dtype=np.int64)
+        self.post_time = np.zeros(n, dtype=np.int64)
+        self.applied = np.zeros((n, self.horizon, m))
+
+    def _design(self, rows: NDArray, lengths: NDArray) -> None:
+        """Each of ``rows`` redesigned on its rope length (as :meth:`KalmanPredictor._design`:
+        rounded to the gain schedule's step on the hoisting crane); only the rows whose
+        length changed are touched."""
+        lengths = np.asarray(lengths, dtype=float)
+        if self.hoisting:
+            lengths = np.round(lengths / LENGTH_STEP) * LENGTH_STEP
+        changed = lengths != self.length[rows]
+        for i, length in zip(rows[changed], lengths[changed]):
+            d = self.designers[i]
+            # The hoist's schedule is a few dozen lengths, shared by the rows designed on
+            # one env; the other cranes design once per episode, on its measured length.
+            key = (id(d.base), float(length))
+            if key not in self._schedule:
+                d._design(float(length))
+                design = (d.Ad, d.Bd, d.gain)
+                if not self.hoisting:
+                    self.length[i] = length
+                    self.Ad[i], self.Bd[i], self.gain[i] = design
+                    continue
+                self._schedule[key] = design
+            self.length[i] = length
+            self.Ad[i], self.Bd[i], self.gain[i] = self._schedule[key]
+
+    def _advance(self, z: NDArray, t: NDArray, rows: NDArray) -> NDArray:
+        """The model's step of ``rows`` from their states ``z`` in their periods ``t``."""
+        u = self.applied[rows, t % self.horizon]
+        return np.einsum("nij,nj->ni", self.Ad[rows], z) + np.einsum("nij,nj->ni", self.Bd[rows], u)
+
+    def observe(self, observation: NDArray, episode_start: NDArray, rows: NDArray | None = None) -> NDArray:
+        """The observations of the states predicted to the period each row's next action
+        reaches its plant (:meth:`KalmanPredictor.observe`, row by row); a row with
+        ``episode_start`` starts its filter afresh on this reading.
+
+        ``rows`` (indices) restricts the call to those rows, ``observation`` and
+        ``episode_start`` then holding theirs only; the others are not touched.
+        """
+        obs = np.array(observation, dtype=float, ndmin=2)
+        rows = np.arange(len(self.step)) if rows is None else np.asarray(rows, dtype=np.intp)
+        start = np.asarray(episode_start, dtype=bool).reshape(-1)
+        if obs.shape[0] != rows.size or start.size != rows.size:
+            raise ValueError(
+                f"need one observation and one episode_start per row ({rows.size}), "
+                f"got {obs.shape[0]} and {start.size}"
+            )
+        self.step[rows[~start]] += 1
+        measured = ~start & (self.step[rows] > self.sensor_delay)
+        if measured.any():
+            update = rows[measured]
+            prior = self._advance(self.post[update], self.post_time[update], update)
+            self.post_time[update] += 1
+            innovation = obs[measured][:, self.obs_cols] - prior[:, self.state_rows]
+            self.post[update] = prior + np.einsum("nij,nj->ni", self.gain[update], innovation)
+        fresh = rows[start]
+        if fresh.size:
+            if self.rope_col is not None:
+                self._design(fresh, obs[start, self.rope_col])
+            self.post[fresh] = 0.0
+            self.post[np.ix_(fresh, self.state_rows)] = obs[start][:, self.obs_cols]
+            self.step[fresh] = 0
+            self.post_time[fresh] = 0
+            self.applied[fresh] = 0.0
+        if self.hoisting:
+            self._design(rows, self.post[rows, self.length_row])
+        z = self.post[rows]
+        post_time, step = self.post_time[rows], self.step[rows]
+        for j in range(self.sensor_delay):  # from the measurement's period to the present
+            due = post_time + j < step
+            if due.any():
+                z[due] = self._advance(z[due], (post_time + j)[due], rows[due])
+        self.estimate[rows] = z
+        for j in range(self.drive_delay):  # on to the period the next action arrives
+            z = self._advance(z, step + j, rows)
+        shown = obs.copy()
+        shown[:, self.obs_cols] = z[:, self.state_rows]
+        return shown
+
+    def record(self, actions: NDArray) -> None:
+        """Tell every row's filter the action it sent in the present period (normalized;
+        clipped to [-1, 1] as the env clips it), as applied by the drive after its delay."""
+        wanted = np.clip(np.asarray(actions, dtype=float).reshape(len(self.step), -1), -1.0, 1.0)
+        t = self.step + self.drive_delay
+        if math.isfinite(self.rate_limit):
+            limit = self.rate_limit * self.dt
+            last = self.applied[np.arange(t.size), (t - 1) % self.horizon]
+            if self.drive_delay == 0:
+                last = np.where((self.step == 0)[:, None], 0.0, last)
+            wanted = last + np.clip(wanted - last, -limit, limit)
+        self.applied[np.arange(t.size), t % self.horizon] = wanted

@@ -9,6 +9,7 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
 import baselines
 import crane_gym
@@ -56,11 +57,11 @@ def test_the_estimate_is_closer_to_the_true_state_than_the_sensor():
         start = done
         truth = np.concatenate([core.true_observation() for core in venv.cores])
         raw = np.concatenate([core.observe() for core in venv.cores])
-        for i, est in enumerate(wrapped.estimators):
+        for i in range(n):
             if done[i]:
                 continue
-            rows = est.state_rows
-            present = dict(zip(est.obs_cols, est.estimate[rows]))
+            batch = wrapped.batch
+            present = dict(zip(batch.obs_cols, batch.estimate[i, batch.state_rows]))
             est_err.append([present[c] - truth[i, c] for c in cols])
             raw_err.append([raw[i, c] - truth[i, c] for c in cols])
     est_rms = np.sqrt(np.mean(np.square(est_err), axis=0))
@@ -80,7 +81,7 @@ def test_the_wrapper_keeps_the_space_and_restarts_each_filter_with_its_episode()
             break
     assert done.all()
     assert all(info["terminal_observation"].shape == obs[0].shape for info in infos)
-    assert all(est.step == 0 for est in wrapped.estimators)
+    assert np.all(wrapped.batch.step == 0)
     with pytest.raises(ValueError, match=r"need one estimator per sub-env \(2\), got 1"):
         VecEstimate(venv, wrapped.estimators[:1])
 
@@ -114,3 +115,54 @@ def test_an_agent_trained_with_the_estimator_acts_through_it_in_evaluation(tmp_p
     result = crane_gym.evaluate(policy, env, n_episodes=2, seed=10_000 + 2, options=hp["eval_options"])
     final = json.loads((run / "training.json").read_text())["final"]
     assert result.summary["return"] == pytest.approx(final["return"], abs=1e-9)
+
+
+class _Raw(VecEnvWrapper):
+    """Keeps each step's raw observations and final observations, before the estimator."""
+
+    def reset(self):
+        self.obs = self.venv.reset()
+        return self.obs.copy()
+
+    def step_wait(self):
+        obs, reward, done, infos = self.venv.step_wait()
+        self.obs, self.last = obs.copy(), [info.get("terminal_observation") for info in infos]
+        self.last = [None if x is None else np.array(x) for x in self.last]
+        return obs, reward, done, infos
+
+
+@pytest.mark.parametrize("env_id", [ENV, "CraneGym/Crane2DRobust-v0", "CraneGym/HoistCraneRobust-v0"])
+def test_the_batched_filters_are_the_estimator_row_by_row(env_id):
+    """VecEstimate's batched filters show what one KalmanPredictor per crane shows, through
+    random actions, autoresets and the hoist's gain schedule (to 1e-12: the batch sums the
+    same products in another order)."""
+    n = 6
+    venv = CoreVecEnv(env_id, n, {"task": {"time_limit": 3.0}})
+    raw = _Raw(venv)
+    wrapped = VecEstimate(raw, per_crane(venv, env_id, estimator, "test"))
+    reference = per_crane(venv, env_id, estimator, "test")
+    wrapped.seed(5)
+    rng = np.random.default_rng(0)
+
+    def close(shown, expected):
+        np.testing.assert_allclose(shown, np.float32(expected), rtol=1e-6, atol=1e-6)
+
+    shown = wrapped.reset()
+    for i, est in enumerate(reference):
+        close(shown[i], est.observe(raw.obs[i], True))
+    lengths, restarts = set(), 0
+    for _ in range(150):  # 3 s episodes of 50 ms steps: each crane restarts twice or more
+        actions = rng.uniform(-1.0, 1.0, (n, venv.action_space.shape[0]))
+        for i, est in enumerate(reference):
+            est.record(actions[i])
+        shown, _, done, infos = wrapped.step(actions)
+        for i, est in enumerate(reference):
+            if done[i]:
+                close(infos[i]["terminal_observation"], est.observe(raw.last[i], False))
+                restarts += 1
+            close(shown[i], est.observe(raw.obs[i], bool(done[i])))
+            assert np.abs(est.estimate - wrapped.batch.estimate[i]).max() < 1e-12
+            lengths.add(float(wrapped.batch.length[i]))
+    assert restarts >= 2 * n
+    if "Hoist" in env_id:
+        assert len(lengths) > n  # the gain schedule moved
