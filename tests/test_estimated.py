@@ -166,3 +166,21 @@ def test_the_batched_filters_are_the_estimator_row_by_row(env_id):
     assert restarts >= 2 * n
     if "Hoist" in env_id:
         assert len(lengths) > n  # the gain schedule moved
+
+
+def test_the_batch_names_what_its_rows_disagree_on_and_a_wrong_number_of_rows():
+    from dataclasses import replace
+
+    from baselines.estimation import BatchKalmanPredictor
+
+    env = gym.make(ENV)
+    same, other = estimator(env), estimator(env)
+    other.sensor = replace(other.sensor, delay=other.sensor.delay + 1)
+    with pytest.raises(ValueError, match="need one sensor delay, drive delay, rate limit"):
+        BatchKalmanPredictor([same, other])
+    with pytest.raises(ValueError, match="needs at least one designer, got none"):
+        BatchKalmanPredictor([])
+    batch = BatchKalmanPredictor([same, same])
+    obs, _ = env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"one observation and one episode_start per row \(2\), got 1 and 2"):
+        batch.observe(obs[None], np.ones(2, dtype=bool))
