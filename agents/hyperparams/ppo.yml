@@ -176,8 +176,9 @@ CraneGym/Crane2DRobust-v0:
   # benchmark was -18.04, -10.01 and -11.17. The HoistCraneRobust exploration (gSDE,
   # log_std_init -3.0): with white noise of std 0.22 no training episode settled in 12M
   # steps and the seeds got -10.24, -8.56 and -8.46; with gSDE 15-60 % of them settle from
-  # 4M and the seeds get -10.01, -7.83 and -7.56.
-  n_timesteps: 12000000
+  # 4M and the seeds get -10.01, -7.83 and -7.56 in 12M steps. Twice the budget (24M, the
+  # curriculum to 12M): the seeds get -7.86, -6.08 and -6.25, every draw settled.
+  n_timesteps: 24000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
