@@ -110,8 +110,9 @@ CraneGym/Crane1DRobust-v0:
   # exploration (gSDE, log_std_init -3.0): with white noise of std 0.37 no training episode
   # settled in 12M steps and the seeds got -8.87, -10.91 and -12.68 (two settling 11 of 12
   # draws); with gSDE 30-80 % of them settle from 2.5M and the seeds get -6.30, -6.16 and
-  # -6.77, every draw settled.
-  n_timesteps: 12000000
+  # -6.77, every draw settled, in 12M steps. Twice the budget (24M, the curriculum to 12M):
+  # -2.18, -2.95 and -4.42, every draw settled.
+  n_timesteps: 24000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
