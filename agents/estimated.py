@@ -85,18 +85,19 @@ class VecEstimate(VecEnvWrapper):
 
     def step_wait(self):
         obs, reward, done, infos = self.venv.step_wait()
-        done = np.asarray(done, dtype=bool)
+        ended = np.flatnonzero(done)
         last = obs.copy()
-        for i in np.flatnonzero(done):
+        for i in ended:
             last[i] = infos[i]["terminal_observation"]
         # The final state as the estimator sees it, for the value bootstrap of a truncated
         # episode; then the finished rows start on the next episode's first reading.
         seen = self.batch.observe(last, np.zeros(self.num_envs, dtype=bool)).astype(obs.dtype)
-        for i in np.flatnonzero(done):
+        for i in ended:
             infos[i]["terminal_observation"] = seen[i].copy()
-        if done.any():
-            rows = np.flatnonzero(done)
-            seen[rows] = self.batch.observe(obs[rows], np.ones(rows.size, dtype=bool), rows).astype(obs.dtype)
+        if ended.size:
+            seen[ended] = self.batch.observe(obs[ended], np.ones(ended.size, dtype=bool), ended).astype(
+                obs.dtype
+            )
         return seen, reward, done, infos
 
 

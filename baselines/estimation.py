@@ -237,8 +237,9 @@ class BatchKalmanPredictor:
 
     Each row is the filter of one crane; ``designers[i]`` is the :class:`KalmanPredictor`
     whose design (model, gain, gain schedule) row ``i`` uses, so the rows of a parameter
-    pool keep their own nominal models. The sensor and drive specs (delays, rate limit)
-    must agree across the rows.
+    pool keep their own nominal models. Rows whose designers were built on the same env
+    share one of them, and with it the hoist's cached gain schedule. The sensor and drive
+    specs (delays, rate limit) must agree across the rows.
 
     Parameters
     ----------
@@ -257,20 +258,18 @@ class BatchKalmanPredictor:
         if not designers:
             raise ValueError("BatchKalmanPredictor needs at least one designer, got none")
         first = designers[0]
+
+        def timing(d: KalmanPredictor) -> tuple:
+            return d.sensor.delay, d.drive.delay, d.drive.rate_limit, d.dt, tuple(d.obs_cols)
+
         for d in designers:
-            same = (d.sensor.delay, d.drive.delay, d.drive.rate_limit, d.dt, tuple(d.obs_cols)) == (
-                first.sensor.delay,
-                first.drive.delay,
-                first.drive.rate_limit,
-                first.dt,
-                tuple(first.obs_cols),
-            )
-            if not same:
+            if timing(d) != timing(first):
                 raise ValueError(
                     "the rows of a BatchKalmanPredictor need one sensor delay, drive delay, rate limit, "
                     f"period and set of estimated entries; got {d!r} beside {first!r}"
                 )
-        self.designers = list(designers)
+        shared: dict[int, KalmanPredictor] = {}
+        self.designers = [shared.setdefault(id(d.base), d) for d in designers]
         n, m = len(designers), first.scale.size
         self.sensor_delay, self.drive_delay = first.sensor.delay, first.drive.delay
         self.rate_limit, self.dt = first.drive.rate_limit, first.dt
@@ -280,7 +279,6 @@ class BatchKalmanPredictor:
         # The periods a prediction reaches back and forward, plus the one being recorded.
         self.horizon = self.sensor_delay + self.drive_delay + 2
         self.length = np.full(n, math.nan)
-        self._schedule: dict[tuple[int, float], tuple] = {}
         self.Ad = np.empty((n, self.states, self.states))
         self.Bd = np.empty((n, self.states, m))
         self.gain = np.empty((n, self.states, first.gain.shape[1]))
@@ -303,19 +301,9 @@ class BatchKalmanPredictor:
         changed = lengths != self.length[rows]
         for i, length in zip(rows[changed], lengths[changed]):
             d = self.designers[i]
-            # The hoist's schedule is a few dozen lengths, shared by the rows designed on
-            # one env; the other cranes design once per episode, on its measured length.
-            key = (id(d.base), float(length))
-            if key not in self._schedule:
-                d._design(float(length))
-                design = (d.Ad, d.Bd, d.gain)
-                if not self.hoisting:
-                    self.length[i] = length
-                    self.Ad[i], self.Bd[i], self.gain[i] = design
-                    continue
-                self._schedule[key] = design
+            d._design(float(length))  # the hoist's designer looks its schedule up
             self.length[i] = length
-            self.Ad[i], self.Bd[i], self.gain[i] = self._schedule[key]
+            self.Ad[i], self.Bd[i], self.gain[i] = d.Ad, d.Bd, d.gain
 
     def _advance(self, z: NDArray, t: NDArray, rows: NDArray) -> NDArray:
         """The model's step of ``rows`` from their states ``z`` in their periods ``t``."""
@@ -377,8 +365,7 @@ class BatchKalmanPredictor:
         t = self.step + self.drive_delay
         if math.isfinite(self.rate_limit):
             limit = self.rate_limit * self.dt
+            # At a row's first period this is a slot its restart zeroed: the drive at rest.
             last = self.applied[np.arange(t.size), (t - 1) % self.horizon]
-            if self.drive_delay == 0:
-                last = np.where((self.step == 0)[:, None], 0.0, last)
             wanted = last + np.clip(wanted - last, -limit, limit)
         self.applied[np.arange(t.size), t % self.horizon] = wanted

@@ -57,10 +57,10 @@ def test_the_estimate_is_closer_to_the_true_state_than_the_sensor():
         start = done
         truth = np.concatenate([core.true_observation() for core in venv.cores])
         raw = np.concatenate([core.observe() for core in venv.cores])
+        batch = wrapped.batch
         for i in range(n):
             if done[i]:
                 continue
-            batch = wrapped.batch
             present = dict(zip(batch.obs_cols, batch.estimate[i, batch.state_rows]))
             est_err.append([present[c] - truth[i, c] for c in cols])
             raw_err.append([raw[i, c] - truth[i, c] for c in cols])
@@ -126,8 +126,8 @@ class _Raw(VecEnvWrapper):
 
     def step_wait(self):
         obs, reward, done, infos = self.venv.step_wait()
-        self.obs, self.last = obs.copy(), [info.get("terminal_observation") for info in infos]
-        self.last = [None if x is None else np.array(x) for x in self.last]
+        self.obs = obs.copy()
+        self.last = [np.array(info["terminal_observation"]) if d else None for d, info in zip(done, infos)]
         return obs, reward, done, infos
 
 
