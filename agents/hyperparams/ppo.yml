@@ -178,8 +178,10 @@ CraneGym/Crane2DRobust-v0:
   # log_std_init -3.0): with white noise of std 0.22 no training episode settled in 12M
   # steps and the seeds got -10.24, -8.56 and -8.46; with gSDE 15-60 % of them settle from
   # 4M and the seeds get -10.01, -7.83 and -7.56 in 12M steps. Twice the budget (24M, the
-  # curriculum to 12M): the seeds get -7.86, -6.08 and -6.25, every draw settled.
-  n_timesteps: 24000000
+  # curriculum to 12M): the seeds get -7.86, -6.08 and -6.25, every draw settled. A third
+  # more (32M, the curriculum to 16M): -4.31, -4.03 and -3.40, every draw settled, each
+  # above lqr's -4.755; 26.8-28.2 min a seed, two side by side.
+  n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
