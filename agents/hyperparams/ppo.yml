@@ -43,18 +43,22 @@ CraneGym/Crane2D-v0:
   # -4.56, -4.76 and -4.09). With the robust cranes' gSDE (use_sde, sde_sample_freq 8,
   # log_std_init -3.0) the three seeds got -6.18, -31.16 (nothing learned: every
   # evaluation -34.6 from 4M) and -3.07: the best seed better, the other two worse. With
-  # gSDE from log_std_init -2.0 (this entry) -4.70, -3.80 and -3.43, every task settled.
-  n_timesteps: 16000000
+  # gSDE from log_std_init -2.0 and 16M steps -4.70, -3.80 and -3.43, every task settled.
+  # The robust cranes' schedule (this entry: a learning rate from 1e-4, the settling
+  # curriculum 3x to half the run, 32M steps): -3.67, -3.98 and -2.78, every task settled,
+  # the best seed above zv's -2.859; 23.6-24.2 min a seed, two side by side.
+  n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
   train_task: {time_limit: 20.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
-  learning_rate: lin_3.0e-4
+  learning_rate: lin_1.0e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
