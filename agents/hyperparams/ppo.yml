@@ -115,10 +115,11 @@ CraneGym/Crane1DRobust-v0:
   # settled in 12M steps and the seeds got -8.87, -10.91 and -12.68 (two settling 11 of 12
   # draws); with gSDE 30-80 % of them settle from 2.5M and the seeds get -6.30, -6.16 and
   # -6.77, every draw settled, in 12M steps. Twice the budget (24M, the curriculum to 12M):
-  # -2.18, -2.95 and -4.42, every draw settled. A third more (32M, the curriculum to 16M):
-  # -0.92, -1.30 and -2.43, every draw settled, two above lqr_digital_redesign's -1.823;
-  # 21.4-22.6 min a seed, two side by side.
-  n_timesteps: 32000000
+  # -2.18, -2.95 and -4.42, every draw settled. 32M (the curriculum to 16M): -0.92, -1.30
+  # and -2.43, two above lqr_digital_redesign's -1.823. 36M (this entry, the curriculum to
+  # 18M): -0.74, -0.86 and -1.63, every draw settled, each above lqr_digital_redesign;
+  # 23.1-24.6 min a seed, two side by side.
+  n_timesteps: 36000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
