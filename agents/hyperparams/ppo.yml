@@ -78,17 +78,21 @@ CraneGym/HoistCrane-v0:
   # From scratch on the batched core: the HoistCraneRobust recipe (gamma 0.99, gSDE) on
   # the nominal crane, 512 cranes over the env's own distances and rope lengths, 20 s
   # training episodes. With white noise (log_std_init -1.0, no gSDE) the three seeds got
-  # -7.24, -5.53 and -5.29 on the benchmark; with gSDE -3.98, -6.03 and -3.80 (zv -2.33).
-  n_timesteps: 12000000
+  # -7.24, -5.53 and -5.29 on the benchmark; with gSDE -3.98, -6.03 and -3.80 (zv -2.33),
+  # in 12M steps from a learning rate of 3e-4. The robust cranes' schedule (this entry: a
+  # learning rate from 1e-4, the settling curriculum 3x to half the run, 24M steps):
+  # -3.20, -2.99 and -3.24, every task settled; 16.2-17.0 min a seed, two side by side.
+  n_timesteps: 24000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   train_task: {time_limit: 20.0}
+  curriculum: {tolerance: 3.0, until: 0.5}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
-  learning_rate: lin_3.0e-4
+  learning_rate: lin_1.0e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
