@@ -8,18 +8,23 @@ CraneGym/Crane1D-v0:
   # with 0.99 -3.30, -4.88 and -3.63). State-dependent exploration (gSDE: the noise is a
   # random matrix, drawn anew every 8 steps, times the policy's last features): with white
   # noise (log_std_init -1.0) the seeds' worst tasks took 1.31x, 1.85x and 1.80x the
-  # time-optimal bound, with gSDE -2.78, -3.13 and -3.63 and 1.25x, 1.29x and 1.67x.
-  n_timesteps: 16000000
+  # time-optimal bound, with gSDE -2.78, -3.13 and -3.63 and 1.25x, 1.29x and 1.67x, in
+  # 16M steps from a learning rate of 3e-4. The robust cranes' schedule (this entry: a
+  # learning rate from 1e-4, the settling curriculum 3x to half the run, 32M steps):
+  # -2.64, -2.68 and -6.08, worst tasks 1.20x, 1.18x and (seed 2, whose best evaluation
+  # was at 8M) one task not settled; 19.2-20.2 min a seed, two side by side.
+  n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
   train_task: {time_limit: 20.0, distance_range: [0.5, 3.0]}
+  curriculum: {tolerance: 3.0, until: 0.5}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
-  learning_rate: lin_3.0e-4
+  learning_rate: lin_1.0e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
