@@ -87,6 +87,10 @@ CraneGym/HoistCrane-v0:
   # in 12M steps from a learning rate of 3e-4. The robust cranes' schedule (this entry: a
   # learning rate from 1e-4, the settling curriculum 3x to half the run, 24M steps):
   # -3.20, -2.99 and -3.24, every task settled; 16.2-17.0 min a seed, two side by side.
+  # With the position error, the trolley speed, the hoist speed and the rope-length error
+  # also seen magnified near zero (this entry: obs_zoom, tanh of each over 0.2 m, 0.2 m/s,
+  # 0.1 m/s and 0.1 m; agents/zoom.py) the hoist no longer creeps into its target length:
+  # -2.77, -2.47 and -2.58, every task settled (zv -2.33); 14.7-16.6 min a seed.
   n_timesteps: 24000000
   policy: MlpPolicy
   vec_env: core
@@ -105,6 +109,7 @@ CraneGym/HoistCrane-v0:
   use_sde: true
   sde_sample_freq: 8
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
+  obs_zoom: [[0, 0.2], [1, 0.2], [5, 0.1], [6, 0.1]]
   eval_freq: 2000000
   eval_options:
     - {distance: 1.8, initial_length: 2.0, target_length: 1.2}
