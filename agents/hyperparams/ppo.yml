@@ -84,13 +84,14 @@ CraneGym/HoistCrane-v0:
   # the nominal crane, 512 cranes over the env's own distances and rope lengths, 20 s
   # training episodes. With white noise (log_std_init -1.0, no gSDE) the three seeds got
   # -7.24, -5.53 and -5.29 on the benchmark; with gSDE -3.98, -6.03 and -3.80 (zv -2.33),
-  # in 12M steps from a learning rate of 3e-4. The robust cranes' schedule (this entry: a
-  # learning rate from 1e-4, the settling curriculum 3x to half the run, 24M steps):
-  # -3.20, -2.99 and -3.24, every task settled; 16.2-17.0 min a seed, two side by side.
-  # With the position error, the trolley speed, the hoist speed and the rope-length error
-  # also seen magnified near zero (this entry: obs_zoom, tanh of each over 0.2 m, 0.2 m/s,
-  # 0.1 m/s and 0.1 m; agents/zoom.py) the hoist no longer creeps into its target length:
-  # -2.77, -2.47 and -2.58, every task settled (zv -2.33); 14.7-16.6 min a seed.
+  # in 12M steps from a learning rate of 3e-4. The robust cranes' schedule (a learning
+  # rate from 1e-4, the settling curriculum 3x to half the run, 24M steps): -3.20, -2.99
+  # and -3.24, every task settled; 16.2-17.0 min a seed, two side by side. This entry adds
+  # to that schedule the position error, the trolley speed, the hoist speed and the
+  # rope-length error seen magnified near zero (obs_zoom: tanh of each over 0.2 m,
+  # 0.2 m/s, 0.1 m/s and 0.1 m; agents/zoom.py), and the hoist no longer creeps into its
+  # target length: -2.77, -2.47 and -2.58, every task settled (zv -2.33); 14.7-16.6 min a
+  # seed.
   n_timesteps: 24000000
   policy: MlpPolicy
   vec_env: core
