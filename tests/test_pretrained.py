@@ -10,6 +10,7 @@ import crane_gym
 from agents import load_pretrained
 from agents.config import resolve_config
 from agents.pretrained import available, metadata, recorded_tasks, score, seeds
+from agents.zoom import zoom
 
 PAIRS = available()
 #: Every shipped seed of every served agent.
@@ -58,7 +59,9 @@ def test_normalization_is_folded_in(env_id, algo):
         differs, done = False, False
         while not (differs or done):
             action, _ = policy.predict(obs, deterministic=True)
-            raw, _ = policy.model.predict(obs, deterministic=True)
+            # The model's own input is the observation with its zoom features, unnormalized.
+            seen = obs if policy.zoom is None else zoom(obs, policy.zoom)
+            raw, _ = policy.model.predict(seen, deterministic=True)
             differs = not np.allclose(raw, action)
             obs, _, terminated, truncated, _ = env.step(action)
             done = terminated or truncated

@@ -9,10 +9,14 @@ CraneGym/Crane1D-v0:
   # random matrix, drawn anew every 8 steps, times the policy's last features): with white
   # noise (log_std_init -1.0) the seeds' worst tasks took 1.31x, 1.85x and 1.80x the
   # time-optimal bound, with gSDE -2.78, -3.13 and -3.63 and 1.25x, 1.29x and 1.67x, in
-  # 16M steps from a learning rate of 3e-4. The robust cranes' schedule (this entry: a
+  # 16M steps from a learning rate of 3e-4. The robust cranes' schedule (a
   # learning rate from 1e-4, the settling curriculum 3x to half the run, 32M steps):
   # -2.64, -2.68 and -6.08, worst tasks 1.20x, 1.18x and (seed 2, whose best evaluation
-  # was at 8M) one task not settled; 19.2-20.2 min a seed, two side by side.
+  # was at 8M) one task not settled; 19.2-20.2 min a seed, two side by side. This entry
+  # adds to that schedule the position error and the trolley speed seen magnified near
+  # zero (obs_zoom: tanh of each over 0.2 m and 0.2 m/s; agents/zoom.py): -2.41, -2.39
+  # and -2.57, every task settled, worst tasks 1.25x, 1.09x and 1.19x; 19.0-21.1 min a
+  # seed.
   n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
@@ -32,6 +36,7 @@ CraneGym/Crane1D-v0:
   use_sde: true
   sde_sample_freq: 8
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
+  obs_zoom: [[0, 0.2], [1, 0.2]]
   eval_freq: 2000000
   eval_options:
     - {distance: 0.5}
