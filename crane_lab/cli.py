@@ -255,6 +255,25 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from crane_lab.range_sweep import BASELINES, DISTANCES, ROPE_LENGTHS, sweep
+
+    text = sweep(
+        out=args.out,
+        distances=DISTANCES if args.distances is None else args.distances,
+        rope_lengths=ROPE_LENGTHS if args.rope_lengths is None else args.rope_lengths,
+        baselines=BASELINES if args.baselines is None else args.baselines,
+        algos=[] if args.no_agents else args.algos,
+        progress=not args.no_progress,
+        executor=args.executor,
+        address=args.ray_address,
+    )
+    print(text)
+    if args.out:
+        print(f"table, results and heat maps written to {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     import crane_gym
 
@@ -347,6 +366,23 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _executor_arguments(bm, "the episodes", "; the results are the same")
     bm.set_defaults(func=_cmd_benchmark)
+    sw = sub.add_parser(
+        "sweep",
+        help="Crane1D: each policy's transport time / time-optimal bound over distances x rope lengths",
+    )
+    sw.add_argument("--out", default="sweep", help="folder for SWEEP.md, sweep.json and sweep.png")
+    sw.add_argument(
+        "--distances", type=float, nargs="+", help="transfer distances [m] (default: 0.5-2.5 m both ways)"
+    )
+    sw.add_argument("--rope-lengths", type=float, nargs="+", help="rope lengths [m] (default: 1.0-2.5 m)")
+    sw.add_argument(
+        "--baselines", nargs="*", help="classical controllers beside the agents (default: time_optimal zv)"
+    )
+    sw.add_argument("--algos", nargs="+", help="only the shipped agents of these algorithms (default: all)")
+    sw.add_argument("--no-agents", action="store_true", help="leave the shipped agents out")
+    sw.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _executor_arguments(sw, "the episodes", "; the results are the same")
+    sw.set_defaults(func=_cmd_sweep)
     return parser
 
 
