@@ -202,12 +202,19 @@ def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str,
 
 
 def score(policy: Any, env_id: str, env_kwargs: dict, options: list[dict], seed: int) -> list[dict]:
-    """Per-episode metrics of ``policy`` on the given task set (what the json records)."""
-    import crane_gym
+    """Per-episode metrics of ``policy`` on the given task set (what the json records); an
+    entry with crane ``params`` (:mod:`agents.eval_tasks`) scores the policy made for that
+    crane (``policy.for_env``, where it has one)."""
+    from agents.eval_tasks import evaluate_entries
+
+    def policy_for(env: gym.Env) -> Any:
+        return policy.for_env(env) if callable(getattr(policy, "for_env", None)) else policy
 
     env = gym.make(env_id, **env_kwargs)
-    result = crane_gym.evaluate(policy, env, n_episodes=len(options), seed=seed, options=options)
-    env.close()
+    try:
+        result = evaluate_entries(policy_for, env, env_kwargs, options, seed)
+    finally:
+        env.close()
     keys = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
     return [{k: ep[k] for k in keys} for ep in result.episodes]
 

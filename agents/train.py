@@ -31,7 +31,6 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecFrameStack, VecNormalize
 
-import crane_gym
 from agents.config import (
     ON_POLICY,
     TRAINER_KEYS,
@@ -44,6 +43,7 @@ from agents.config import (
 )
 from agents.core_vec_env import CoreVecEnv
 from agents.demonstrations import DemonstrationCallback, check_demonstrations
+from agents.eval_tasks import check_entries, evaluate_entries
 from agents.wrappers import ParameterPool, pool_combinations
 from agents.zoom import VecZoom, check_zoom
 from agents.zoom import zoom as zoom_features
@@ -174,7 +174,8 @@ class CraneEvalCallback(BaseCallback):
     eval_env : gymnasium.Env
         The evaluation env (raw observations).
     options : list of dict
-        Reset options, one per evaluation episode.
+        Reset options, one per evaluation episode, each with optional crane ``params``
+        (:mod:`agents.eval_tasks`; the env kwargs they merge over are ``config``'s).
     eval_freq : int
         Period [env steps, summed over the training envs].
     run_dir : Path
@@ -205,7 +206,7 @@ class CraneEvalCallback(BaseCallback):
         if not isinstance(eval_freq, int) or eval_freq < 1:
             raise ValueError(f"eval_freq must be an integer >= 1, got {eval_freq!r}")
         self.eval_env = eval_env
-        self.options = list(options)
+        self.options = check_entries(list(options))
         self.eval_freq = eval_freq
         self.run_dir = run_dir
         self.seed = seed
@@ -222,9 +223,13 @@ class CraneEvalCallback(BaseCallback):
 
     def evaluate_now(self) -> dict[str, float]:
         """Evaluate, log, and save the model if it is the best so far; returns the summary."""
-        policy = trained_agent(self.model, self._normalizer(), self.config, self.eval_env)
-        result = crane_gym.evaluate(
-            policy, self.eval_env, n_episodes=len(self.options), seed=self.seed, options=self.options
+        norm = self._normalizer()
+        result = evaluate_entries(
+            lambda env: trained_agent(self.model, norm, self.config, env),
+            self.eval_env,
+            self.config.get("env_kwargs", {}),
+            self.options,
+            self.seed,
         )
         summary = {k: float(result.summary[k]) for k in LOGGED_METRICS}
         summary["timesteps"] = int(self.num_timesteps)

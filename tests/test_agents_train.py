@@ -87,13 +87,16 @@ def test_train_cli_writes_model_config_and_logs(algo, tmp_path, capsys):
     assert {"eval/transport_time", "eval/residual_swing", "eval/success", "eval/return"} <= set(
         acc.Tags()["scalars"]
     )
-    # Normalization statistics saved where the config normalizes.
-    if load_hyperparams(algo)["CraneGym/Crane1D-v0"].get("normalize"):
+    # Normalization statistics saved where the config normalizes, over the observation and
+    # its zoom features (agents/zoom.py) where the config has them.
+    entry = load_hyperparams(algo)["CraneGym/Crane1D-v0"]
+    seen = 5 + len(entry.get("obs_zoom") or [])
+    if entry.get("normalize"):
         with (run / "vecnormalize.pkl").open("rb") as fh:
             norm = pickle.load(fh)
-        assert norm.obs_rms.mean.shape == (5,)
+        assert norm.obs_rms.mean.shape == (seen,)
     model = algo_class(algo).load(run / "model.zip", device="cpu")
-    action, _ = model.predict(np.zeros(5, dtype=np.float32), deterministic=True)
+    action, _ = model.predict(np.zeros(seen, dtype=np.float32), deterministic=True)
     assert action.shape == (1,)
 
 
