@@ -23,7 +23,8 @@ consumes itself:
     that training sees more starts); evaluation uses ``env_kwargs`` alone.
 ``eval_freq`` / ``eval_options``
     Period of the crane-metric evaluation [env steps] and its fixed task set (one reset
-    options dict per episode).
+    options dict per episode; an entry's ``params``, crane-parameter overrides, score that
+    episode on another crane: :mod:`agents.eval_tasks`).
 ``action_noise``
     Off-policy exploration noise: ``{"type": "normal" | "ornstein_uhlenbeck", "sigma": s}``.
 ``demonstrations``
