@@ -95,9 +95,9 @@ CraneGym/HoistCrane-v0:
   # to that schedule the position error, the trolley speed, the hoist speed and the
   # rope-length error seen magnified near zero (obs_zoom: tanh of each over 0.2 m,
   # 0.2 m/s, 0.1 m/s and 0.1 m; agents/zoom.py), and the hoist no longer creeps into its
-  # target length: -2.77, -2.47 and -2.58, every task settled (zv -2.33); 14.7-16.6 min a
-  # seed.
-  n_timesteps: 24000000
+  # target length: -2.77, -2.47 and -2.58 in 24M steps, every task settled (zv -2.33);
+  # 14.7-16.6 min a seed. With 32M steps (the curriculum to 16M): -2.54, -2.35 and -2.33.
+  n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
