@@ -8,7 +8,7 @@ The sweep runs every cell of ``distances x rope_lengths`` (the crane's rope set 
 benchmark builds its tasks, :func:`crane_lab.benchmark.run_episode`) and divides each
 settled episode's transport time by the cell's time-optimal bound
 (:func:`crane_lab.benchmark.time_optimal_bound`: the swing-free minimum-time transfer at the
-control period, eq. (5)-(8) of paper 000's planner).
+control period, the linear program of :mod:`baselines.time_optimal`).
 
 The default grid: distances of 0.5-2.5 m, the task's documented range, in both directions,
 at magnitudes none of the benchmark's distances but its ends; rope lengths 1.25-2.2 m, each
