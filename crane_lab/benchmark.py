@@ -146,6 +146,16 @@ def time_optimal_bound(env: gym.Env, task: Task) -> float | None:
     return float(value) if math.isfinite(float(value)) else None
 
 
+def task_bounds(env_id: str, env_kwargs: dict[str, Any], tasks: list[Task]) -> list[float | None]:
+    """The time-optimal bound of each task (:func:`time_optimal_bound`; None where unknown)."""
+    bounds = []
+    for task in tasks:
+        env = _make_env(env_id, env_kwargs, task)
+        bounds.append(time_optimal_bound(env, task))
+        env.close()
+    return bounds
+
+
 @dataclass
 class PolicyResult:
     """One policy's episodes over a task set (one per task, in order).
@@ -278,11 +288,7 @@ def run_env(
 
     tasks = task_set(env_id) if tasks is None else tasks
     env_kwargs = dict(env_kwargs or {})
-    bounds = []
-    for task in tasks:
-        env = _make_env(env_id, env_kwargs, task)
-        bounds.append(time_optimal_bound(env, task))
-        env.close()
+    bounds = task_bounds(env_id, env_kwargs, tasks)
     specs = policy_specs(env_id, agents, baselines_only, None if folder is None else Path(folder))
     calls = [(env_id, env_kwargs, task, spec) for spec in specs for task in tasks]
     outcomes = run_calls(

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_lab.benchmark import PolicySpec, Task, _make_env, policy_specs, run_episode, time_optimal_bound
+from crane_lab.benchmark import PolicySpec, Task, policy_specs, run_episode, task_bounds
 
 #: The crane of the sweep (the one with a time-optimal bound on every transfer).
 ENV_ID = "CraneGym/Crane1D-v0"
@@ -130,14 +130,10 @@ def run_sweep(
     if unknown:
         raise ValueError(f"unknown baseline {unknown[0]!r}; allowed: {', '.join(registry.REGISTRY)}")
     tasks = sweep_tasks(distances, rope_lengths)
-    bounds = []
-    for task in tasks:
-        env = _make_env(ENV_ID, {}, task)
-        value = time_optimal_bound(env, task)
-        env.close()
+    bounds = task_bounds(ENV_ID, {}, tasks)
+    for task, value in zip(tasks, bounds):
         if value is None:
             raise ValueError(f"no time-optimal bound for the sweep's task {task.name}")
-        bounds.append(value)
     shape = (len(rope_lengths), len(distances))
     specs = policy_specs(ENV_ID, None, algos is not None and not list(algos))
     if algos is not None:
@@ -145,12 +141,10 @@ def run_sweep(
         missing = [a for a in algos if a not in shipped]
         if missing:
             raise ValueError(f"no shipped {ENV_ID} agent of {missing[0]!r}; shipped: {', '.join(shipped)}")
-    specs = [
-        s
-        for s in specs
-        if ((s.name in names) if s.kind == "baseline" else (algos is None or s.source[2] in algos))
-    ]
-    specs.sort(key=lambda s: (s.kind == "baseline", names.index(s.name) if s.name in names else 0))
+    # The agents in the benchmark's order, then the baselines in the order asked for.
+    classical = {s.name: s for s in specs if s.kind == "baseline"}
+    agents = [s for s in specs if s.kind != "baseline" and (algos is None or s.source[2] in algos)]
+    specs = agents + [classical[name] for name in names]
     calls = [(ENV_ID, task, spec) for spec in specs for task in tasks]
     episodes = run_calls(_episode, calls, executor=executor, address=address, progress=progress, desc="sweep")
     results = []
