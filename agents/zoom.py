@@ -24,7 +24,8 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 def check_zoom(spec: Any) -> list[tuple[int, float]]:
     """``spec`` as ``[(index, scale), ...]``: a non-empty list of ``[index, scale]`` pairs,
-    distinct integer indices >= 0 and finite scales > 0 [the observation's unit]; ValueError
+    integer indices >= 0 and finite scales > 0 [the observation's unit], no pair listed twice
+    (one observation may be listed at several scales: a coarse and a fine view); ValueError
     naming the bad entry otherwise."""
     if not isinstance(spec, (list, tuple)) or not spec:
         raise ValueError(f"obs_zoom must be a non-empty list of [index, scale] pairs, got {spec!r}")
@@ -42,9 +43,10 @@ def check_zoom(spec: Any) -> list[tuple[int, float]]:
         ):
             raise ValueError(f"obs_zoom scale must be a finite number > 0, got {scale!r} in {entry!r}")
         out.append((index, float(scale)))
-    indices = [i for i, _ in out]
-    if len(set(indices)) != len(indices):
-        raise ValueError(f"obs_zoom lists an observation twice: indices {indices}")
+    seen = [entry for k, entry in enumerate(out) if entry in out[:k]]
+    if seen:
+        index, scale = seen[0]
+        raise ValueError(f"obs_zoom lists observation {index} at scale {scale} twice")
     return out
 
 

@@ -39,6 +39,15 @@ def test_zoom_magnifies_the_last_centimetres():
     assert out[1, 5] == pytest.approx(1.0, abs=1e-6) and out[0, 6] == 0.0
 
 
+def test_one_observation_at_two_scales_gives_a_coarse_and_a_fine_view():
+    # 2 cm from the target: the 0.2 m view reads about 0.1, the 0.02 m view tanh(1), in
+    # the order listed.
+    obs = np.array([0.02, 0.0, 0.0, 0.0, 1.6])
+    out = zoom(obs, check_zoom([[0, 0.2], [0, 0.02]]))
+    assert out.shape == (7,)
+    assert out[5] == pytest.approx(np.tanh(0.1)) and out[6] == pytest.approx(np.tanh(1.0))
+
+
 @pytest.mark.parametrize(
     ("spec", "match"),
     [
@@ -49,7 +58,7 @@ def test_zoom_magnifies_the_last_centimetres():
         ([[True, 0.05]], r"\[index >= 0, scale > 0\]"),
         ([[0, 0.0]], "scale must be a finite number > 0, got 0.0"),
         ([[0, float("nan")]], "scale must be a finite number > 0, got nan"),
-        ([[0, 0.05], [0, 0.1]], "lists an observation twice"),
+        ([[0, 0.05], [1, 0.1], [0, 0.05]], "lists observation 0 at scale 0.05 twice"),
     ],
 )
 def test_bad_zoom_is_named(spec, match):
