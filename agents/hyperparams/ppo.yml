@@ -12,12 +12,17 @@ CraneGym/Crane1D-v0:
   # 16M steps from a learning rate of 3e-4. The robust cranes' schedule (a
   # learning rate from 1e-4, the settling curriculum 3x to half the run, 32M steps):
   # -2.64, -2.68 and -6.08, worst tasks 1.20x, 1.18x and (seed 2, whose best evaluation
-  # was at 8M) one task not settled; 19.2-20.2 min a seed, two side by side. This entry
-  # adds to that schedule the position error and the trolley speed seen magnified near
-  # zero (obs_zoom: tanh of each over 0.2 m and 0.2 m/s; agents/zoom.py): -2.41, -2.39
-  # and -2.57, every task settled, worst tasks 1.25x, 1.09x and 1.19x; 19.0-21.1 min a
-  # seed.
-  n_timesteps: 32000000
+  # was at 8M) one task not settled; 19.2-20.2 min a seed, two side by side. With the
+  # position error and the trolley speed seen magnified near zero (obs_zoom: tanh of each
+  # over 0.2 m and 0.2 m/s; agents/zoom.py): -2.41, -2.39 and -2.57, every task settled,
+  # worst tasks 1.25x, 1.09x and 1.19x, and 41, 52 and 32 of the 108 cells of
+  # `crane-gym sweep` within 1.10x. With the rope angle and its rate magnified too (over
+  # 0.015 rad and 0.04 rad/s: the last residual swing, 0.5 deg being the tolerance, was
+  # what held the short moves on long ropes): -2.24, -2.42 and -2.33, every benchmark task
+  # within 1.09x on every seed, 70, 72 and 54 sweep cells. This entry gives that 48M
+  # steps (the curriculum to 24M): -2.24, -2.32 and -2.46, every benchmark task within
+  # 1.09x on every seed, 86, 69 and 56 sweep cells; 16.3-17.7 min a seed, two side by side.
+  n_timesteps: 48000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
@@ -36,7 +41,7 @@ CraneGym/Crane1D-v0:
   use_sde: true
   sde_sample_freq: 8
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
-  obs_zoom: [[0, 0.2], [1, 0.2]]
+  obs_zoom: [[0, 0.2], [1, 0.2], [2, 0.015], [3, 0.04]]
   eval_freq: 2000000
   eval_options:
     - {distance: 0.5}
@@ -56,7 +61,11 @@ CraneGym/Crane2D-v0:
   # gSDE from log_std_init -2.0 and 16M steps -4.70, -3.80 and -3.43, every task settled.
   # The robust cranes' schedule (this entry: a learning rate from 1e-4, the settling
   # curriculum 3x to half the run, 32M steps): -3.67, -3.98 and -2.78, every task settled,
-  # the best seed above zv's -2.859; 23.6-24.2 min a seed, two side by side.
+  # the best seed above zv's -2.859; 23.6-24.2 min a seed, two side by side. This entry
+  # adds to that the trolley's errors and the two swing angles seen magnified near zero
+  # (obs_zoom: tanh of the position errors and velocities over 0.2 m and 0.2 m/s, of the
+  # angles over 0.015 rad and of their rates over 0.04 rad/s; agents/zoom.py): -2.92,
+  # -2.91 and -2.64, every task settled; 11.3-13.0 min a seed, two side by side.
   n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
@@ -76,6 +85,7 @@ CraneGym/Crane2D-v0:
   use_sde: true
   sde_sample_freq: 8
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.0}
+  obs_zoom: [[0, 0.2], [1, 0.2], [2, 0.2], [3, 0.2], [4, 0.015], [5, 0.04], [6, 0.015], [7, 0.04]]
   eval_freq: 2000000
   eval_options:
     - {target: [1.8, 0.0]}
