@@ -107,7 +107,10 @@ CraneGym/HoistCrane-v0:
   # 0.2 m/s, 0.1 m/s and 0.1 m; agents/zoom.py), and the hoist no longer creeps into its
   # target length: -2.77, -2.47 and -2.58 in 24M steps, every task settled (zv -2.33);
   # 14.7-16.6 min a seed. With 32M steps (the curriculum to 16M): -2.54, -2.35 and -2.33.
-  n_timesteps: 32000000
+  # This entry gives it 48M steps (the curriculum to 24M): -2.52, -2.25 and -2.17, every
+  # task settled; 17.2-18.3 min a seed, two side by side. The rope angle zoomed too
+  # (as on Crane1D) did worse on two seeds.
+  n_timesteps: 48000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
