@@ -65,8 +65,10 @@ CraneGym/Crane2D-v0:
   # adds to that the trolley's errors and the two swing angles seen magnified near zero
   # (obs_zoom: tanh of the position errors and velocities over 0.2 m and 0.2 m/s, of the
   # angles over 0.015 rad and of their rates over 0.04 rad/s; agents/zoom.py): -2.92,
-  # -2.91 and -2.64, every task settled; 11.3-13.0 min a seed, two side by side.
-  n_timesteps: 32000000
+  # -2.91 and -2.64, every task settled; 11.3-13.0 min a seed, two side by side. This
+  # entry gives it 48M steps (the curriculum to 24M): -2.208, -2.815 and -2.604, every task
+  # settled; 16.8-17.4 min a seed, two side by side.
+  n_timesteps: 48000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
