@@ -42,11 +42,9 @@ def check_zoom(spec: Any) -> list[tuple[int, float]]:
             or scale <= 0
         ):
             raise ValueError(f"obs_zoom scale must be a finite number > 0, got {scale!r} in {entry!r}")
+        if (index, float(scale)) in out:
+            raise ValueError(f"obs_zoom lists observation {index} at scale {float(scale)} twice")
         out.append((index, float(scale)))
-    seen = [entry for k, entry in enumerate(out) if entry in out[:k]]
-    if seen:
-        index, scale = seen[0]
-        raise ValueError(f"obs_zoom lists observation {index} at scale {scale} twice")
     return out
 
 
