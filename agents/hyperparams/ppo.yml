@@ -61,13 +61,13 @@ CraneGym/Crane2D-v0:
   # gSDE from log_std_init -2.0 and 16M steps -4.70, -3.80 and -3.43, every task settled.
   # The robust cranes' schedule (this entry: a learning rate from 1e-4, the settling
   # curriculum 3x to half the run, 32M steps): -3.67, -3.98 and -2.78, every task settled,
-  # the best seed above zv's -2.859; 23.6-24.2 min a seed, two side by side. This entry
-  # adds to that the trolley's errors and the two swing angles seen magnified near zero
-  # (obs_zoom: tanh of the position errors and velocities over 0.2 m and 0.2 m/s, of the
-  # angles over 0.015 rad and of their rates over 0.04 rad/s; agents/zoom.py): -2.92,
-  # -2.91 and -2.64, every task settled; 11.3-13.0 min a seed, two side by side. This
-  # entry gives it 48M steps (the curriculum to 24M): -2.208, -2.815 and -2.604, every task
-  # settled; 16.8-17.4 min a seed, two side by side.
+  # the best seed above zv's -2.859; 23.6-24.2 min a seed, two side by side. With the
+  # trolley's errors and the two swing angles seen magnified near zero too (obs_zoom: tanh
+  # of the position errors and velocities over 0.2 m and 0.2 m/s, of the angles over
+  # 0.015 rad and of their rates over 0.04 rad/s; agents/zoom.py): -2.92, -2.91 and -2.64,
+  # every task settled; 11.3-13.0 min a seed, two side by side. This entry gives that 48M
+  # steps (the curriculum to 24M): -2.21, -2.82 and -2.60, every task settled, every seed
+  # above zv; 16.8-17.4 min a seed, two side by side.
   n_timesteps: 48000000
   policy: MlpPolicy
   vec_env: core
