@@ -38,6 +38,10 @@ consumes itself:
     Optional: ``[[index, scale], ...]``, the policy also sees ``tanh(o_index / scale)`` for
     each listed observation, a magnified view of the error near the target
     (:mod:`agents.zoom`).
+``mirror``
+    Optional, PPO only: the observation indices that change sign when the crane is
+    reflected (``[0, 1, 2, 3]`` on Crane1D); the policy is then exactly odd and its value
+    even under that reflection (:mod:`agents.mirror`).
 ``obs_estimator``
     Optional, ``true``: the policy sees the robust suite's delayed, noisy sensor through the
     Kalman filter and delay predictor every classical controller there gets
@@ -97,6 +101,7 @@ TRAINER_KEYS = (
     "residual",
     "frame_stack",
     "obs_zoom",
+    "mirror",
     "obs_estimator",
     "curriculum",
 )
@@ -221,6 +226,19 @@ def resolve_config(
         from agents.zoom import check_zoom
 
         check_zoom(config["obs_zoom"])
+    if "mirror" in config:
+        from agents.mirror import check_mirror
+
+        check_mirror(config["mirror"])
+        if algo != "ppo" or config.get("policy") != "MlpPolicy":
+            raise ValueError(f"mirror needs ppo with MlpPolicy, got {algo} with {config.get('policy')!r}")
+        clashes = [k for k in ("obs_estimator",) if config.get(k)]
+        if config.get("frame_stack", 1) > 1:
+            clashes.append("frame_stack")
+        if clashes:
+            raise ValueError(
+                f"mirror reflects the observation itself; it cannot be combined with {', '.join(clashes)}"
+            )
     if "curriculum" in config:
         from agents.curriculum import check_curriculum
 

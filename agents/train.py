@@ -318,6 +318,19 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
     return venv
 
 
+def mirror_policy(config: dict[str, Any], venv: VecEnv, policy_kwargs: dict[str, Any]) -> type:
+    """The config's ``mirror`` (:mod:`agents.mirror`, checked by
+    :func:`agents.config.resolve_config`): :class:`agents.mirror.MirrorPolicy`, with its
+    reflection of the training env's observation (and its ``obs_zoom`` features) added to
+    ``policy_kwargs``."""
+    from agents.mirror import MirrorPolicy, mirror_signs
+
+    zoom = check_zoom(config["obs_zoom"]) if config.get("obs_zoom") else []
+    raw = int(venv.observation_space.shape[0]) - len(zoom)
+    policy_kwargs["mirror_signs"] = mirror_signs(config["mirror"], raw, zoom)
+    return MirrorPolicy
+
+
 def train(
     algo: str,
     env_id: str,
@@ -383,8 +396,11 @@ def train(
     noise = _action_noise(config.get("action_noise"), venv.action_space.shape[0])
     if noise is not None:
         kwargs["action_noise"] = noise
+    policy: Any = config["policy"]
+    if config.get("mirror"):
+        policy = mirror_policy(config, venv, kwargs["policy_kwargs"])
     model = algo_class(algo)(
-        config["policy"],
+        policy,
         venv,
         seed=seed,
         device="cpu",
