@@ -14,17 +14,20 @@ or the diagonal Gaussian's) is not mirrored; only the policy's mean and the valu
 
 The config names the observation entries that change sign (``mirror: [0, 1, 2, 3]`` on
 Crane1D); every action entry changes sign with them. Entries that ``obs_zoom`` appends for
-a listed entry change sign too (``tanh`` is odd). The reflection acts on what the network
-sees, the normalized observation: exact there, and within ``2 |mean| / std`` of exact on
-the raw one, where ``mean`` is the running mean of a sign-changing entry, which is near zero
-because the tasks are drawn in both directions (``tests/test_mirror.py`` checks the crane's
-symmetry on the physics itself and the policy's on its outputs).
+a listed entry change sign too (``tanh`` is odd). The network sees the normalized
+observation, ``(o - mean) / std``, which commutes with the reflection only where the
+sign-changing entries' mean is zero: :class:`MirroredRunningMeanStd` keeps the running
+statistics of the observations and of their reflections together (a mean of exactly zero on
+those entries, their variance about zero), so the policy is odd on the raw observation too.
+``tests/test_mirror.py`` checks the crane's symmetry on the physics itself and the policy's
+on its outputs.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import torch as th
 from stable_baselines3.common.distributions import (
     DiagGaussianDistribution,
@@ -32,6 +35,8 @@ from stable_baselines3.common.distributions import (
     StateDependentNoiseDistribution,
 )
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 
 def check_mirror(spec: Any) -> list[int]:
@@ -148,3 +153,40 @@ class MirrorPolicy(ActorCriticPolicy):
     def predict_values(self, obs: th.Tensor) -> th.Tensor:
         _, _, latent_vf, latent_vf_m = self._latents(obs)
         return self._mirrored_value(latent_vf, latent_vf_m)
+
+
+class MirroredRunningMeanStd(RunningMeanStd):
+    """SB3's running mean and variance, of each batch together with its reflection: the
+    entries whose ``signs`` are -1 keep a mean of exactly zero and the variance about zero
+    (their mean square), the others their own statistics.
+
+    Parameters
+    ----------
+    signs : list of float
+        One sign (+1 or -1) per observation entry (:func:`mirror_signs`).
+    """
+
+    def __init__(self, signs: list[float], epsilon: float = 1e-4) -> None:
+        super().__init__(epsilon=epsilon, shape=(len(signs),))
+        self.flipped = np.asarray(signs) < 0
+
+    def update(self, arr: np.ndarray) -> None:
+        batch = np.asarray(arr, dtype=np.float64)
+        mean = batch.mean(axis=0)
+        var = batch.var(axis=0)
+        var[self.flipped] = np.mean(np.square(batch[:, self.flipped]), axis=0)
+        mean[self.flipped] = 0.0
+        self.update_from_moments(mean, var, batch.shape[0])
+
+
+def mirror_normalizer(venv: VecEnv, signs: list[float]) -> None:
+    """Give ``venv``'s observation normalization (if it has one, fresh) the statistics of
+    :class:`MirroredRunningMeanStd`."""
+    while not isinstance(venv, VecNormalize) and hasattr(venv, "venv"):
+        venv = venv.venv
+    if isinstance(venv, VecNormalize) and venv.norm_obs:
+        if venv.obs_rms.count > 1:
+            raise ValueError(
+                "mirror_normalizer replaces a fresh normalizer's statistics, not ones already gathered"
+            )
+        venv.obs_rms = MirroredRunningMeanStd(signs)

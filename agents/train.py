@@ -322,12 +322,15 @@ def mirror_policy(config: dict[str, Any], venv: VecEnv, policy_kwargs: dict[str,
     """The config's ``mirror`` (:mod:`agents.mirror`, checked by
     :func:`agents.config.resolve_config`): :class:`agents.mirror.MirrorPolicy`, with its
     reflection of the training env's observation (and its ``obs_zoom`` features) added to
-    ``policy_kwargs``."""
-    from agents.mirror import MirrorPolicy, mirror_signs
+    ``policy_kwargs`` and its normalization's statistics kept symmetric
+    (:func:`agents.mirror.mirror_normalizer`)."""
+    from agents.mirror import MirrorPolicy, mirror_normalizer, mirror_signs
 
     zoom = check_zoom(config["obs_zoom"]) if config.get("obs_zoom") else []
     raw = int(venv.observation_space.shape[0]) - len(zoom)
-    policy_kwargs["mirror_signs"] = mirror_signs(config["mirror"], raw, zoom)
+    signs = mirror_signs(config["mirror"], raw, zoom)
+    mirror_normalizer(venv, signs)
+    policy_kwargs["mirror_signs"] = signs
     return MirrorPolicy
 
 

@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 import torch as th
 from stable_baselines3 import PPO
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+from stable_baselines3.common.vec_env import VecNormalize
 
 import crane_gym  # noqa: F401
 from agents.config import resolve_config
 from agents.core_vec_env import CoreVecEnv
-from agents.mirror import MirrorPolicy, check_mirror, mirror_signs
+from agents.mirror import MirroredRunningMeanStd, MirrorPolicy, check_mirror, mirror_normalizer, mirror_signs
 from agents.pretrained import load_run
 from agents.train import train
 from agents.zoom import VecZoom
@@ -122,9 +124,28 @@ def test_a_mirror_config_trains_evaluates_and_loads(tmp_path):
     obs_m, _ = env.reset(seed=0, options={"distance": -0.5})
     a, _ = agent.predict(obs, deterministic=True)
     a_m, _ = agent.predict(obs_m, deterministic=True)
-    # through the running normalization: odd within 2 |mean| / std of the signed entries
-    assert a_m == pytest.approx(-a, abs=0.05)
+    # odd on the raw observation: the normalization's statistics are the reflection's too
+    np.testing.assert_allclose(a_m, -a, atol=1e-6)
     assert abs(float(a[0])) > 1e-3
+    rms = agent.normalizer.obs_rms
+    assert isinstance(rms, MirroredRunningMeanStd) and rms.count > 512
+    assert np.all(rms.mean[[0, 1, 2, 3, 5, 6]] == 0.0) and rms.mean[4] > 1.0
+
+
+def test_mirrored_statistics_are_those_of_the_batches_and_their_reflections():
+    rng = np.random.default_rng(1)
+    signs = [-1.0, 1.0, -1.0]
+    batches = [rng.normal(loc=(0.3, 2.0, -0.1), scale=(1.0, 0.5, 0.2), size=(50, 3)) for _ in range(4)]
+    mirrored, reference = MirroredRunningMeanStd(signs), RunningMeanStd(shape=(3,))
+    for batch in batches:
+        mirrored.update(batch)
+        reference.update(np.concatenate([batch, batch * signs]))
+    # equal but for the prior's weight (SB3's epsilon of 1e-4 counts, against 200 and 400)
+    np.testing.assert_allclose(mirrored.mean, reference.mean, rtol=1e-5, atol=1e-12)
+    np.testing.assert_allclose(mirrored.var, reference.var, rtol=1e-5)
+    assert mirrored.mean[0] == 0.0 and mirrored.mean[2] == 0.0
+    # the count is of the observations seen, not of the reflections added
+    assert mirrored.count == pytest.approx(200, abs=1e-3)
 
 
 @pytest.mark.parametrize(
@@ -158,3 +179,14 @@ def test_config_checks_its_mirror():
         resolve_config("sac", ENV, hyperparams={"mirror": MIRROR})
     with pytest.raises(ValueError, match="cannot be combined with frame_stack"):
         resolve_config("ppo", ENV, hyperparams={"mirror": MIRROR, "frame_stack": 4})
+
+
+def test_only_a_fresh_normalizer_is_mirrored():
+    venv = VecNormalize(CoreVecEnv(ENV, 2, {}))
+    mirror_normalizer(venv, [-1.0, -1.0, -1.0, -1.0, 1.0])
+    assert isinstance(venv.obs_rms, MirroredRunningMeanStd)
+    used = VecNormalize(CoreVecEnv(ENV, 2, {}))
+    used.reset()
+    used.step(np.zeros((2, 1), dtype=np.float32))
+    with pytest.raises(ValueError, match="replaces a fresh normalizer's statistics"):
+        mirror_normalizer(used, [-1.0, -1.0, -1.0, -1.0, 1.0])
