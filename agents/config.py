@@ -39,9 +39,9 @@ consumes itself:
     each listed observation, a magnified view of the error near the target
     (:mod:`agents.zoom`).
 ``mirror``
-    Optional, PPO only: the observation indices that change sign when the crane is
-    reflected (``[0, 1, 2, 3]`` on Crane1D); the policy is then exactly odd and its value
-    even under that reflection (:mod:`agents.mirror`).
+    Optional, PPO only: the crane's reflections, each the observation and action entries
+    whose sign it changes (``[{obs: [0, 1, 2, 3], action: [0]}]`` on Crane1D); the policy
+    is then exactly symmetric under them and its value invariant (:mod:`agents.mirror`).
 ``obs_estimator``
     Optional, ``true``: the policy sees the robust suite's delayed, noisy sensor through the
     Kalman filter and delay predictor every classical controller there gets

@@ -7,24 +7,28 @@ command drives the crane. The time-optimal policy is therefore odd, ``pi(M s) = 
 and its value even, ``V(M s) = V(s)``. A plain network learns the two directions apart,
 from separate samples, and what it learns for a -1.4 m move can differ from what it learns
 for +1.4 m. :class:`MirrorPolicy` builds the symmetry in instead (the symmetrization of
-equivariant RL: the group average of an unconstrained network): the action's mean is
-``(a(s) - a(M s)) / 2`` and the value ``(v(s) + v(M s)) / 2`` with ``a`` and ``v`` SB3's own
-actor and critic, so every sample trains both directions. The exploration noise (gSDE's
-or the diagonal Gaussian's) is not mirrored; only the policy's mean and the value are.
+equivariant RL: the average of an unconstrained network over the symmetry group): for one
+reflection the action's mean is ``(a(s) + A a(M s)) / 2`` and the value
+``(v(s) + v(M s)) / 2``, with ``a`` and ``v`` SB3's own actor and critic and ``A`` the
+reflection of the action, so every sample trains both directions. Several reflections that
+commute (a crane's two rails, say) give the average over all their combinations. The
+exploration noise (gSDE's or the diagonal Gaussian's) is not mirrored; only the policy's
+mean and the value are.
 
-The config names the observation entries that change sign (``mirror: [0, 1, 2, 3]`` on
-Crane1D); every action entry changes sign with them. Entries that ``obs_zoom`` appends for
-a listed entry change sign too (``tanh`` is odd). The network sees the normalized
-observation, ``(o - mean) / std``, which commutes with the reflection only where the
-sign-changing entries' mean is zero: :class:`MirroredRunningMeanStd` keeps the running
-statistics of the observations and of their reflections together (a mean of exactly zero on
-those entries, their variance about zero), so the policy is odd on the raw observation too.
-``tests/test_mirror.py`` checks the crane's symmetry on the physics itself and the policy's
-on its outputs.
+The config lists the reflections, each with the observation and action entries that change
+sign under it (``mirror: [{obs: [0, 1, 2, 3], action: [0]}]`` on Crane1D). Entries that
+``obs_zoom`` appends for a listed observation change sign too (``tanh`` is odd). The
+network sees the normalized observation, ``(o - mean) / std``, which commutes with a
+reflection only where the sign-changing entries' mean is zero:
+:class:`MirroredRunningMeanStd` keeps the running statistics of the observations and of
+their reflections together (a mean of exactly zero on those entries, their variance about
+zero), so the policy is symmetric on the raw observation too. ``tests/test_mirror.py``
+checks each crane's symmetry on its physics and the policy's on its outputs.
 """
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import numpy as np
@@ -38,137 +42,184 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
+#: The most reflections one config may list (the policy evaluates 2**n copies of its input).
+MAX_REFLECTIONS = 3
 
-def check_mirror(spec: Any) -> list[int]:
-    """``spec`` as a sorted list of observation indices: a non-empty list of distinct
-    integers >= 0; ValueError naming the bad entry otherwise."""
-    if not isinstance(spec, (list, tuple)) or not spec:
-        raise ValueError(f"mirror must be a non-empty list of observation indices, got {spec!r}")
-    for index in spec:
+
+def _indices(value: Any, what: str, entry: Any) -> list[int]:
+    if not isinstance(value, (list, tuple)):
+        raise ValueError(f"mirror {what} must be a list of indices, got {value!r} in {entry!r}")
+    for index in value:
         if isinstance(index, bool) or not isinstance(index, int) or index < 0:
-            raise ValueError(f"mirror indices are integers >= 0, got {index!r} in {spec!r}")
-    if len(set(spec)) != len(spec):
-        raise ValueError(f"mirror lists an observation twice: {spec!r}")
-    return sorted(spec)
+            raise ValueError(f"mirror {what} indices are integers >= 0, got {index!r} in {entry!r}")
+    if len(set(value)) != len(value):
+        raise ValueError(f"mirror {what} lists an index twice: {entry!r}")
+    return sorted(value)
 
 
-def mirror_signs(spec: Any, obs_dim: int, zoom: list[tuple[int, float]] | None = None) -> list[float]:
-    """The reflection of the policy's input as one sign per entry: -1 on the listed
-    observations and on the ``obs_zoom`` features of listed ones (appended after the
+def check_mirror(spec: Any) -> list[tuple[list[int], list[int]]]:
+    """``spec`` as ``[(obs_indices, action_indices), ...]``: a non-empty list of at most
+    :data:`MAX_REFLECTIONS` dicts ``{obs: [...], action: [...]}`` of distinct integers >= 0,
+    each reflection changing the sign of some observation; ValueError naming the bad entry
+    otherwise."""
+    if not isinstance(spec, (list, tuple)) or not spec:
+        raise ValueError(
+            f"mirror must be a non-empty list of {{obs: [...], action: [...]}} reflections, got {spec!r}"
+        )
+    if len(spec) > MAX_REFLECTIONS:
+        raise ValueError(f"mirror lists {len(spec)} reflections; at most {MAX_REFLECTIONS} are allowed")
+    out = []
+    for entry in spec:
+        if not isinstance(entry, dict) or set(entry) != {"obs", "action"}:
+            raise ValueError(f"mirror reflections are {{obs: [...], action: [...]}}, got {entry!r}")
+        obs = _indices(entry["obs"], "obs", entry)
+        if not obs:
+            raise ValueError(f"a mirror reflection changes the sign of some observation, got {entry!r}")
+        out.append((obs, _indices(entry["action"], "action", entry)))
+    if len({(tuple(o), tuple(a)) for o, a in out}) != len(out):
+        raise ValueError(f"mirror lists a reflection twice: {spec!r}")
+    return out
+
+
+def mirror_signs(
+    spec: Any, obs_dim: int, action_dim: int, zoom: list[tuple[int, float]] | None = None
+) -> list[list[list[float]]]:
+    """Each reflection as ``[obs_signs, action_signs]``, one sign per entry: -1 on the listed
+    entries and on the ``obs_zoom`` features of listed observations (appended after the
     ``obs_dim`` raw entries, in the zoom's order), +1 elsewhere.
 
     Raises
     ------
     ValueError
-        For a bad ``spec`` or an index past the observation's ``obs_dim`` entries.
+        For a bad ``spec`` or an index past the observation's or the action's entries.
     """
-    indices = check_mirror(spec)
-    bad = [i for i in indices if i >= obs_dim]
-    if bad:
-        raise ValueError(
-            f"mirror index {bad[0]} is past the observation's {obs_dim} entries (0-{obs_dim - 1})"
-        )
-    signs = [-1.0 if i in indices else 1.0 for i in range(obs_dim)]
-    signs += [-1.0 if i in indices else 1.0 for i, _ in zoom or []]
-    return signs
+    out = []
+    for obs, action in check_mirror(spec):
+        for what, indices, n in (("obs", obs, obs_dim), ("action", action, action_dim)):
+            bad = [i for i in indices if i >= n]
+            if bad:
+                raise ValueError(f"mirror {what} index {bad[0]} is past the {what}'s {n} entries (0-{n - 1})")
+        obs_signs = [-1.0 if i in obs else 1.0 for i in range(obs_dim)]
+        obs_signs += [-1.0 if i in obs else 1.0 for i, _ in zoom or []]
+        out.append([obs_signs, [-1.0 if i in action else 1.0 for i in range(action_dim)]])
+    return out
+
+
+def group(reflections: list[list[list[float]]]) -> tuple[np.ndarray, np.ndarray]:
+    """The observation and action signs of every combination of the reflections (the
+    identity first): arrays of ``2**k`` rows."""
+    obs = [np.asarray(o, dtype=np.float64) for o, _ in reflections]
+    act = [np.asarray(a, dtype=np.float64) for _, a in reflections]
+    rows_obs, rows_act = [], []
+    for chosen in itertools.product((False, True), repeat=len(reflections)):
+        o, a = np.ones_like(obs[0]), np.ones_like(act[0])
+        for pick, so, sa in zip(chosen, obs, act):
+            if pick:
+                o, a = o * so, a * sa
+        rows_obs.append(o)
+        rows_act.append(a)
+    return np.array(rows_obs), np.array(rows_act)
 
 
 class MirrorPolicy(ActorCriticPolicy):
-    """SB3's actor-critic MLP policy, symmetrized over one reflection of its input.
+    """SB3's actor-critic MLP policy, averaged over the group of its input's reflections.
 
     Parameters
     ----------
     *args, **kwargs
         :class:`~stable_baselines3.common.policies.ActorCriticPolicy`'s.
-    mirror_signs : list of float
-        One sign (+1 or -1) per input entry: the reflection ``M`` (:func:`mirror_signs`).
-        Every action entry changes sign under it.
+    mirror_signs : list
+        The reflections, each ``[obs_signs, action_signs]`` of +1 and -1, one per input and
+        one per action entry (:func:`mirror_signs`).
     """
 
-    def __init__(self, *args: Any, mirror_signs: list[float], **kwargs: Any) -> None:
+    def __init__(self, *args: Any, mirror_signs: list[list[list[float]]], **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        n = int(self.observation_space.shape[0])
-        if len(mirror_signs) != n or any(s not in (-1.0, 1.0) for s in mirror_signs):
+        n, m = int(self.observation_space.shape[0]), int(self.action_space.shape[0])
+        ok = isinstance(mirror_signs, list) and 0 < len(mirror_signs) <= MAX_REFLECTIONS
+        for reflection in mirror_signs if ok else []:
+            ok = ok and len(reflection) == 2 and len(reflection[0]) == n and len(reflection[1]) == m
+            ok = ok and all(s in (-1.0, 1.0) for s in [*reflection[0], *reflection[1]])
+        if not ok:
             raise ValueError(
-                f"mirror_signs must be {n} entries of +1 or -1 (one per input), got {mirror_signs!r}"
+                f"mirror_signs must be 1-{MAX_REFLECTIONS} reflections [obs_signs, action_signs] of "
+                f"+1 or -1, {n} and {m} of them, got {mirror_signs!r}"
             )
         if not isinstance(self.action_dist, (DiagGaussianDistribution, StateDependentNoiseDistribution)):
             raise ValueError(
                 f"MirrorPolicy needs a continuous (Box) action, got {type(self.action_dist).__name__}"
             )
-        self.mirror_signs = [float(s) for s in mirror_signs]
-        self.register_buffer("_signs", th.tensor(self.mirror_signs, dtype=th.float32))
+        self.mirror_signs = [[[float(s) for s in part] for part in r] for r in mirror_signs]
+        obs, act = group(self.mirror_signs)
+        self.register_buffer("_obs_signs", th.tensor(obs, dtype=th.float32))
+        self.register_buffer("_action_signs", th.tensor(act, dtype=th.float32))
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
         data["mirror_signs"] = self.mirror_signs
         return data
 
-    def _latents(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
-        """The actor's and critic's latents of ``obs`` and of its reflection, in one batch."""
-        n = obs.shape[0]
-        both = th.cat([obs, obs * self._signs], dim=0)
-        features = self.extract_features(both)
+    def _latents(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """The actor's and critic's latents of ``obs`` under every group element, shaped
+        ``(elements, batch, features)``, in one pass."""
+        g, n = self._obs_signs.shape[0], obs.shape[0]
+        every = (obs.unsqueeze(0) * self._obs_signs.unsqueeze(1)).reshape(g * n, -1)
+        features = self.extract_features(every)
         if self.share_features_extractor:
             latent_pi, latent_vf = self.mlp_extractor(features)
         else:
             pi_features, vf_features = features
             latent_pi = self.mlp_extractor.forward_actor(pi_features)
             latent_vf = self.mlp_extractor.forward_critic(vf_features)
-        return latent_pi[:n], latent_pi[n:], latent_vf[:n], latent_vf[n:]
+        return latent_pi.reshape(g, n, -1), latent_vf.reshape(g, n, -1)
 
-    def _mirrored_distribution(self, latent_pi: th.Tensor, latent_pi_mirrored: th.Tensor) -> Distribution:
-        """The action distribution whose mean is the odd part of the actor's output."""
-        mean = 0.5 * (self.action_net(latent_pi) - self.action_net(latent_pi_mirrored))
+    def _distribution(self, latent_pi: th.Tensor) -> Distribution:
+        """The action distribution whose mean is the actor's output averaged over the group
+        (each element's action reflected back); the noise is the identity's."""
+        mean = (self.action_net(latent_pi) * self._action_signs.unsqueeze(1)).mean(dim=0)
         if isinstance(self.action_dist, StateDependentNoiseDistribution):
-            return self.action_dist.proba_distribution(mean, self.log_std, latent_pi)
+            return self.action_dist.proba_distribution(mean, self.log_std, latent_pi[0])
         return self.action_dist.proba_distribution(mean, self.log_std)
 
-    def _mirrored_value(self, latent_vf: th.Tensor, latent_vf_mirrored: th.Tensor) -> th.Tensor:
-        return 0.5 * (self.value_net(latent_vf) + self.value_net(latent_vf_mirrored))
+    def _value(self, latent_vf: th.Tensor) -> th.Tensor:
+        return self.value_net(latent_vf).mean(dim=0)
 
     def forward(self, obs: th.Tensor, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
-        latent_pi, latent_pi_m, latent_vf, latent_vf_m = self._latents(obs)
-        distribution = self._mirrored_distribution(latent_pi, latent_pi_m)
+        latent_pi, latent_vf = self._latents(obs)
+        distribution = self._distribution(latent_pi)
         actions = distribution.get_actions(deterministic=deterministic)
         log_prob = distribution.log_prob(actions)
         actions = actions.reshape((-1, *self.action_space.shape))
-        return actions, self._mirrored_value(latent_vf, latent_vf_m), log_prob
+        return actions, self._value(latent_vf), log_prob
 
     def evaluate_actions(
         self, obs: th.Tensor, actions: th.Tensor
     ) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
-        latent_pi, latent_pi_m, latent_vf, latent_vf_m = self._latents(obs)
-        distribution = self._mirrored_distribution(latent_pi, latent_pi_m)
-        return (
-            self._mirrored_value(latent_vf, latent_vf_m),
-            distribution.log_prob(actions),
-            distribution.entropy(),
-        )
+        latent_pi, latent_vf = self._latents(obs)
+        distribution = self._distribution(latent_pi)
+        return self._value(latent_vf), distribution.log_prob(actions), distribution.entropy()
 
     def get_distribution(self, obs: th.Tensor) -> Distribution:
-        latent_pi, latent_pi_m, _, _ = self._latents(obs)
-        return self._mirrored_distribution(latent_pi, latent_pi_m)
+        return self._distribution(self._latents(obs)[0])
 
     def predict_values(self, obs: th.Tensor) -> th.Tensor:
-        _, _, latent_vf, latent_vf_m = self._latents(obs)
-        return self._mirrored_value(latent_vf, latent_vf_m)
+        return self._value(self._latents(obs)[1])
 
 
 class MirroredRunningMeanStd(RunningMeanStd):
-    """SB3's running mean and variance, of each batch together with its reflection: the
-    entries whose ``signs`` are -1 keep a mean of exactly zero and the variance about zero
-    (their mean square), the others their own statistics.
+    """SB3's running mean and variance, of each batch together with its reflections: the
+    entries whose sign some reflection changes keep a mean of exactly zero and the variance
+    about zero (their mean square), the others their own statistics.
 
     Parameters
     ----------
-    signs : list of float
-        One sign (+1 or -1) per observation entry (:func:`mirror_signs`).
+    flipped : list of bool
+        One per observation entry: whether some reflection changes its sign.
     """
 
-    def __init__(self, signs: list[float], epsilon: float = 1e-4) -> None:
-        super().__init__(epsilon=epsilon, shape=(len(signs),))
-        self.flipped = np.asarray(signs) < 0
+    def __init__(self, flipped: list[bool], epsilon: float = 1e-4) -> None:
+        super().__init__(epsilon=epsilon, shape=(len(flipped),))
+        self.flipped = np.asarray(flipped, dtype=bool)
 
     def update(self, arr: np.ndarray) -> None:
         batch = np.asarray(arr, dtype=np.float64)
@@ -179,9 +230,9 @@ class MirroredRunningMeanStd(RunningMeanStd):
         self.update_from_moments(mean, var, batch.shape[0])
 
 
-def mirror_normalizer(venv: VecEnv, signs: list[float]) -> None:
-    """Give ``venv``'s observation normalization (if it has one, fresh) the statistics of
-    :class:`MirroredRunningMeanStd`."""
+def mirror_normalizer(venv: VecEnv, reflections: list[list[list[float]]]) -> None:
+    """Give ``venv``'s observation normalization (if it has one; a fresh one) the statistics
+    of :class:`MirroredRunningMeanStd` for these reflections (:func:`mirror_signs`)."""
     while not isinstance(venv, VecNormalize) and hasattr(venv, "venv"):
         venv = venv.venv
     if isinstance(venv, VecNormalize) and venv.norm_obs:
@@ -189,4 +240,5 @@ def mirror_normalizer(venv: VecEnv, signs: list[float]) -> None:
             raise ValueError(
                 "mirror_normalizer replaces a fresh normalizer's statistics, not ones already gathered"
             )
-        venv.obs_rms = MirroredRunningMeanStd(signs)
+        obs, _ = group(reflections)
+        venv.obs_rms = MirroredRunningMeanStd(list((obs < 0).any(axis=0)))

@@ -328,7 +328,7 @@ def mirror_policy(config: dict[str, Any], venv: VecEnv, policy_kwargs: dict[str,
 
     zoom = check_zoom(config["obs_zoom"]) if config.get("obs_zoom") else []
     raw = int(venv.observation_space.shape[0]) - len(zoom)
-    signs = mirror_signs(config["mirror"], raw, zoom)
+    signs = mirror_signs(config["mirror"], raw, int(venv.action_space.shape[0]), zoom)
     mirror_normalizer(venv, signs)
     policy_kwargs["mirror_signs"] = signs
     return MirrorPolicy

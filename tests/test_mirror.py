@@ -14,47 +14,82 @@ from stable_baselines3.common.vec_env import VecNormalize
 import crane_gym  # noqa: F401
 from agents.config import resolve_config
 from agents.core_vec_env import CoreVecEnv
-from agents.mirror import MirroredRunningMeanStd, MirrorPolicy, check_mirror, mirror_normalizer, mirror_signs
+from agents.mirror import (
+    MirroredRunningMeanStd,
+    MirrorPolicy,
+    check_mirror,
+    group,
+    mirror_normalizer,
+    mirror_signs,
+)
 from agents.pretrained import load_run
 from agents.train import train
 from agents.zoom import VecZoom
 
 ENV = "CraneGym/Crane1D-v0"
-MIRROR = [0, 1, 2, 3]  # x - x_t, x', theta, theta'; the rope length keeps its sign
 
 
-@pytest.mark.parametrize("rope", [1.0, 1.628, 2.5])
-def test_the_reflected_crane_under_the_reflected_command_is_the_crane_reflected(rope):
-    """What ``mirror: [0, 1, 2, 3]`` asserts about Crane1D, checked on the physics: start
+C1D = [{"obs": [0, 1, 2, 3], "action": [0]}]  # x - x_t, x', theta, theta'; not the rope length
+SWING = {"distance": 1.3, "initial_swing": 0.05, "initial_swing_rate": -0.02}
+SWING_2D = {"target": (1.2, 0.7), "initial_swing": (0.05, 0.03), "initial_swing_rate": (-0.02, 0.01)}
+
+
+CASES = [
+    ("CraneGym/Crane1D-v0", {"params": {"rope_length": 1.0}}, SWING, (-1,), C1D[0]),
+    ("CraneGym/Crane1D-v0", {}, SWING, (-1,), C1D[0]),
+    ("CraneGym/Crane1D-v0", {"params": {"rope_length": 2.5}}, SWING, (-1,), C1D[0]),
+    (
+        "CraneGym/HoistCrane-v0",
+        {},
+        {**SWING, "initial_length": 1.2, "target_length": 2.0},
+        (-1,),
+        {"obs": [0, 1, 2, 3], "action": [0]},
+    ),
+    # the rail x reflected: alpha is the swing in x; the rail y: beta the swing in y
+    ("CraneGym/Crane2D-v0", {}, SWING_2D, (-1, 1), {"obs": [0, 2, 4, 5], "action": [0]}),
+    ("CraneGym/Crane2D-v0", {}, SWING_2D, (1, -1), {"obs": [1, 3, 6, 7], "action": [1]}),
+]
+
+
+@pytest.mark.parametrize(("env_id", "kwargs", "start", "flip", "reflection"), CASES)
+def test_the_reflected_crane_under_the_reflected_command_is_the_crane_reflected(
+    env_id, kwargs, start, flip, reflection
+):
+    """What a ``mirror`` reflection asserts about a crane, checked on its physics: start
     the crane reflected (the other direction, the opposite swing) and drive it with the
-    negated commands, and every step's observation is the original's with entries 0-3
-    negated, its reward and its end the same."""
-    env, env_m = (gym.make(ENV, params={"rope_length": rope}) for _ in range(2))
-    rng = np.random.default_rng(3)
-    actions = rng.uniform(-1, 1, size=(120, 1)).astype(np.float32)
-    start = {"distance": 1.3, "initial_swing": 0.05, "initial_swing_rate": -0.02}
-    reflected = {k: -v for k, v in start.items()}
-    sign = np.array([-1, -1, -1, -1, 1], dtype=np.float32)
+    reflected commands, and every step's observation is the original's reflected, its
+    reward and its end the same."""
+    env, env_m = (gym.make(env_id, **kwargs) for _ in range(2))
+    n, m = env.observation_space.shape[0], env.action_space.shape[0]
+    [[obs_signs, act_signs]] = mirror_signs([reflection], n, m)
+    obs_signs, act_signs = np.array(obs_signs, np.float32), np.array(act_signs, np.float32)
+    reflected = dict(start)
+    for key in ("distance", "target", "initial_swing", "initial_swing_rate"):
+        if key in start:
+            value = start[key]
+            reflected[key] = tuple(f * v for f, v in zip(flip, value)) if isinstance(value, tuple) else -value
+    actions = np.random.default_rng(3).uniform(-1, 1, size=(120, m)).astype(np.float32)
     obs, _ = env.reset(seed=0, options=start)
     obs_m, _ = env_m.reset(seed=0, options=reflected)
-    np.testing.assert_allclose(obs_m, sign * obs, atol=1e-7)
+    first = obs
+    np.testing.assert_allclose(obs_m, obs_signs * obs, atol=1e-7)
     for a in actions:
         obs, reward, term, trunc, _ = env.step(a)
-        obs_m, reward_m, term_m, trunc_m, _ = env_m.step(-a)
-        np.testing.assert_allclose(obs_m, sign * obs, rtol=1e-6, atol=1e-7)
+        obs_m, reward_m, term_m, trunc_m, _ = env_m.step(act_signs * a)
+        np.testing.assert_allclose(obs_m, obs_signs * obs, rtol=1e-6, atol=1e-7)
         assert reward_m == pytest.approx(reward, rel=1e-9, abs=1e-12)
         assert (term_m, trunc_m) == (term, trunc)
         if term or trunc:
             break
-    # it moved, swung and went both ways: not a check passed by a crane at rest
-    assert abs(obs[0] + 1.3) > 0.05
+    # it moved and swung: not a check passed by a crane at rest
+    assert np.abs(obs[:2] - first[:2]).max() > 0.05
 
 
 def _model(use_sde: bool, zoom: list | None = None) -> PPO:
     venv = CoreVecEnv(ENV, 4, {})
     spec = [(0, 0.2), (4, 0.5)] if zoom is None else zoom
     venv = VecZoom(venv, [list(z) for z in spec])
-    signs = mirror_signs(MIRROR, 5, spec)
+    signs = mirror_signs(C1D, 5, 1, spec)
     return PPO(
         MirrorPolicy,
         venv,
@@ -71,9 +106,9 @@ def _model(use_sde: bool, zoom: list | None = None) -> PPO:
 def test_the_policy_is_odd_and_its_value_even_under_the_reflection(use_sde):
     model = _model(use_sde)
     policy = model.policy
-    sign = th.tensor(policy.mirror_signs)
+    sign = th.tensor(policy.mirror_signs[0][0])
     # the zoom of the position error (entry 5) changes sign with it, the rope length's does not
-    assert policy.mirror_signs == [-1, -1, -1, -1, 1, -1, 1]
+    assert policy.mirror_signs == [[[-1, -1, -1, -1, 1, -1, 1], [-1]]]
     obs = th.randn(64, 7)
     with th.no_grad():
         mean = policy.get_distribution(obs).distribution.mean
@@ -94,7 +129,7 @@ def test_the_odd_mean_is_what_ppo_trains_and_what_a_saved_agent_predicts(tmp_pat
     model.learn(64)
     policy = model.policy
     obs = np.random.default_rng(0).normal(size=(16, 7)).astype(np.float32)
-    sign = np.array(policy.mirror_signs, dtype=np.float32)
+    sign = np.array(policy.mirror_signs[0][0], dtype=np.float32)
     actions, _ = model.predict(obs, deterministic=True)
     actions_m, _ = model.predict(obs * sign, deterministic=True)
     # the env's action bounds are symmetric, so clipping keeps the oddness
@@ -113,7 +148,7 @@ def test_a_mirror_config_trains_evaluates_and_loads(tmp_path):
         "n_epochs": 2,
         "eval_freq": 512,
         "obs_zoom": [[0, 0.2], [1, 0.2]],
-        "mirror": MIRROR,
+        "mirror": C1D,
         "eval_options": [{"distance": 0.5}, {"distance": -0.5}],
     }
     run = train("ppo", ENV, 1, 512, {"task": {"time_limit": 6.0}}, tmp_path, progress=False, hyperparams=hp)
@@ -134,9 +169,9 @@ def test_a_mirror_config_trains_evaluates_and_loads(tmp_path):
 
 def test_mirrored_statistics_are_those_of_the_batches_and_their_reflections():
     rng = np.random.default_rng(1)
-    signs = [-1.0, 1.0, -1.0]
+    signs = np.array([-1.0, 1.0, -1.0])
     batches = [rng.normal(loc=(0.3, 2.0, -0.1), scale=(1.0, 0.5, 0.2), size=(50, 3)) for _ in range(4)]
-    mirrored, reference = MirroredRunningMeanStd(signs), RunningMeanStd(shape=(3,))
+    mirrored, reference = MirroredRunningMeanStd([True, False, True]), RunningMeanStd(shape=(3,))
     for batch in batches:
         mirrored.update(batch)
         reference.update(np.concatenate([batch, batch * signs]))
@@ -148,15 +183,49 @@ def test_mirrored_statistics_are_those_of_the_batches_and_their_reflections():
     assert mirrored.count == pytest.approx(200, abs=1e-3)
 
 
+def test_two_reflections_average_over_their_four_combinations():
+    """Crane2D's two rails: the policy is symmetric under each reflection and under both."""
+    env = "CraneGym/Crane2D-v0"
+    spec = [{"obs": [0, 2, 4, 5], "action": [0]}, {"obs": [1, 3, 6, 7], "action": [1]}]
+    reflections = mirror_signs(spec, 9, 2)
+    obs_group, act_group = group(reflections)
+    assert obs_group.shape == (4, 9) and np.all(obs_group[0] == 1) and np.all(act_group[3] == -1)
+    model = PPO(
+        MirrorPolicy,
+        CoreVecEnv(env, 2, {}),
+        n_steps=8,
+        batch_size=16,
+        seed=0,
+        device="cpu",
+        policy_kwargs={"mirror_signs": reflections, "net_arch": [16, 16]},
+    )
+    obs = th.randn(32, 9)
+    with th.no_grad():
+        mean = model.policy.get_distribution(obs).distribution.mean
+        value = model.policy.predict_values(obs)
+        for o, a in zip(obs_group[1:], act_group[1:]):
+            o, a = th.tensor(o, dtype=th.float32), th.tensor(a, dtype=th.float32)
+            np.testing.assert_allclose(
+                model.policy.get_distribution(obs * o).distribution.mean, a * mean, atol=1e-6
+            )
+            np.testing.assert_allclose(model.policy.predict_values(obs * o), value, atol=1e-6)
+    assert mean.abs().max() > 1e-3
+
+
 @pytest.mark.parametrize(
     ("spec", "match"),
     [
-        ([], "non-empty list of observation indices"),
-        ("0", "non-empty list of observation indices"),
-        ([0, -1], "integers >= 0, got -1"),
-        ([0, 1.5], "integers >= 0, got 1.5"),
-        ([0, True], "integers >= 0, got True"),
-        ([1, 0, 1], "lists an observation twice"),
+        ([], "non-empty list of"),
+        ([0, 1], "reflections are {obs: \\[...\\], action: \\[...\\]}, got 0"),
+        ([{"obs": [0]}], "reflections are"),
+        ([{"obs": [], "action": [0]}], "changes the sign of some observation"),
+        ([{"obs": [0, -1], "action": [0]}], "obs indices are integers >= 0, got -1"),
+        ([{"obs": [0], "action": [1.5]}], "action indices are integers >= 0, got 1.5"),
+        ([{"obs": [0, True], "action": [0]}], "integers >= 0, got True"),
+        ([{"obs": [1, 0, 1], "action": [0]}], "obs lists an index twice"),
+        ([{"obs": [0], "action": "0"}], "action must be a list of indices"),
+        ([{"obs": [0], "action": [0]}, {"obs": [0], "action": [0]}], "lists a reflection twice"),
+        ([{"obs": [i], "action": []} for i in range(4)], "lists 4 reflections; at most 3"),
     ],
 )
 def test_bad_mirror_is_named(spec, match):
@@ -164,29 +233,38 @@ def test_bad_mirror_is_named(spec, match):
         check_mirror(spec)
 
 
-def test_mirror_indices_past_the_observation_and_bad_signs_are_refused():
-    with pytest.raises(ValueError, match="mirror index 5 is past the observation's 5 entries"):
-        mirror_signs([0, 5], 5)
-    with pytest.raises(ValueError, match="mirror_signs must be 5 entries of"):
-        PPO(MirrorPolicy, CoreVecEnv(ENV, 1, {}), device="cpu", policy_kwargs={"mirror_signs": [1, -1]})
+def test_mirror_indices_past_the_observation_or_action_and_bad_signs_are_refused():
+    with pytest.raises(ValueError, match="mirror obs index 5 is past the obs's 5 entries"):
+        mirror_signs([{"obs": [0, 5], "action": [0]}], 5, 1)
+    with pytest.raises(ValueError, match="mirror action index 1 is past the action's 1 entries"):
+        mirror_signs([{"obs": [0], "action": [1]}], 5, 1)
+    with pytest.raises(ValueError, match="mirror_signs must be 1-3 reflections"):
+        PPO(
+            MirrorPolicy,
+            CoreVecEnv(ENV, 1, {}),
+            device="cpu",
+            policy_kwargs={"mirror_signs": [[[1, -1], [-1]]]},
+        )
 
 
 def test_config_checks_its_mirror():
-    assert resolve_config("ppo", ENV, hyperparams={"mirror": [3, 0]})["mirror"] == [3, 0]
+    assert resolve_config("ppo", ENV, hyperparams={"mirror": C1D})["mirror"] == C1D
     with pytest.raises(ValueError, match="integers >= 0, got -2"):
-        resolve_config("ppo", ENV, hyperparams={"mirror": [-2]})
+        resolve_config("ppo", ENV, hyperparams={"mirror": [{"obs": [-2], "action": [0]}]})
     with pytest.raises(ValueError, match="mirror needs ppo with MlpPolicy, got sac"):
-        resolve_config("sac", ENV, hyperparams={"mirror": MIRROR})
+        resolve_config("sac", ENV, hyperparams={"mirror": C1D})
     with pytest.raises(ValueError, match="cannot be combined with frame_stack"):
-        resolve_config("ppo", ENV, hyperparams={"mirror": MIRROR, "frame_stack": 4})
+        resolve_config("ppo", ENV, hyperparams={"mirror": C1D, "frame_stack": 4})
 
 
 def test_only_a_fresh_normalizer_is_mirrored():
+    reflections = mirror_signs(C1D, 5, 1)
     venv = VecNormalize(CoreVecEnv(ENV, 2, {}))
-    mirror_normalizer(venv, [-1.0, -1.0, -1.0, -1.0, 1.0])
+    mirror_normalizer(venv, reflections)
     assert isinstance(venv.obs_rms, MirroredRunningMeanStd)
+    assert venv.obs_rms.flipped.tolist() == [True, True, True, True, False]
     used = VecNormalize(CoreVecEnv(ENV, 2, {}))
     used.reset()
     used.step(np.zeros((2, 1), dtype=np.float32))
     with pytest.raises(ValueError, match="replaces a fresh normalizer's statistics"):
-        mirror_normalizer(used, [-1.0, -1.0, -1.0, -1.0, 1.0])
+        mirror_normalizer(used, reflections)
