@@ -19,10 +19,14 @@ CraneGym/Crane1D-v0:
   # `crane-gym sweep` within 1.10x. With the rope angle and its rate magnified too (over
   # 0.015 rad and 0.04 rad/s: the last residual swing, 0.5 deg being the tolerance, was
   # what held the short moves on long ropes): -2.24, -2.42 and -2.33, every benchmark task
-  # within 1.09x on every seed, 70, 72 and 54 sweep cells. This entry gives that 48M
-  # steps (the curriculum to 24M): -2.24, -2.32 and -2.46, every benchmark task within
-  # 1.09x on every seed, 86, 69 and 56 sweep cells; 16.3-17.7 min a seed, two side by side.
-  n_timesteps: 48000000
+  # within 1.09x on every seed, 70, 72 and 54 sweep cells; with 48M steps (the curriculum
+  # to 24M) -2.24, -2.32 and -2.46, 86, 69 and 56 sweep cells. This entry: the 32M config
+  # with the policy mirror-symmetric (mirror: odd under the rail's reflection, its value
+  # even, so every sample trains both directions; agents/mirror.py): -2.18, -2.23 and
+  # -2.24, every benchmark task within 1.05x on every seed, 100, 101 and 103 sweep
+  # cells; 21.3-23.1 min a seed, two side by side (the network runs twice per input). With
+  # the 16 rope lengths 1.0-2.5 m besides: -2.20 and -2.34, 101 and 96 cells.
+  n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
@@ -42,6 +46,7 @@ CraneGym/Crane1D-v0:
   sde_sample_freq: 8
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
   obs_zoom: [[0, 0.2], [1, 0.2], [2, 0.015], [3, 0.04]]
+  mirror: [{obs: [0, 1, 2, 3], action: [0]}]
   eval_freq: 2000000
   eval_options:
     - {distance: 0.5}
