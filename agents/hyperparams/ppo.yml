@@ -116,7 +116,8 @@ CraneGym/HoistCrane-v0:
   # 14.7-16.6 min a seed. With 32M steps (the curriculum to 16M): -2.54, -2.35 and -2.33.
   # This entry gives it 48M steps (the curriculum to 24M): -2.52, -2.25 and -2.17, every
   # task settled; 17.2-18.3 min a seed, two side by side. The rope angle zoomed too
-  # (as on Crane1D) did worse on two seeds.
+  # (as on Crane1D) did worse on two seeds; the policy mirror-symmetric (mirror, as on
+  # Crane1D, the hoist not reflected) at 32M steps got -2.32, -2.39 and -2.39.
   n_timesteps: 48000000
   policy: MlpPolicy
   vec_env: core
