@@ -108,12 +108,12 @@ def mirror_signs(
 def group(reflections: list[list[list[float]]]) -> tuple[np.ndarray, np.ndarray]:
     """The observation and action signs of every combination of the reflections (the
     identity first): arrays of ``2**k`` rows."""
-    obs = [np.asarray(o, dtype=np.float64) for o, _ in reflections]
-    act = [np.asarray(a, dtype=np.float64) for _, a in reflections]
+    obs_flips = [np.asarray(o, dtype=np.float64) for o, _ in reflections]
+    action_flips = [np.asarray(a, dtype=np.float64) for _, a in reflections]
     rows_obs, rows_act = [], []
     for chosen in itertools.product((False, True), repeat=len(reflections)):
-        o, a = np.ones_like(obs[0]), np.ones_like(act[0])
-        for pick, so, sa in zip(chosen, obs, act):
+        o, a = np.ones(len(reflections[0][0])), np.ones(len(reflections[0][1]))
+        for pick, so, sa in zip(chosen, obs_flips, action_flips):
             if pick:
                 o, a = o * so, a * sa
         rows_obs.append(o)
