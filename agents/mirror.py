@@ -23,7 +23,9 @@ reflection only where the sign-changing entries' mean is zero:
 :class:`MirroredRunningMeanStd` keeps the running statistics of the observations and of
 their reflections together (a mean of exactly zero on those entries, their variance about
 zero), so the policy is symmetric on the raw observation too. ``tests/test_mirror.py``
-checks each crane's symmetry on its physics and the policy's on its outputs.
+checks each crane's symmetry on its physics and the policy's on its outputs. A crane in the
+robust suite's wind is not symmetric (the wind blows one way), and the trainer refuses
+``mirror`` there.
 """
 
 from __future__ import annotations

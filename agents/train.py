@@ -318,14 +318,24 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
     return venv
 
 
-def mirror_policy(config: dict[str, Any], venv: VecEnv, policy_kwargs: dict[str, Any]) -> type:
+def mirror_policy(config: dict[str, Any], env_id: str, venv: VecEnv, policy_kwargs: dict[str, Any]) -> type:
     """The config's ``mirror`` (:mod:`agents.mirror`, checked by
     :func:`agents.config.resolve_config`): :class:`agents.mirror.MirrorPolicy`, with its
-    reflection of the training env's observation (and its ``obs_zoom`` features) added to
+    reflections of the training env's observation (and its ``obs_zoom`` features) added to
     ``policy_kwargs`` and its normalization's statistics kept symmetric
-    (:func:`agents.mirror.mirror_normalizer`)."""
+    (:func:`agents.mirror.mirror_normalizer`). ValueError where the crane's conditions
+    blow wind, whose fixed direction no reflection of the rail preserves."""
     from agents.mirror import MirrorPolicy, mirror_normalizer, mirror_signs
 
+    env = gym.make(env_id, **config["env_kwargs"])
+    conditions = env.unwrapped.conditions
+    env.close()
+    wind = None if conditions is None else conditions.wind
+    if wind is not None and (wind.speed or wind.gust):
+        raise ValueError(
+            f"mirror: {env_id}'s conditions blow wind ({wind.speed} m/s, gusts {wind.gust} m/s) along a "
+            "fixed direction, so the crane is not symmetric under a reflection of its rail"
+        )
     zoom = check_zoom(config["obs_zoom"]) if config.get("obs_zoom") else []
     raw = int(venv.observation_space.shape[0]) - len(zoom)
     signs = mirror_signs(config["mirror"], raw, int(venv.action_space.shape[0]), zoom)
@@ -401,7 +411,7 @@ def train(
         kwargs["action_noise"] = noise
     policy: Any = config["policy"]
     if config.get("mirror"):
-        policy = mirror_policy(config, venv, kwargs["policy_kwargs"])
+        policy = mirror_policy(config, env_id, venv, kwargs["policy_kwargs"])
     model = algo_class(algo)(
         policy,
         venv,

@@ -268,3 +268,10 @@ def test_only_a_fresh_normalizer_is_mirrored():
     used.step(np.zeros((2, 1), dtype=np.float32))
     with pytest.raises(ValueError, match="replaces a fresh normalizer's statistics"):
         mirror_normalizer(used, reflections)
+
+
+def test_a_crane_in_wind_is_not_mirrored(tmp_path):
+    """The robust suite's wind blows one way: no reflection of the rail leaves it unchanged."""
+    hp = {"n_envs": 4, "n_steps": 8, "batch_size": 32, "mirror": C1D}
+    with pytest.raises(ValueError, match="conditions blow wind .* not symmetric under a reflection"):
+        train("ppo", "CraneGym/Crane1DRobust-v0", 0, 32, None, tmp_path, progress=False, hyperparams=hp)
