@@ -23,7 +23,7 @@ CraneGym/Crane1D-v0:
   # to 24M) -2.24, -2.32 and -2.46, 86, 69 and 56 sweep cells. This entry: the 32M config
   # with the policy mirror-symmetric (mirror: odd under the rail's reflection, its value
   # even, so every sample trains both directions; agents/mirror.py): -2.18, -2.23 and
-  # -2.24, every benchmark task within 1.05x on every seed, 100, 101 and 103 sweep
+  # -2.24, every benchmark task within 1.06x on every seed, 100, 101 and 103 sweep
   # cells; 21.3-23.1 min a seed, two side by side (the network runs twice per input). With
   # the 16 rope lengths 1.0-2.5 m besides: -2.20 and -2.34, 101 and 96 cells.
   n_timesteps: 32000000
