@@ -232,7 +232,7 @@ def resolve_config(
         check_mirror(config["mirror"])
         if algo != "ppo" or config.get("policy") != "MlpPolicy":
             raise ValueError(f"mirror needs ppo with MlpPolicy, got {algo} with {config.get('policy')!r}")
-        clashes = [k for k in ("obs_estimator",) if config.get(k)]
+        clashes = ["obs_estimator"] if config.get("obs_estimator") else []
         if config.get("frame_stack", 1) > 1:
             clashes.append("frame_stack")
         if clashes:

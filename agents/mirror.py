@@ -42,7 +42,7 @@ from stable_baselines3.common.distributions import (
 )
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, unwrap_vec_normalize
 
 #: The most reflections one config may list (the policy evaluates 2**n copies of its input).
 MAX_REFLECTIONS = 3
@@ -235,12 +235,11 @@ class MirroredRunningMeanStd(RunningMeanStd):
 def mirror_normalizer(venv: VecEnv, reflections: list[list[list[float]]]) -> None:
     """Give ``venv``'s observation normalization (if it has one; a fresh one) the statistics
     of :class:`MirroredRunningMeanStd` for these reflections (:func:`mirror_signs`)."""
-    while not isinstance(venv, VecNormalize) and hasattr(venv, "venv"):
-        venv = venv.venv
-    if isinstance(venv, VecNormalize) and venv.norm_obs:
-        if venv.obs_rms.count > 1:
+    normalizer = unwrap_vec_normalize(venv)
+    if normalizer is not None and normalizer.norm_obs:
+        if normalizer.obs_rms.count > 1:
             raise ValueError(
                 "mirror_normalizer replaces a fresh normalizer's statistics, not ones already gathered"
             )
         obs, _ = group(reflections)
-        venv.obs_rms = MirroredRunningMeanStd(list((obs < 0).any(axis=0)))
+        normalizer.obs_rms = MirroredRunningMeanStd(list((obs < 0).any(axis=0)))

@@ -318,18 +318,18 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
     return venv
 
 
-def mirror_policy(config: dict[str, Any], env_id: str, venv: VecEnv, policy_kwargs: dict[str, Any]) -> type:
+def mirror_policy(
+    config: dict[str, Any], env_id: str, conditions: Any, venv: VecEnv, policy_kwargs: dict[str, Any]
+) -> type:
     """The config's ``mirror`` (:mod:`agents.mirror`, checked by
     :func:`agents.config.resolve_config`): :class:`agents.mirror.MirrorPolicy`, with its
     reflections of the training env's observation (and its ``obs_zoom`` features) added to
     ``policy_kwargs`` and its normalization's statistics kept symmetric
-    (:func:`agents.mirror.mirror_normalizer`). ValueError where the crane's conditions
-    blow wind, whose fixed direction no reflection of the rail preserves."""
+    (:func:`agents.mirror.mirror_normalizer`). ValueError where the crane's ``conditions``
+    (the env's, or ``None``) blow wind, whose fixed direction no reflection of the rail
+    preserves."""
     from agents.mirror import MirrorPolicy, mirror_normalizer, mirror_signs
 
-    env = gym.make(env_id, **config["env_kwargs"])
-    conditions = env.unwrapped.conditions
-    env.close()
     wind = None if conditions is None else conditions.wind
     if wind is not None and (wind.speed or wind.gust):
         raise ValueError(
@@ -409,9 +409,10 @@ def train(
     noise = _action_noise(config.get("action_noise"), venv.action_space.shape[0])
     if noise is not None:
         kwargs["action_noise"] = noise
+    eval_env = gym.make(env_id, **config["env_kwargs"])
     policy: Any = config["policy"]
     if config.get("mirror"):
-        policy = mirror_policy(config, env_id, venv, kwargs["policy_kwargs"])
+        policy = mirror_policy(config, env_id, eval_env.unwrapped.conditions, venv, kwargs["policy_kwargs"])
     model = algo_class(algo)(
         policy,
         venv,
@@ -421,7 +422,6 @@ def train(
         verbose=0,
         **kwargs,
     )
-    eval_env = gym.make(env_id, **config["env_kwargs"])
     options = config.get("eval_options") or [{}] * 5
     callback = CraneEvalCallback(
         eval_env,
