@@ -49,7 +49,9 @@ consumes itself:
 ``curriculum``
     Optional: ``{tolerance: f, until: u}``, training cranes count as settled within ``f``
     times the task's tolerances at first, tightened geometrically to the task's own by the
-    fraction ``u`` of the budget (:mod:`agents.curriculum`; batched core only).
+    fraction ``u`` of the budget (:mod:`agents.curriculum`; batched core only). With
+    ``final: g`` (in (0, 1]) it tightens to ``g`` times the task's tolerances instead, so
+    training ends on a smaller settled set than an evaluation's.
 ``residual``
     Residual agents only (``<algo>_residual``, their own ``hyperparams/<algo>_residual.yml``):
     the classical controller the agent corrects and the correction's scale,

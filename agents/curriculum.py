@@ -9,8 +9,15 @@ geometrically to 1 by the fraction ``until`` of the budget, after which training
 every evaluation, uses the env's own task. The reward's terms are not changed: only when
 an episode counts as settled.
 
-The config key is ``curriculum: {tolerance: <start factor >= 1>, until: <fraction in (0, 1]>}``
-(batched core only, :class:`agents.core_vec_env.CoreVecEnv`).
+An optional ``final`` factor below 1 ends the curriculum on a settled set *smaller* than the
+task's: the cranes then train to arrive with less residual swing and error than an
+evaluation asks for, rather than at the edge of its tolerances, where the arrival that just
+settles on one rope length leaves a residual to be worked off on its neighbour. Every
+evaluation (and the best-model selection) still uses the task's own tolerances.
+
+The config key is ``curriculum: {tolerance: <start factor >= 1>, until: <fraction in (0, 1]>,
+final: <end factor in (0, 1], default 1>}`` (batched core only,
+:class:`agents.core_vec_env.CoreVecEnv`).
 """
 
 from __future__ import annotations
@@ -23,33 +30,46 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from agents.core_vec_env import CoreVecEnv
 
-#: The keys of a ``curriculum`` entry.
-CURRICULUM_KEYS = ("tolerance", "until")
+#: The keys of a ``curriculum`` entry (``final`` optional).
+CURRICULUM_KEYS = ("tolerance", "until", "final")
+REQUIRED_KEYS = ("tolerance", "until")
 
 
 def check_curriculum(spec: Any) -> dict[str, float]:
-    """``spec`` as ``{"tolerance": factor >= 1, "until": fraction in (0, 1]}``, or ValueError
-    naming what is wrong."""
-    if not isinstance(spec, dict) or set(spec) != set(CURRICULUM_KEYS):
+    """``spec`` as ``{"tolerance": factor >= 1, "until": fraction in (0, 1]}`` (with
+    ``"final": factor in (0, 1]`` where given), or ValueError naming what is wrong."""
+    if (
+        not isinstance(spec, dict)
+        or not set(REQUIRED_KEYS) <= set(spec)
+        or not set(spec) <= set(CURRICULUM_KEYS)
+    ):
         raise ValueError(
-            f"curriculum must be a dict with the keys {', '.join(CURRICULUM_KEYS)}, got {spec!r}"
+            f"curriculum must be a dict with the keys {', '.join(REQUIRED_KEYS)} (and optionally "
+            f"final), got {spec!r}"
         )
-    factor, until = spec["tolerance"], spec["until"]
-    for name, value in (("tolerance", factor), ("until", until)):
+    for name, value in spec.items():
         if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
             raise ValueError(f"curriculum {name} must be a finite number, got {value!r}")
+    factor, until = spec["tolerance"], spec["until"]
     if factor < 1:
         raise ValueError(f"curriculum tolerance is a factor on the task's tolerances, >= 1; got {factor!r}")
     if not 0 < until <= 1:
         raise ValueError(f"curriculum until is a fraction of the budget in (0, 1], got {until!r}")
-    return {"tolerance": float(factor), "until": float(until)}
+    checked = {"tolerance": float(factor), "until": float(until)}
+    if "final" in spec:
+        if not 0 < spec["final"] <= 1:
+            raise ValueError(
+                f"curriculum final is the factor the training ends on, in (0, 1]; got {spec['final']!r}"
+            )
+        checked["final"] = float(spec["final"])
+    return checked
 
 
 def tolerance_factor(spec: dict[str, float], timesteps: int, budget: int) -> float:
     """The factor at ``timesteps`` of ``budget``: ``tolerance`` at the start, falling
-    geometrically to 1 at ``until * budget``, then 1."""
+    geometrically to ``final`` (default 1) at ``until * budget``, then ``final``."""
     done = min(1.0, timesteps / (spec["until"] * budget))
-    return spec["tolerance"] ** (1.0 - done)
+    return spec["tolerance"] ** (1.0 - done) * spec.get("final", 1.0) ** done
 
 
 def core_env(venv: VecEnv) -> CoreVecEnv:

@@ -1,5 +1,6 @@
 """The tolerance curriculum: a looser settled set for the training cranes, on both the
-compiled and the reference step, tightened to the task's own and restored by the end."""
+compiled and the reference step, tightened to the task's own (or, with ``final``, below it)
+and restored by the end."""
 
 from __future__ import annotations
 
@@ -16,12 +17,14 @@ from agents.train import train
 from crane_gym.envs.factories import make_core
 
 
-def _rest_near_the_target(fast: bool, factor: float) -> tuple[np.ndarray, list[str], list[int]]:
-    """Two cranes at rest, 2 cm and 20 cm short of the target, held still for 3 s."""
+def _rest_near_the_target(
+    fast: bool, factor: float, distances: tuple[float, float] = (0.02, 0.2)
+) -> tuple[np.ndarray, list[str], list[int]]:
+    """Two cranes at rest, by default 2 cm and 20 cm short of the target, held still for 3 s."""
     core = make_core("CraneGym/Crane1D-v0", 2, fast=fast)
     rng = np.random.default_rng(0)
     core.reset_rows(np.arange(2), [rng, rng], None)
-    for i, distance in enumerate((0.02, 0.2)):
+    for i, distance in enumerate(distances):
         core.reset_one(i, rng, {"distance": distance})
     task = core.task
     core.set_tolerances(
@@ -50,6 +53,14 @@ def test_a_looser_settled_set_settles_a_crane_the_task_does_not_on_both_steps():
     np.testing.assert_array_equal(loose[: at[0] + 1, 0], tight[: at[0] + 1, 0])
 
 
+@pytest.mark.parametrize("fast", [True, False])
+def test_a_tighter_settled_set_holds_back_a_crane_the_task_settles(fast):
+    _, own_end, _ = _rest_near_the_target(fast, 1.0, (0.007, 0.003))
+    assert own_end == ["settled", "settled"]  # both inside the task's 1 cm
+    _, tight_end, _ = _rest_near_the_target(fast, 0.5, (0.007, 0.003))
+    assert tight_end == ["", "settled"]  # 7 mm is outside half of it, 3 mm is not
+
+
 def test_scaling_by_one_restores_each_cores_own_task():
     venv = CoreVecEnv("CraneGym/Crane1D-v0", 4, {}, {"rope_length": [1.3, 1.95]})
     own = [core.task for core in venv.cores]
@@ -69,6 +80,16 @@ def test_the_factor_falls_geometrically_to_one_and_stays():
     assert tolerance_factor(spec, 900, 1000) == 1.0
 
 
+def test_a_final_factor_ends_the_curriculum_below_the_tasks_tolerances():
+    spec = check_curriculum({"tolerance": 4.0, "until": 0.5, "final": 0.25})
+    assert tolerance_factor(spec, 0, 1000) == 4.0
+    assert tolerance_factor(spec, 250, 1000) == pytest.approx(1.0)
+    assert tolerance_factor(spec, 500, 1000) == pytest.approx(0.25)
+    assert tolerance_factor(spec, 900, 1000) == pytest.approx(0.25)
+    # Left out, the curriculum ends on the task's own, and the checked entry has no final.
+    assert check_curriculum({"tolerance": 4.0, "until": 0.5}) == {"tolerance": 4.0, "until": 0.5}
+
+
 @pytest.mark.parametrize(
     "spec, message",
     [
@@ -76,6 +97,16 @@ def test_the_factor_falls_geometrically_to_one_and_stays():
         ({"tolerance": 2.0, "until": 0.0}, r"until is a fraction of the budget in \(0, 1\], got 0.0"),
         ({"tolerance": float("nan"), "until": 0.5}, "tolerance must be a finite number, got nan"),
         ({"tolerance": 2.0}, "curriculum must be a dict with the keys tolerance, until"),
+        ({"tolerance": 2.0, "until": 0.5, "end": 0.5}, "curriculum must be a dict with the keys"),
+        (
+            {"tolerance": 2.0, "until": 0.5, "final": 0.0},
+            r"final is the factor the training ends on, .*got 0.0",
+        ),
+        (
+            {"tolerance": 2.0, "until": 0.5, "final": 1.5},
+            r"final is the factor the training ends on, in \(0, 1\]; got 1.5",
+        ),
+        ({"tolerance": 2.0, "until": 0.5, "final": float("inf")}, "final must be a finite number, got inf"),
     ],
 )
 def test_bad_curricula_are_named(spec, message):
@@ -92,11 +123,13 @@ def test_a_curriculum_needs_the_batched_core():
         )
 
 
-def test_a_run_with_a_curriculum_logs_the_factor_falling_to_one(tmp_path):
+@pytest.mark.parametrize("final", [None, 0.5])
+def test_a_run_with_a_curriculum_logs_the_factor_falling_to_its_end(tmp_path, final):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
+    curriculum = {"tolerance": 4.0, "until": 0.5} | ({} if final is None else {"final": final})
     hp = {
-        "curriculum": {"tolerance": 4.0, "until": 0.5},
+        "curriculum": curriculum,
         "n_envs": 8,
         "n_steps": 16,
         "batch_size": 64,
@@ -120,5 +153,5 @@ def test_a_run_with_a_curriculum_logs_the_factor_falling_to_one(tmp_path):
     acc = EventAccumulator(str(events.parent))
     acc.Reload()
     factors = [e.value for e in acc.Scalars("train/tolerance_factor")]
-    assert factors[0] == pytest.approx(4.0) and factors[-1] == pytest.approx(1.0)
+    assert factors[0] == pytest.approx(4.0) and factors[-1] == pytest.approx(final or 1.0)
     assert all(a >= b for a, b in zip(factors, factors[1:]))

@@ -438,7 +438,7 @@ class TransferCore:
 
     def set_tolerances(self, position: float, speed: float, swing: float) -> None:
         """Settle the cranes within these tolerances (position [m], speed [m/s], swing
-        amplitude [rad]) from the next step on: the looser settled set of a training
+        amplitude [rad]) from the next step on: the looser (or tighter) settled set of a training
         curriculum (:class:`agents.curriculum.ToleranceCurriculum`). The task's other
         fields, the reward's terms and the hold are kept; the task's checks apply.
         """
