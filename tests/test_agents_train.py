@@ -17,10 +17,10 @@ from crane_lab.cli import main
 
 #: Just enough for every algorithm to take gradient steps within a few hundred env steps.
 SMALL = {
-    "ppo": {"n_envs": 8, "n_steps": 64, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
+    "ppo": {"n_envs": 16, "n_steps": 32, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
     "sac": {"learning_starts": 100, "eval_freq": 150},
     "td3": {"learning_starts": 100, "eval_freq": 150},
-    "ppo_lstm": {"n_envs": 8, "n_steps": 64, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
+    "ppo_lstm": {"n_envs": 16, "n_steps": 32, "batch_size": 64, "n_epochs": 2, "eval_freq": 160},
 }
 
 
@@ -205,7 +205,7 @@ def test_core_vec_env_takes_the_backend_and_reset_options_and_refuses_rendering(
 
 
 #: A PPO run of a few gradient steps, for the commands that train several.
-TINY_PPO = {"n_envs": 8, "n_steps": 16, "batch_size": 64, "n_epochs": 1, "eval_freq": 10**6}
+TINY_PPO = {"n_envs": 16, "n_steps": 8, "batch_size": 64, "n_epochs": 1, "eval_freq": 10**6}
 TINY_PPO["eval_options"] = [{"distance": 0.5}, {"distance": 1.0}]
 
 
@@ -224,7 +224,7 @@ def test_train_seeds_writes_one_run_per_seed_and_their_statistics(tmp_path, caps
     assert runs == ["Crane1D-v0_4", "Crane1D-v0_7"]
     for seed in (4, 7):
         config = yaml.safe_load((tmp_path / "ppo" / f"Crane1D-v0_{seed}" / "config.yml").read_text())
-        assert config["seed"] == seed and config["n_steps"] == 16
+        assert config["seed"] == seed and config["n_steps"] == TINY_PPO["n_steps"]
     summary = json.loads((tmp_path / "ppo" / "Crane1D-v0_seeds.json").read_text())
     assert [r["seed"] for r in summary["runs"]] == [4, 7]
     assert all(len(r["returns"]) == 2 for r in summary["runs"])

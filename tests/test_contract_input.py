@@ -186,7 +186,7 @@ def test_a_run_never_overwrites_an_earlier_one(tmp_path):
 def test_ppo_rounding_of_the_budget_is_said(tmp_path):
     from agents.train import train
 
-    small = {"eval_freq": 100_000, "n_envs": 40, "n_steps": 128, "batch_size": 1280}
+    small = {"eval_freq": 100_000, "n_envs": 32, "n_steps": 160, "batch_size": 1280}
     with pytest.warns(UserWarning, match=r"a budget of 500 timesteps trains 5,120"):
         run = train("ppo", ID, n_timesteps=500, log_folder=tmp_path, progress=False, hyperparams=small)
     assert (run / "model.zip").exists()

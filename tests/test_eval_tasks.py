@@ -74,8 +74,8 @@ def test_an_unknown_parameter_is_refused_by_the_env():
 
 def test_training_keeps_the_checkpoint_scored_on_every_entrys_crane(tmp_path):
     hp = {
-        "n_envs": 8,
-        "n_steps": 32,
+        "n_envs": 16,
+        "n_steps": 16,
         "batch_size": 64,
         "n_epochs": 1,
         "eval_freq": 256,

@@ -142,8 +142,8 @@ def test_the_odd_mean_is_what_ppo_trains_and_what_a_saved_agent_predicts(tmp_pat
 
 def test_a_mirror_config_trains_evaluates_and_loads(tmp_path):
     hp = {
-        "n_envs": 8,
-        "n_steps": 64,
+        "n_envs": 16,
+        "n_steps": 32,
         "batch_size": 64,
         "n_epochs": 2,
         "eval_freq": 512,

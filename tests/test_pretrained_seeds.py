@@ -13,8 +13,8 @@ from agents.train import train
 ENV = "CraneGym/Crane1D-v0"
 #: A few gradient steps of PPO on short episodes: enough to write a run folder.
 TINY = {
-    "n_envs": 8,
-    "n_steps": 16,
+    "n_envs": 16,
+    "n_steps": 8,
     "batch_size": 64,
     "n_epochs": 1,
     "eval_freq": 10**9,

@@ -92,8 +92,8 @@ def test_vec_zoom_widens_the_space_and_zooms_final_observations():
 
 def test_an_agent_trained_with_zoom_acts_through_it_in_evaluation(tmp_path):
     hp = {
-        "n_envs": 8,
-        "n_steps": 64,
+        "n_envs": 16,
+        "n_steps": 32,
         "batch_size": 64,
         "n_epochs": 2,
         "eval_freq": 256,

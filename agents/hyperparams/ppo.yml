@@ -20,20 +20,27 @@ CraneGym/Crane1D-v0:
   # 0.015 rad and 0.04 rad/s: the last residual swing, 0.5 deg being the tolerance, was
   # what held the short moves on long ropes): -2.24, -2.42 and -2.33, every benchmark task
   # within 1.09x on every seed, 70, 72 and 54 sweep cells; with 48M steps (the curriculum
-  # to 24M) -2.24, -2.32 and -2.46, 86, 69 and 56 sweep cells. This entry: the 32M config
-  # with the policy mirror-symmetric (mirror: odd under the rail's reflection, its value
-  # even, so every sample trains both directions; agents/mirror.py): -2.18, -2.23 and
-  # -2.24, every benchmark task within 1.06x on every seed, 100, 101 and 103 sweep
-  # cells; 21.3-23.1 min a seed, two side by side (the network runs twice per input). With
-  # the 16 rope lengths 1.0-2.5 m besides: -2.20 and -2.34, 101 and 96 cells.
+  # to 24M) -2.24, -2.32 and -2.46, 86, 69 and 56 sweep cells. The 32M config with the
+  # policy mirror-symmetric (mirror: odd under the rail's reflection, its value even, so
+  # every sample trains both directions; agents/mirror.py): -2.18, -2.23 and -2.24, every
+  # benchmark task within 1.06x on every seed, 100, 101 and 103 sweep cells; 21.3-23.1 min
+  # a seed, two side by side (the network runs twice per input). With the 16 rope lengths
+  # 1.0-2.5 m besides: -2.20 and -2.34, 101 and 96 cells. With the curriculum ending on
+  # half the task's tolerances instead (final: 0.5; agents/curriculum.py: the cranes learn
+  # to arrive with the swing gone, not at the edge of the 0.5 deg, which on a neighbouring
+  # rope left a residual to be worked off): -2.17 and -2.20, 105 and 106 cells. This
+  # entry: both, the 16 lengths and the final 0.5: -2.19, -2.20 and -2.19, every benchmark
+  # task within 1.05x on every seed, 108, 106 and 108 sweep cells; 19.3-21.6 min a seed,
+  # two side by side. With final 0.33 (seed 1): -2.21, 108 cells, 25.1 min.
   n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
-  param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
+  param_pool:
+    rope_length: [1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0, 2.1, 2.2, 2.3, 2.4, 2.5]
   train_task: {time_limit: 20.0, distance_range: [0.5, 3.0]}
-  curriculum: {tolerance: 3.0, until: 0.5}
+  curriculum: {tolerance: 3.0, until: 0.5, final: 0.5}
   n_steps: 128
   batch_size: 8192
   n_epochs: 10
