@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -13,6 +14,8 @@ from crane_lab.cli import main
 from crane_lab.range_sweep import ROPE_LENGTHS, run_sweep, sweep
 
 RECORD = Path(__file__).resolve().parents[1] / "docs" / "sweep" / "sweep.json"
+#: The finer grid (every 0.05 m of rope, the positive distances) the README reports beside it.
+FINE_RECORD = Path(__file__).resolve().parents[1] / "docs" / "sweep_fine" / "sweep.json"
 
 
 @pytest.fixture(scope="module")
@@ -99,6 +102,26 @@ def test_recorded_sweep_is_the_shipped_agents():
         got = next(r for r in results if r.kind == "agent")
         assert got.time[0, 0] == pytest.approx(served["time"][i][j], abs=1e-9)
         assert bool(got.settled[0, 0]) == served["settled"][i][j]
+
+
+def test_recorded_fine_sweep_is_the_shipped_agents():
+    """docs/sweep_fine/sweep.json was written by the shipped agents too: the served PPO
+    reproduces its worst cell (the miss the README reports) and its neighbour on the next
+    rope, episode for episode, and the recorded bound is the time-optimal one."""
+    from baselines.time_optimal import time_optimal_bound
+
+    record = json.loads(FINE_RECORD.read_text())
+    served = next(p for p in record["policies"] if p["kind"] == "agent" and p["name"] == "ppo (agent)")
+    ratio = np.array(served["time"]) / np.array(record["bound"])
+    i, j = np.unravel_index(np.argmax(ratio), ratio.shape)
+    for row in (i, i + 1):
+        d, length = record["distances"][j], record["rope_lengths"][row]
+        _, results, *_ = run_sweep([d], [length], (), algos=["ppo"], progress=False)
+        got = next(r for r in results if r.kind == "agent")
+        assert got.time[0, 0] == pytest.approx(served["time"][row][j], abs=1e-9)
+        env = gym.make("CraneGym/Crane1D-v0", params={"rope_length": length})
+        bound = time_optimal_bound(env.unwrapped.params, d, env.unwrapped.dt)
+        assert bound == pytest.approx(record["bound"][row][j], abs=1e-9)
 
 
 def test_sweep_without_out_writes_nothing(tmp_path, monkeypatch):
