@@ -32,7 +32,7 @@ CraneGym/Crane1D-v0:
   # entry: both, the 16 lengths and the final 0.5: -2.19, -2.20 and -2.19, every benchmark
   # task within 1.05x on every seed, 108, 106 and 108 sweep cells; 19.3-21.6 min a seed,
   # two side by side. With final 0.33 (seed 1): -2.21, 108 cells, 25.1 min. With gSDE from
-  # log_std_init -2.5 (seeds 0 and 2): -2.18 and -2.18, 108 and 108 cells (seed 1 untried).
+  # log_std_init -2.5 (seeds 0 and 2): -2.18 and -2.18, 108 and 108 cells (seed 1 fell back after 18M).
   n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
