@@ -114,13 +114,15 @@ def test_recorded_fine_sweep_is_the_shipped_agents():
     served = next(p for p in record["policies"] if p["kind"] == "agent" and p["name"] == "ppo (agent)")
     ratio = np.array(served["time"]) / np.array(record["bound"])
     i, j = np.unravel_index(np.argmax(ratio), ratio.shape)
-    for row in (i, i + 1):
+    neighbour = i + 1 if i + 1 < len(record["rope_lengths"]) else i - 1
+    for row in (i, neighbour):
         d, length = record["distances"][j], record["rope_lengths"][row]
         _, results, *_ = run_sweep([d], [length], (), algos=["ppo"], progress=False)
         got = next(r for r in results if r.kind == "agent")
         assert got.time[0, 0] == pytest.approx(served["time"][row][j], abs=1e-9)
         env = gym.make("CraneGym/Crane1D-v0", params={"rope_length": length})
         bound = time_optimal_bound(env.unwrapped.params, d, env.unwrapped.dt)
+        env.close()
         assert bound == pytest.approx(record["bound"][row][j], abs=1e-9)
 
 
