@@ -20,7 +20,8 @@ consumes itself:
     value per field (:class:`agents.wrappers.ParameterPool`).
 ``train_task``
     Optional task overrides of the training envs only (e.g. a shorter ``time_limit``, so
-    that training sees more starts); evaluation uses ``env_kwargs`` alone.
+    that training sees more starts, or ``distance_sampling: log_uniform``, so that it sees
+    more short moves); evaluation uses ``env_kwargs`` alone.
 ``eval_freq`` / ``eval_options``
     Period of the crane-metric evaluation [env steps] and its fixed task set (one reset
     options dict per episode; an entry's ``params``, crane-parameter overrides, score that

@@ -48,6 +48,20 @@ def _uniform(bounds: tuple[float, float], u: NDArray) -> NDArray:
     return lo + (hi - lo) * u
 
 
+#: How a task may draw the distance's magnitude from its range.
+DISTANCE_SAMPLINGS = ("uniform", "log_uniform")
+
+
+def _distance(spec: TransferTask, u: NDArray | float) -> NDArray | float:
+    """The distance magnitude [m] that ``spec.distance_sampling`` maps the doubles ``u`` in
+    [0, 1) to: ``lo + (hi - lo) u`` (uniform, bit for bit ``rng.uniform(lo, hi)``), or
+    ``lo (hi / lo)^u`` (log-uniform: every factor of distance equally likely)."""
+    if spec.distance_sampling == "uniform":
+        return _uniform(spec.distance_range, u)
+    lo, hi = spec.distance_range
+    return lo * (hi / lo) ** u
+
+
 def check_options(options: Any, allowed: dict[str, str]) -> dict[str, Any]:
     """Reset options as a dict, refusing unknown keys with the allowed ones and their units."""
     options = {} if options is None else options
@@ -69,6 +83,11 @@ class TransferTask:
     distance_range : tuple of float
         Range of the transfer distance's magnitude [m] drawn at reset; the direction is
         drawn with equal probability.
+    distance_sampling : str
+        How the magnitude is drawn from ``distance_range``: ``"uniform"`` (the default) or
+        ``"log_uniform"`` (uniform in its logarithm, so short moves are drawn as often as
+        long ones per factor of distance; the range's low end must then be > 0). A
+        training knob: every benchmark task gives its distance.
     max_distance : float
         Largest distance a reset option may ask for [m] (the rail's usable length); a
         trolley that runs farther than this from the target ends the episode like a swing
@@ -93,6 +112,7 @@ class TransferTask:
     """
 
     distance_range: tuple[float, float] = (0.5, 2.5)
+    distance_sampling: str = "uniform"
     max_distance: float = 10.0
     position_tolerance: float = 0.01
     speed_tolerance: float = 0.01
@@ -104,8 +124,14 @@ class TransferTask:
     def __post_init__(self) -> None:
         # Every setting is a finite real number, or a (low, high) pair of them for a range.
         coerce_numbers(self)
+        if self.distance_sampling not in DISTANCE_SAMPLINGS:
+            raise ValueError(
+                f"task distance_sampling must be one of {DISTANCE_SAMPLINGS}, got {self.distance_sampling!r}"
+            )
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name == "distance_sampling":
+                continue
             if f.name.endswith("_range"):
                 object.__setattr__(self, f.name, real_pair(f.name, value, "task "))
             else:
@@ -114,6 +140,11 @@ class TransferTask:
         if not (0.0 <= lo <= hi <= self.max_distance):
             raise ValueError(
                 f"distance_range must satisfy 0 <= low <= high <= max_distance={self.max_distance}, "
+                f"got {self.distance_range}"
+            )
+        if self.distance_sampling == "log_uniform" and not lo > 0:
+            raise ValueError(
+                "task distance_sampling 'log_uniform' needs distance_range's low end > 0, "
                 f"got {self.distance_range}"
             )
         for name in ("position_tolerance", "speed_tolerance", "swing_tolerance", "time_limit"):
@@ -135,7 +166,7 @@ class TransferTask:
         random stream of later resets.
         """
         options = check_options(options, TRANSFER_OPTIONS)
-        magnitude = rng.uniform(*self.distance_range)
+        magnitude = float(_distance(self, rng.random()))
         sign = 1.0 if rng.random() < 0.5 else -1.0
         task = {"distance": sign * magnitude, "initial_swing": 0.0, "initial_swing_rate": 0.0}
         for key, value in options.items():
@@ -157,7 +188,7 @@ class TransferTask:
         sign = np.where(u[:, 1] < 0.5, 1.0, -1.0)
         zeros = np.zeros(len(rngs))
         return {
-            "distance": sign * _uniform(self.distance_range, u[:, 0]),
+            "distance": sign * _distance(self, u[:, 0]),
             "initial_swing": zeros,
             "initial_swing_rate": zeros.copy(),
         }
@@ -203,7 +234,7 @@ class PlaneTransferTask(TransferTask):
     def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, Any]:
         """Draw a task; entries given in ``options`` replace the drawn ones."""
         options = check_options(options, PLANE_TRANSFER_OPTIONS)
-        radius = rng.uniform(*self.distance_range)
+        radius = float(_distance(self, rng.random()))
         heading = rng.uniform(-math.pi, math.pi)
         task = {
             "target": (radius * math.cos(heading), radius * math.sin(heading)),
@@ -230,7 +261,7 @@ class PlaneTransferTask(TransferTask):
 
 def _plane_rows(spec: TransferTask, u: NDArray) -> dict[str, NDArray]:
     """:class:`PlaneTransferTask`'s draws from the doubles ``u[:, :2]``."""
-    radius = _uniform(spec.distance_range, u[:, 0])
+    radius = _distance(spec, u[:, 0])
     heading = _uniform((-math.pi, math.pi), u[:, 1])
     zeros = np.zeros((len(u), 2))
     return {
@@ -295,7 +326,7 @@ class HoistTransferTask(TransferTask):
         sign = np.where(u[:, 1] < 0.5, 1.0, -1.0)
         zeros = np.zeros(len(rngs))
         task = {
-            "distance": sign * _uniform(self.distance_range, u[:, 0]),
+            "distance": sign * _distance(self, u[:, 0]),
             "initial_swing": zeros,
             "initial_swing_rate": zeros.copy(),
         }
