@@ -37,8 +37,9 @@ consumes itself:
     history for the robust suite's delayed, noisy sensor and lagging drive. Default 1.
 ``obs_zoom``
     Optional: ``[[index, scale], ...]``, the policy also sees ``tanh(o_index / scale)`` for
-    each listed observation, a magnified view of the error near the target
-    (:mod:`agents.zoom`).
+    each listed observation, a magnified view of the error near the target; an entry
+    ``[index, scale, period_index]`` divides by ``scale`` times the pendulum period of the
+    length at ``period_index`` instead (:mod:`agents.zoom`).
 ``mirror``
     Optional, PPO only: the crane's reflections, each the observation and action entries
     whose sign it changes (``[{obs: [0, 1, 2, 3], action: [0]}]`` on Crane1D); the policy

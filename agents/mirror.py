@@ -84,7 +84,7 @@ def check_mirror(spec: Any) -> list[tuple[list[int], list[int]]]:
 
 
 def mirror_signs(
-    spec: Any, obs_dim: int, action_dim: int, zoom: list[tuple[int, float]] | None = None
+    spec: Any, obs_dim: int, action_dim: int, zoom: list[tuple] | None = None
 ) -> list[list[list[float]]]:
     """Each reflection as ``[obs_signs, action_signs]``, one sign per entry: -1 on the listed
     entries and on the ``obs_zoom`` features of listed observations (appended after the
@@ -102,7 +102,7 @@ def mirror_signs(
             if bad:
                 raise ValueError(f"mirror {what} index {bad[0]} is past the {what}'s {n} entries (0-{n - 1})")
         obs_signs = [-1.0 if i in obs else 1.0 for i in range(obs_dim)]
-        obs_signs += [-1.0 if i in obs else 1.0 for i, _ in zoom or []]
+        obs_signs += [-1.0 if i in obs else 1.0 for i, *_ in zoom or []]
         out.append([obs_signs, [-1.0 if i in action else 1.0 for i in range(action_dim)]])
     return out
 
