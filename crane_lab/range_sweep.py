@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from crane_lab.benchmark import PolicySpec, Task, policy_specs, run_episode, task_bounds
@@ -191,11 +192,30 @@ def grid_table(bound: np.ndarray, r: SweepResult, distances: tuple, rope_lengths
     return "\n".join(lines)
 
 
+#: Grids of more cells than this are drawn without the figure in each cell (unreadable there).
+ANNOTATE_CELLS = 400
+
+
+def period_travel(rope_lengths: Any) -> np.ndarray:
+    """The distance [m] the sweep's crane (:data:`ENV_ID`, its default parameters) covers at
+    its speed limit over one swing period ``2 pi sqrt(l / g)`` of each rope length: a move
+    that coasts a whole number of periods at the limit ends swing-free in the rigid crane's
+    time, so the fastest move changes its form where the distance passes a whole number of
+    these."""
+    env = gym.make(ENV_ID)
+    params = env.unwrapped.params
+    env.close()
+    lengths = np.asarray(rope_lengths, dtype=float)
+    return params.max_speed * 2.0 * np.pi * np.sqrt(lengths / params.gravity)
+
+
 def plot(
     bound: np.ndarray, results: list[SweepResult], distances: tuple, rope_lengths: tuple, path: Path
 ) -> Path:
     """One heat map per policy of time / bound over the grid, the cells over
-    :data:`TARGET` outlined, unsettled ones crossed."""
+    :data:`TARGET` outlined, unsettled ones crossed, and (dashed, where the distances
+    increase) the distances of one, two and three periods' travel at the speed limit
+    (:func:`period_travel`)."""
     import matplotlib.pyplot as plt
 
     cols = min(3, len(results))
@@ -203,6 +223,9 @@ def plot(
     fig, axes = plt.subplots(
         rows, cols, figsize=(5.2 * cols, 3.6 * rows), squeeze=False, layout="constrained"
     )
+    annotate = len(distances) * len(rope_lengths) <= ANNOTATE_CELLS
+    d = np.asarray(distances, dtype=float)
+    increasing = d.size > 1 and bool(np.all(np.diff(d) > 0))
     image = None
     for ax, r in zip(axes.flat, results):
         ratio = r.ratio(bound)
@@ -219,19 +242,28 @@ def plot(
                 v = ratio[i, j]
                 if math.isinf(v):
                     ax.text(j, i, "x", ha="center", va="center", color="red", fontsize=8)
-                    continue
-                ax.text(
-                    j,
-                    i,
-                    f"{v:.2f}",
-                    ha="center",
-                    va="center",
-                    fontsize=5.5,
-                    color="white" if v > 1.3 else "black",
-                    weight="bold" if v > TARGET else "normal",
-                )
-        ax.set_xticks(range(len(distances)), [f"{d:g}" for d in distances], fontsize=7)
-        ax.set_yticks(range(len(rope_lengths)), [f"{length:g}" for length in rope_lengths], fontsize=7)
+                elif annotate:
+                    ax.text(
+                        j,
+                        i,
+                        f"{v:.2f}",
+                        ha="center",
+                        va="center",
+                        fontsize=5.5,
+                        color="white" if v > 1.3 else "black",
+                        weight="bold" if v > TARGET else "normal",
+                    )
+                elif v > TARGET:
+                    ax.plot(j, i, "s", mfc="none", mec="red", ms=3.5, mew=0.8)
+        if increasing:
+            travel = period_travel(rope_lengths)
+            for n in (1, 2, 3):
+                x = np.where((n * travel >= d[0]) & (n * travel <= d[-1]), n * travel, np.nan)
+                ax.plot(np.interp(x, d, np.arange(d.size)), np.arange(len(rope_lengths)), "w--", lw=0.8)
+        xs = range(0, len(distances), max(1, len(distances) // 12))
+        ys = range(0, len(rope_lengths), max(1, len(rope_lengths) // 12))
+        ax.set_xticks(list(xs), [f"{distances[k]:g}" for k in xs], fontsize=7)
+        ax.set_yticks(list(ys), [f"{rope_lengths[k]:g}" for k in ys], fontsize=7)
         ax.set_xlabel("distance [m]")
         ax.set_ylabel("rope length [m]")
         worst = r.summary(bound)["worst_ratio"]

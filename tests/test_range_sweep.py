@@ -16,6 +16,8 @@ from crane_lab.range_sweep import ROPE_LENGTHS, run_sweep, sweep
 RECORD = Path(__file__).resolve().parents[1] / "docs" / "sweep" / "sweep.json"
 #: The finer grid (every 0.05 m of rope, the positive distances) the README reports beside it.
 FINE_RECORD = Path(__file__).resolve().parents[1] / "docs" / "sweep_fine" / "sweep.json"
+#: The dense grid (every 0.05 m of distance and of rope) where the README locates the misses.
+DENSE_RECORD = Path(__file__).resolve().parents[1] / "docs" / "sweep_dense" / "sweep.json"
 
 
 @pytest.fixture(scope="module")
@@ -124,6 +126,34 @@ def test_recorded_fine_sweep_is_the_shipped_agents():
         bound = time_optimal_bound(env.unwrapped.params, d, env.unwrapped.dt)
         env.close()
         assert bound == pytest.approx(record["bound"][row][j], abs=1e-9)
+
+
+def test_recorded_dense_sweep_misses_lie_just_past_whole_periods_at_full_speed():
+    """docs/sweep_dense/sweep.json: the served PPO reproduces its worst cell, and every cell
+    it takes more than 1.10x the bound on lies within 8 cm past a whole number n = 1, 2 of
+    the distance ``v T`` the trolley covers at its speed limit in one swing period
+    ``T = 2 pi sqrt(l / g)``: where a move that coasts a whole number of periods (and so
+    ends swing-free in the rigid crane's time) just stops being possible, the README's
+    account of the misses."""
+    record = json.loads(DENSE_RECORD.read_text())
+    served = next(p for p in record["policies"] if p["kind"] == "agent" and p["name"] == "ppo (agent)")
+    assert all(all(row) for row in served["settled"])
+    ratio = np.array(served["time"]) / np.array(record["bound"])
+    env = gym.make("CraneGym/Crane1D-v0")
+    params = env.unwrapped.params
+    env.close()
+    lengths, distances = np.array(record["rope_lengths"]), np.array(record["distances"])
+    rows, cols = np.nonzero(ratio > 1.10)
+    assert rows.size  # the band is there to be located
+    travel = params.max_speed * 2 * np.pi * np.sqrt(lengths[rows] / params.gravity)
+    past = distances[cols] / travel
+    n = np.floor(past)
+    assert set(n.tolist()) <= {1.0, 2.0}
+    np.testing.assert_array_less(distances[cols] - n * travel, 0.08)
+    i, j = np.unravel_index(np.argmax(ratio), ratio.shape)
+    _, results, *_ = run_sweep([distances[j]], [lengths[i]], (), algos=["ppo"], progress=False)
+    got = next(r for r in results if r.kind == "agent" and r.name == "ppo (agent)")
+    assert got.time[0, 0] == pytest.approx(served["time"][i][j], abs=1e-9)
 
 
 def test_sweep_without_out_writes_nothing(tmp_path, monkeypatch):
