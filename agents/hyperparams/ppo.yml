@@ -33,6 +33,11 @@ CraneGym/Crane1D-v0:
   # task within 1.05x on every seed, 108, 106 and 108 sweep cells; 19.3-21.6 min a seed,
   # two side by side. With final 0.33 (seed 1): -2.21, 108 cells, 25.1 min. With gSDE from
   # log_std_init -2.5 (seeds 0 and 2): -2.18 and -2.18, 108 and 108 cells (seed 1 fell back after 18M).
+  # With 32 rope lengths every 0.05 m (seeds 0 and 1): 108 and 108 cells, 27-28 min; with
+  # the training distances drawn log-uniform besides (task distance_sampling, seed 0), or
+  # the position error also seen in swing periods at the speed limit (obs_zoom entry
+  # [0, 0.6, 4], seeds 0 and 1): 108 cells each, the band of misses just past one period's
+  # travel (the README's dense grid) unchanged.
   n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
