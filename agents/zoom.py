@@ -37,8 +37,8 @@ GRAVITY = 9.81
 def check_zoom(spec: Any) -> list[tuple]:
     """``spec`` as ``[(index, scale), ...]``, with ``(index, scale, period_index)`` for the
     entries given as ``[index, scale, period_index]``: a non-empty list of such entries,
-    integer indices >= 0 and finite scales > 0 [the observation's unit, or per second for
-    a period entry], no entry listed twice (one observation may be listed at several
+    integer indices >= 0 and finite scales > 0 [the observation's unit, or that unit per
+    second for a period entry], no entry listed twice (one observation may be listed at several
     scales: a coarse and a fine view); ValueError naming the bad entry otherwise."""
     if not isinstance(spec, (list, tuple)) or not spec:
         raise ValueError(f"obs_zoom must be a non-empty list of [index, scale] pairs, got {spec!r}")
@@ -73,7 +73,10 @@ def zoom(observation: np.ndarray, spec: list[tuple]) -> np.ndarray:
     extra = []
     for i, scale, *period in spec:
         if period:
-            scale = scale * 2.0 * np.pi * np.sqrt(np.abs(obs[..., period[0] : period[0] + 1]) / GRAVITY)
+            # A zero length would make a zero period: floored, so the feature saturates
+            # (or is 0 with o_i) rather than becoming NaN.
+            length = np.maximum(np.abs(obs[..., period[0] : period[0] + 1]), 1e-9)
+            scale = scale * 2.0 * np.pi * np.sqrt(length / GRAVITY)
         extra.append(np.tanh(obs[..., i : i + 1] / scale))
     return np.concatenate([obs, *extra], axis=-1).astype(np.float32)
 

@@ -64,6 +64,11 @@ def test_a_period_entry_measures_the_distance_in_periods_at_full_speed():
             assert out[6] == pytest.approx(np.tanh(obs[0] / 0.2), abs=1e-6)
 
 
+def test_a_period_entry_on_a_zero_length_is_finite():
+    out = zoom(np.array([[0.0, 0, 0, 0, 0.0], [0.5, 0, 0, 0, 0.0]]), check_zoom([[0, 0.3, 4]]))
+    assert np.all(np.isfinite(out)) and out[0, 5] == 0.0 and out[1, 5] == pytest.approx(1.0)
+
+
 def test_a_period_entry_changes_sign_with_its_observation_under_the_mirror():
     from agents.mirror import mirror_signs
 
