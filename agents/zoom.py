@@ -29,9 +29,11 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-#: Standard gravity [m/s^2], for the pendulum period of the ``[i, s, j]`` entries (the crane
-#: models' default ``gravity``).
-GRAVITY = 9.81
+from crane_gym.models import CraneParams
+
+#: Gravity [m/s^2] for the pendulum period of the ``[i, s, j]`` entries: the crane models'
+#: default.
+GRAVITY = CraneParams.gravity
 
 
 def check_zoom(spec: Any) -> list[tuple]:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -205,8 +205,8 @@ def period_travel(rope_lengths: Any) -> np.ndarray:
     env = gym.make(ENV_ID)
     params = env.unwrapped.params
     env.close()
-    lengths = np.asarray(rope_lengths, dtype=float)
-    return params.max_speed * 2.0 * np.pi * np.sqrt(lengths / params.gravity)
+    periods = [replace(params, rope_length=float(length)).period for length in rope_lengths]
+    return params.max_speed * np.array(periods)
 
 
 def plot(
@@ -225,7 +225,7 @@ def plot(
     )
     annotate = len(distances) * len(rope_lengths) <= ANNOTATE_CELLS
     d = np.asarray(distances, dtype=float)
-    increasing = d.size > 1 and bool(np.all(np.diff(d) > 0))
+    travel = period_travel(rope_lengths) if d.size > 1 and np.all(np.diff(d) > 0) else None
     image = None
     for ax, r in zip(axes.flat, results):
         ratio = r.ratio(bound)
@@ -255,8 +255,7 @@ def plot(
                     )
                 elif v > TARGET:
                     ax.plot(j, i, "s", mfc="none", mec="red", ms=3.5, mew=0.8)
-        if increasing:
-            travel = period_travel(rope_lengths)
+        if travel is not None:
             for n in (1, 2, 3):
                 x = np.where((n * travel >= d[0]) & (n * travel <= d[-1]), n * travel, np.nan)
                 ax.plot(np.interp(x, d, np.arange(d.size)), np.arange(len(rope_lengths)), "w--", lw=0.8)

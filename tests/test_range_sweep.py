@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from crane_lab.cli import main
-from crane_lab.range_sweep import ROPE_LENGTHS, run_sweep, sweep
+from crane_lab.range_sweep import ROPE_LENGTHS, TARGET, period_travel, run_sweep, sweep
 
 RECORD = Path(__file__).resolve().parents[1] / "docs" / "sweep" / "sweep.json"
 #: The finer grid (every 0.05 m of rope, the positive distances) the README reports beside it.
@@ -139,13 +139,10 @@ def test_recorded_dense_sweep_misses_lie_just_past_whole_periods_at_full_speed()
     served = next(p for p in record["policies"] if p["kind"] == "agent" and p["name"] == "ppo (agent)")
     assert all(all(row) for row in served["settled"])
     ratio = np.array(served["time"]) / np.array(record["bound"])
-    env = gym.make("CraneGym/Crane1D-v0")
-    params = env.unwrapped.params
-    env.close()
     lengths, distances = np.array(record["rope_lengths"]), np.array(record["distances"])
-    rows, cols = np.nonzero(ratio > 1.10)
+    rows, cols = np.nonzero(ratio > TARGET)
     assert rows.size  # the band is there to be located
-    travel = params.max_speed * 2 * np.pi * np.sqrt(lengths[rows] / params.gravity)
+    travel = period_travel(lengths[rows])
     past = distances[cols] / travel
     n = np.floor(past)
     assert set(n.tolist()) <= {1.0, 2.0}
