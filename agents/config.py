@@ -54,6 +54,11 @@ consumes itself:
     fraction ``u`` of the budget (:mod:`agents.curriculum`; batched core only). With
     ``final: g`` (in (0, 1]) it tightens to ``g`` times the task's tolerances instead, so
     training ends on a smaller settled set than an evaluation's.
+``period_focus``
+    Optional: ``{fraction: f, periods: [n, ...], around: [a, b]}``, a fraction ``f`` of the
+    training distances drawn from ``[n v_max T(l) + a, n v_max T(l) + b]``, just past whole
+    swing periods' travel at the speed limit, where the fastest move changes its form
+    (:mod:`agents.focus`; batched core only).
 ``residual``
     Residual agents only (``<algo>_residual``, their own ``hyperparams/<algo>_residual.yml``):
     the classical controller the agent corrects and the correction's scale,
@@ -108,6 +113,7 @@ TRAINER_KEYS = (
     "mirror",
     "obs_estimator",
     "curriculum",
+    "period_focus",
 )
 
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
@@ -243,15 +249,20 @@ def resolve_config(
             raise ValueError(
                 f"mirror reflects the observation itself; it cannot be combined with {', '.join(clashes)}"
             )
-    if "curriculum" in config:
-        from agents.curriculum import check_curriculum
+    from agents.curriculum import check_curriculum
+    from agents.focus import check_period_focus
 
-        config["curriculum"] = check_curriculum(config["curriculum"])
+    # The training knobs that change the batched core's tasks: (key, check, what it does).
+    for key, check, what in (
+        ("curriculum", check_curriculum, "a tolerance curriculum scales"),
+        ("period_focus", check_period_focus, "period_focus draws"),
+    ):
+        if key not in config:
+            continue
+        config[key] = check(config[key])
         if config.get("vec_env") != "core":
-            raise ValueError(
-                f"a tolerance curriculum scales the batched core's tasks: vec_env must be core, got "
-                f"{config.get('vec_env', 'dummy')!r}"
-            )
+            got = config.get("vec_env", "dummy")
+            raise ValueError(f"{what} the batched core's tasks: vec_env must be core, got {got!r}")
     act = config.get("policy_kwargs", {}).get("activation_fn")
     if act is not None and act not in ACTIVATIONS:
         raise ValueError(f"policy_kwargs.activation_fn {act!r} unknown; allowed: {', '.join(ACTIVATIONS)}")

@@ -290,6 +290,10 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
     kind = config.get("vec_env", "dummy")
     if kind == "core":
         venv: VecEnv = CoreVecEnv(env_id, config["n_envs"], env_kwargs, config.get("param_pool"))
+        if config.get("period_focus"):
+            from agents.focus import apply_period_focus
+
+            apply_period_focus(venv, config["period_focus"])
     elif kind == "dummy":
         pool = config.get("param_pool")
         venv = DummyVecEnv([_make_env(env_id, env_kwargs, pool) for _ in range(config["n_envs"])])

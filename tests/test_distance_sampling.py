@@ -49,12 +49,18 @@ def test_the_default_draws_exactly_what_rng_uniform_draws():
         assert drawn["distance"] == sign * expected
 
 
+#: A task drawing 30 % of its distances from two short ranges (``distance_focus``, tested in
+#: ``test_distance_focus.py``).
+FOCUS = {"distance_range": (0.5, 3.0), "distance_focus": ((0.6, 0.7), (1.2, 1.25)), "focus_fraction": 0.3}
+
+
+@pytest.mark.parametrize("task", [LOG, FOCUS], ids=["log_uniform", "focus"])
 @pytest.mark.parametrize("env_id", ["CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0"])
-def test_the_batched_core_draws_what_single_envs_draw(env_id):
+def test_the_batched_core_draws_what_single_envs_draw(env_id, task):
     n = 64
-    core = make_core(env_id, num=n, task=LOG)
+    core = make_core(env_id, num=n, task=task)
     columns = core.reset_rows(np.arange(n), [np.random.default_rng(i) for i in range(n)], None)
-    env = gym.make(env_id, task=LOG).unwrapped
+    env = gym.make(env_id, task=task).unwrapped
     for i in (0, 17, 63):
         single = env.task.sample(np.random.default_rng(i), None)
         for key, value in single.items():

@@ -1,0 +1,111 @@
+"""Training draws concentrated where the fastest move changes its form: just past a whole
+number of swing periods' travel at the speed limit.
+
+A rest-to-rest move that coasts ``n`` whole swing periods at the speed limit ends
+swing-free in the rigid crane's time, ``d = n v_max T(l)`` with ``T = 2 pi sqrt(l / g)``
+(paper 000, eq. 4); just past such a distance it cannot, and the time-optimal move takes
+another form. On a uniform draw those few centimetres are a few percent of a rope's
+training episodes, and the dense sweep (``docs/sweep_dense``) finds every cell an agent
+misses on them. This training knob draws a fraction of each crane's distances from them
+instead: for every member of the parameter pool (each rope length its own core), the ranges
+``[n v_max T(l) + a, n v_max T(l) + b]`` for each ``n`` of ``periods`` (those inside the
+training task's distance range) become that core's task's ``distance_focus``, with
+``focus_fraction`` the ``fraction`` (:class:`crane_gym.tasks.TransferTask`). The reward,
+the tolerances and every evaluation are the task's own.
+
+The config key is ``period_focus: {fraction: <in (0, 1)>, periods: [<integers >= 1>],
+around: [a, b]}`` (``a < b`` in metres; batched core only,
+:class:`agents.core_vec_env.CoreVecEnv`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from agents.core_vec_env import CoreVecEnv
+
+#: The keys of a ``period_focus`` entry.
+FOCUS_KEYS = ("fraction", "periods", "around")
+
+
+def check_period_focus(spec: Any) -> dict[str, Any]:
+    """``spec`` as ``{"fraction": f in (0, 1), "periods": [n >= 1, ...], "around": [a, b]}``
+    (``a < b``, finite, metres), or ValueError naming what is wrong."""
+    if not isinstance(spec, dict) or set(spec) != set(FOCUS_KEYS):
+        raise ValueError(f"period_focus must be a dict with the keys {', '.join(FOCUS_KEYS)}, got {spec!r}")
+    f = spec["fraction"]
+    if isinstance(f, bool) or not isinstance(f, int | float) or not 0 < f < 1:
+        raise ValueError(f"period_focus fraction is the share of draws in (0, 1), got {f!r}")
+    periods = spec["periods"]
+    if (
+        not isinstance(periods, list | tuple)
+        or not periods
+        or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in periods)
+    ):
+        raise ValueError(f"period_focus periods must be a non-empty list of integers >= 1, got {periods!r}")
+    around = spec["around"]
+    if (
+        not isinstance(around, list | tuple)
+        or len(around) != 2
+        or any(isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) for v in around)
+        or not around[0] < around[1]
+    ):
+        raise ValueError(
+            f"period_focus around must be [a, b], finite metres with a < b (the range about each "
+            f"period's travel), got {around!r}"
+        )
+    return {"fraction": float(f), "periods": [int(n) for n in periods], "around": [float(v) for v in around]}
+
+
+def focus_ranges(params: Any, distance_range: tuple[float, float], spec: dict[str, Any]) -> tuple:
+    """The ranges ``[n v_max T + a, n v_max T + b]`` of a crane with ``params`` (its
+    ``period`` [s] and ``max_speed`` [m/s]) for each ``n`` of ``spec["periods"]``, clipped
+    to ``distance_range`` and dropped where nothing of them lies inside it."""
+    travel = params.max_speed * params.period
+    a, b = spec["around"]
+    lo, hi = distance_range
+    out = []
+    for n in spec["periods"]:
+        start, end = max(lo, n * travel + a), min(hi, n * travel + b)
+        if start < end:
+            out.append((start, end))
+    return tuple(out)
+
+
+def apply_period_focus(venv: CoreVecEnv, spec: dict[str, Any]) -> list[tuple]:
+    """Set each core's task's ``distance_focus`` and ``focus_fraction`` from ``spec``
+    (:func:`check_period_focus`) and its crane's parameters; returns each core's ranges.
+
+    Raises
+    ------
+    ValueError
+        When ``venv`` is not the batched core, when a crane has no swing period or speed
+        limit, or when no range of a core lies inside its training distances.
+    """
+    spec = check_period_focus(spec)
+    if not isinstance(venv, CoreVecEnv):
+        raise ValueError(
+            f"period_focus draws the batched core's tasks (vec_env: core), got {type(venv).__name__}"
+        )
+    out = []
+    for k, core in enumerate(venv.cores):
+        params = core.params
+        if not (hasattr(params, "period") and hasattr(params, "max_speed")):
+            raise ValueError(
+                f"period_focus needs a crane with a swing period and a speed limit; {type(params).__name__} "
+                f"has no period or max_speed"
+            )
+        ranges = focus_ranges(params, core.task.distance_range, spec)
+        if not ranges:
+            travel = params.max_speed * params.period
+            raise ValueError(
+                f"period_focus: no range of {spec['periods']} periods' travel ({travel:.4g} m each, "
+                f"around {spec['around']}) lies inside the training distances "
+                f"{core.task.distance_range} of the pool's member {venv.member_kwargs[k].get('params', {})}"
+            )
+        core.task = dataclasses.replace(core.task, distance_focus=ranges, focus_fraction=spec["fraction"])
+        venv.tasks[k] = core.task
+        out.append(ranges)
+    return out
