@@ -37,7 +37,10 @@ CraneGym/Crane1D-v0:
   # the training distances drawn log-uniform besides (task distance_sampling, seed 0), or
   # the position error also seen in swing periods at the speed limit (obs_zoom entry
   # [0, 0.6, 4], seeds 0 and 1): 108 cells each, the band of misses just past one period's
-  # travel (the README's dense grid) unchanged.
+  # travel (the README's dense grid) unchanged. With a quarter of the training distances
+  # drawn on that band (period_focus, agents/focus.py; 3 seeds): 1258 of the dense grid's
+  # 1271 cells for seed 0 (the shipped seeds 1243-1246), but seeds 1 and 2 fell back after
+  # 22-24M (1181 and 1167 cells); with a tenth (seeds 1, 2) 1199 and 1250.
   n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
