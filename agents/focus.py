@@ -61,9 +61,9 @@ def check_period_focus(spec: Any) -> dict[str, Any]:
 
 def focus_ranges(params: Any, distance_range: tuple[float, float], spec: dict[str, Any]) -> tuple:
     """The ranges ``[n v_max T + a, n v_max T + b]`` of a crane with ``params`` (its
-    ``period`` [s] and ``max_speed`` [m/s]) for each ``n`` of ``spec["periods"]``, clipped
-    to ``distance_range`` and dropped where nothing of them lies inside it."""
-    travel = params.max_speed * params.period
+    ``period_travel``, ``v_max T`` [m]) for each ``n`` of ``spec["periods"]``, clipped to
+    ``distance_range`` and dropped where nothing of them lies inside it."""
+    travel = params.period_travel
     a, b = spec["around"]
     lo, hi = distance_range
     out = []
@@ -92,17 +92,16 @@ def apply_period_focus(venv: CoreVecEnv, spec: dict[str, Any]) -> list[tuple]:
     out = []
     for k, core in enumerate(venv.cores):
         params = core.params
-        if not (hasattr(params, "period") and hasattr(params, "max_speed")):
+        if not hasattr(params, "period_travel"):
             raise ValueError(
                 f"period_focus needs a crane with a swing period and a speed limit; {type(params).__name__} "
-                f"has no period or max_speed"
+                f"has no period_travel"
             )
         ranges = focus_ranges(params, core.task.distance_range, spec)
         if not ranges:
-            travel = params.max_speed * params.period
             raise ValueError(
-                f"period_focus: no range of {spec['periods']} periods' travel ({travel:.4g} m each, "
-                f"around {spec['around']}) lies inside the training distances "
+                f"period_focus: no range of {spec['periods']} periods' travel ({params.period_travel:.4g} m "
+                f"each, around {spec['around']}) lies inside the training distances "
                 f"{core.task.distance_range} of the pool's member {venv.member_kwargs[k].get('params', {})}"
             )
         core.task = dataclasses.replace(core.task, distance_focus=ranges, focus_fraction=spec["fraction"])

@@ -205,8 +205,7 @@ def period_travel(rope_lengths: Any) -> np.ndarray:
     env = gym.make(ENV_ID)
     params = env.unwrapped.params
     env.close()
-    periods = [replace(params, rope_length=float(length)).period for length in rope_lengths]
-    return params.max_speed * np.array(periods)
+    return np.array([replace(params, rope_length=float(length)).period_travel for length in rope_lengths])
 
 
 def plot(

@@ -16,6 +16,7 @@ from scipy import stats
 
 import crane_gym  # noqa: F401
 from agents.config import resolve_config
+from agents.curriculum import core_env
 from agents.focus import apply_period_focus, check_period_focus, focus_ranges
 from agents.train import make_training_env
 from crane_gym.tasks import HoistTransferTask, PlaneTransferTask, TransferTask
@@ -99,18 +100,15 @@ def test_period_focus_sets_each_ropes_ranges_past_whole_periods_travel():
         n_timesteps=65536,
         hyperparams={"period_focus": SPEC, "param_pool": {"rope_length": [1.0, 1.6, 2.5]}, "n_envs": 6},
     )
-    venv = make_training_env(config, "CraneGym/Crane1D-v0", 0)
-    core_env = venv.venv if hasattr(venv, "venv") else venv
-    while not hasattr(core_env, "cores"):
-        core_env = core_env.venv
-    for core, length in zip(core_env.cores, (1.0, 1.6, 2.5)):
+    cores = core_env(make_training_env(config, "CraneGym/Crane1D-v0", 0)).cores
+    for core, length in zip(cores, (1.0, 1.6, 2.5)):
         v_max, g = core.params.max_speed, core.params.gravity
         travel = v_max * 2 * math.pi * math.sqrt(length / g)  # one small-angle period's travel
         expected = tuple((n * travel - 0.02, n * travel + 0.1) for n in (1, 2) if n * travel - 0.02 < 3.0)
         np.testing.assert_allclose(core.task.distance_focus, expected, rtol=1e-12)
         assert core.task.focus_fraction == 0.25
     # The draws the cranes reset with come from the ranges a quarter of the time and more.
-    core = core_env.cores[1]
+    core = cores[1]
     drawn = core.reset_rows(np.arange(2), [np.random.default_rng(i) for i in range(2)], None)
     assert np.all(np.abs(drawn["distance"]) <= 3.0)
     rngs = [np.random.default_rng(i) for i in range(3000)]
@@ -123,7 +121,7 @@ def test_period_focus_sets_each_ropes_ranges_past_whole_periods_travel():
 
 def test_ranges_are_clipped_to_the_training_distances_and_empty_ones_dropped():
     class P:
-        max_speed, period = 0.3, 4.0  # 1.2 m a period
+        period_travel = 1.2  # 0.3 m/s over a 4 s period
 
     spec = check_period_focus({"fraction": 0.5, "periods": [1, 2, 3], "around": [-0.1, 0.1]})
     np.testing.assert_allclose(focus_ranges(P, (0.5, 2.45), spec), ((1.1, 1.3), (2.3, 2.45)), rtol=1e-12)
