@@ -55,10 +55,11 @@ consumes itself:
     ``final: g`` (in (0, 1]) it tightens to ``g`` times the task's tolerances instead, so
     training ends on a smaller settled set than an evaluation's.
 ``period_focus``
-    Optional: ``{fraction: f, periods: [n, ...], around: [a, b]}``, a fraction ``f`` of the
-    training distances drawn from ``[n v_max T(l) + a, n v_max T(l) + b]``, just past whole
-    swing periods' travel at the speed limit, where the fastest move changes its form
-    (:mod:`agents.focus`; batched core only).
+    Optional: ``{fraction: f, periods: [n, ...], around: [a, b], start: u}``, a fraction ``f``
+    of the training distances drawn from ``[n v_max T(l) + a, n v_max T(l) + b]``, just past
+    whole swing periods' travel at the speed limit, where the fastest move changes its form,
+    from ``u`` (optional, default 0) times the budget on (:mod:`agents.focus`; batched core
+    only).
 ``residual``
     Residual agents only (``<algo>_residual``, their own ``hyperparams/<algo>_residual.yml``):
     the classical controller the agent corrects and the correction's scale,

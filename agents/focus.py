@@ -14,8 +14,11 @@ training task's distance range) become that core's task's ``distance_focus``, wi
 the tolerances and every evaluation are the task's own.
 
 The config key is ``period_focus: {fraction: <in (0, 1)>, periods: [<integers >= 1>],
-around: [a, b]}`` (``a < b`` in metres; batched core only,
-:class:`agents.core_vec_env.CoreVecEnv`).
+around: [a, b], start: <in [0, 1), optional>}`` (``a < b`` in metres; batched core only,
+:class:`agents.core_vec_env.CoreVecEnv`). With ``start: u`` the draws change at the first
+rollout from ``u`` times the run's budget on (:class:`PeriodFocusStart`), so the policy has
+settled on the uniform draws before it is asked for the band; without it (or 0) they are
+focused from the first step.
 """
 
 from __future__ import annotations
@@ -24,17 +27,29 @@ import dataclasses
 import math
 from typing import Any
 
+from stable_baselines3.common.callbacks import BaseCallback
+
 from agents.core_vec_env import CoreVecEnv
 
-#: The keys of a ``period_focus`` entry.
+#: The keys a ``period_focus`` entry must have.
 FOCUS_KEYS = ("fraction", "periods", "around")
+#: The key it may have, with its default.
+FOCUS_OPTIONAL = {"start": 0.0}
 
 
 def check_period_focus(spec: Any) -> dict[str, Any]:
-    """``spec`` as ``{"fraction": f in (0, 1), "periods": [n >= 1, ...], "around": [a, b]}``
-    (``a < b``, finite, metres), or ValueError naming what is wrong."""
-    if not isinstance(spec, dict) or set(spec) != set(FOCUS_KEYS):
-        raise ValueError(f"period_focus must be a dict with the keys {', '.join(FOCUS_KEYS)}, got {spec!r}")
+    """``spec`` as ``{"fraction": f in (0, 1), "periods": [n >= 1, ...], "around": [a, b],
+    "start": u in [0, 1)}`` (``a < b``, finite, metres; ``start`` 0 where not given), or
+    ValueError naming what is wrong."""
+    if (
+        not isinstance(spec, dict)
+        or not set(FOCUS_KEYS) <= set(spec)
+        or not set(spec) <= set(FOCUS_KEYS) | set(FOCUS_OPTIONAL)
+    ):
+        raise ValueError(
+            f"period_focus must be a dict with the keys {', '.join(FOCUS_KEYS)} (and optionally "
+            f"{', '.join(FOCUS_OPTIONAL)}), got {spec!r}"
+        )
     f = spec["fraction"]
     if isinstance(f, bool) or not isinstance(f, int | float) or not 0 < f < 1:
         raise ValueError(f"period_focus fraction is the share of draws in (0, 1), got {f!r}")
@@ -56,7 +71,18 @@ def check_period_focus(spec: Any) -> dict[str, Any]:
             f"period_focus around must be [a, b], finite metres with a < b (the range about each "
             f"period's travel), got {around!r}"
         )
-    return {"fraction": float(f), "periods": [int(n) for n in periods], "around": [float(v) for v in around]}
+    start = spec.get("start", FOCUS_OPTIONAL["start"])
+    if isinstance(start, bool) or not isinstance(start, int | float) or not 0 <= start < 1:
+        raise ValueError(
+            f"period_focus start is the share of the run's budget before the focus begins, in [0, 1), "
+            f"got {start!r}"
+        )
+    return {
+        "fraction": float(f),
+        "periods": [int(n) for n in periods],
+        "around": [float(v) for v in around],
+        "start": float(start),
+    }
 
 
 def focus_ranges(params: Any, distance_range: tuple[float, float], spec: dict[str, Any]) -> tuple:
@@ -104,7 +130,33 @@ def apply_period_focus(venv: CoreVecEnv, spec: dict[str, Any]) -> list[tuple]:
                 f"each, around {spec['around']}) lies inside the training distances "
                 f"{core.task.distance_range} of the pool's member {venv.member_kwargs[k].get('params', {})}"
             )
-        core.task = dataclasses.replace(core.task, distance_focus=ranges, focus_fraction=spec["fraction"])
-        venv.tasks[k] = core.task
+        focus = {"distance_focus": ranges, "focus_fraction": spec["fraction"]}
+        # The core's task carries the curriculum's tolerances of the moment, the pool's the
+        # task's own (what the curriculum scales): each keeps its tolerances.
+        core.task = dataclasses.replace(core.task, **focus)
+        venv.tasks[k] = dataclasses.replace(venv.tasks[k], **focus)
         out.append(ranges)
     return out
+
+
+class PeriodFocusStart(BaseCallback):
+    """Turn a ``period_focus`` with ``start: u > 0`` on at the first rollout from ``u`` times
+    the run's ``budget`` on (:func:`apply_period_focus` on the batched core under the training
+    env's wrappers); logged as ``train/period_focus`` (0 before, 1 from then on)."""
+
+    def __init__(self, spec: dict[str, Any], budget: int) -> None:
+        super().__init__(verbose=0)
+        self.spec = check_period_focus(spec)
+        self.at = self.spec["start"] * int(budget)
+        self.on = False
+
+    def _on_rollout_start(self) -> None:
+        from agents.curriculum import core_env
+
+        if not self.on and self.num_timesteps >= self.at:
+            apply_period_focus(core_env(self.training_env), self.spec)
+            self.on = True
+        self.logger.record("train/period_focus", float(self.on))
+
+    def _on_step(self) -> bool:
+        return True

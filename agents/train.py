@@ -290,10 +290,11 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
     kind = config.get("vec_env", "dummy")
     if kind == "core":
         venv: VecEnv = CoreVecEnv(env_id, config["n_envs"], env_kwargs, config.get("param_pool"))
-        if config.get("period_focus"):
+        focus = config.get("period_focus")
+        if focus and not focus.get("start"):
             from agents.focus import apply_period_focus
 
-            apply_period_focus(venv, config["period_focus"])
+            apply_period_focus(venv, focus)
     elif kind == "dummy":
         pool = config.get("param_pool")
         venv = DummyVecEnv([_make_env(env_id, env_kwargs, pool) for _ in range(config["n_envs"])])
@@ -441,6 +442,10 @@ def train(
         from agents.curriculum import ToleranceCurriculum
 
         callbacks.insert(0, ToleranceCurriculum(config["curriculum"], int(config["n_timesteps"])))
+    if (config.get("period_focus") or {}).get("start"):
+        from agents.focus import PeriodFocusStart
+
+        callbacks.insert(0, PeriodFocusStart(config["period_focus"], int(config["n_timesteps"])))
     demo_callback = None
     if demo_spec is not None:
         members = pool_combinations(config.get("param_pool"))

@@ -13,11 +13,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from scipy import stats
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
 
 import crane_gym  # noqa: F401
 from agents.config import resolve_config
-from agents.curriculum import core_env
-from agents.focus import apply_period_focus, check_period_focus, focus_ranges
+from agents.curriculum import ToleranceCurriculum, core_env
+from agents.focus import PeriodFocusStart, apply_period_focus, check_period_focus, focus_ranges
 from agents.train import make_training_env
 from crane_gym.tasks import HoistTransferTask, PlaneTransferTask, TransferTask
 from tests.test_distance_sampling import FOCUS, _magnitudes
@@ -148,6 +150,10 @@ def test_a_pool_member_with_nothing_in_range_is_refused():
         ({**SPEC, "periods": []}, "periods must be a non-empty list"),
         ({**SPEC, "around": [0.1, -0.1]}, r"around must be \[a, b\], finite metres with a < b"),
         ({**SPEC, "around": [0.0, float("inf")]}, "around must be"),
+        ({**SPEC, "start": 1.0}, r"start is the share of the run.s budget .* in \[0, 1\), got 1.0"),
+        ({**SPEC, "start": -0.1}, "start is the share"),
+        ({**SPEC, "start": "late"}, "start is the share"),
+        ({**SPEC, "at": 0.5}, r"and optionally start\), got"),
     ],
 )
 def test_bad_period_focus_is_refused_by_name(spec, message):
@@ -160,3 +166,44 @@ def test_period_focus_needs_the_batched_core():
         resolve_config("sac", "CraneGym/Crane1D-v0", hyperparams={"period_focus": SPEC, "vec_env": "dummy"})
     with pytest.raises(ValueError, match="period_focus draws the batched core's tasks"):
         apply_period_focus(object(), SPEC)
+
+
+def test_a_late_focus_begins_at_its_share_of_the_budget_and_keeps_the_curriculums_tolerances():
+    # 16 cranes, rollouts of 8 steps: a budget of 6 rollouts, the focus from the 4th (start
+    # 0.5 of 768 steps), the curriculum at 3x the tolerances to the last rollout.
+    budget, n_envs = 6 * 8 * 16, 16
+    config = resolve_config(
+        "ppo",
+        "CraneGym/Crane1D-v0",
+        n_timesteps=budget,
+        hyperparams={
+            "period_focus": {**SPEC, "start": 0.5},
+            "curriculum": {"tolerance": 3.0, "until": 1.0},
+            "n_envs": n_envs,
+        },
+    )
+    venv = make_training_env(config, "CraneGym/Crane1D-v0", 0)
+    core = core_env(venv)
+    own = core.tasks[0].position_tolerance
+    assert core.cores[0].task.focus_fraction == 0.0  # nothing focused before the start
+
+    seen = []
+
+    class Look(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            task, base = core.cores[0].task, core.tasks[0]
+            seen.append((self.num_timesteps, task.focus_fraction, task.position_tolerance / own, base))
+
+        def _on_step(self) -> bool:
+            return True
+
+    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    curriculum = ToleranceCurriculum(config["curriculum"], budget)
+    model.learn(budget, callback=[curriculum, PeriodFocusStart(config["period_focus"], budget), Look()])
+    assert [f for _, f, _, _ in seen] == [0.0, 0.0, 0.0, 0.25, 0.25, 0.25]
+    assert seen[3][0] == budget // 2
+    for _, _, factor, base in seen:
+        assert factor > 1.0  # the curriculum's tolerances, still loose, survive the focus
+        assert base.position_tolerance == own  # and the task's own are what it scales from
+    assert seen[-1][3].focus_fraction == 0.25
+    np.testing.assert_allclose(core.cores[0].task.distance_focus, seen[-1][3].distance_focus)
