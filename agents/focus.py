@@ -30,6 +30,7 @@ from typing import Any
 from stable_baselines3.common.callbacks import BaseCallback
 
 from agents.core_vec_env import CoreVecEnv
+from agents.curriculum import core_env
 
 #: The keys a ``period_focus`` entry must have.
 FOCUS_KEYS = ("fraction", "periods", "around")
@@ -100,9 +101,10 @@ def focus_ranges(params: Any, distance_range: tuple[float, float], spec: dict[st
     return tuple(out)
 
 
-def apply_period_focus(venv: CoreVecEnv, spec: dict[str, Any]) -> list[tuple]:
-    """Set each core's task's ``distance_focus`` and ``focus_fraction`` from ``spec``
-    (:func:`check_period_focus`) and its crane's parameters; returns each core's ranges.
+def period_focus_ranges(venv: CoreVecEnv, spec: dict[str, Any]) -> list[tuple]:
+    """Each core's ranges of ``spec`` (:func:`check_period_focus`) for its crane's parameters
+    and its task's training distances, changing nothing (what :func:`apply_period_focus`
+    sets; the trainer checks a late focus with it before the first step).
 
     Raises
     ------
@@ -130,12 +132,22 @@ def apply_period_focus(venv: CoreVecEnv, spec: dict[str, Any]) -> list[tuple]:
                 f"each, around {spec['around']}) lies inside the training distances "
                 f"{core.task.distance_range} of the pool's member {venv.member_kwargs[k].get('params', {})}"
             )
+        out.append(ranges)
+    return out
+
+
+def apply_period_focus(venv: CoreVecEnv, spec: dict[str, Any]) -> list[tuple]:
+    """Set each core's task's ``distance_focus`` and ``focus_fraction`` from ``spec``
+    (:func:`check_period_focus`) and its crane's parameters; returns each core's ranges
+    (:func:`period_focus_ranges`, whose errors it raises)."""
+    spec = check_period_focus(spec)
+    out = period_focus_ranges(venv, spec)
+    for k, (core, ranges) in enumerate(zip(venv.cores, out)):
         focus = {"distance_focus": ranges, "focus_fraction": spec["fraction"]}
         # The core's task carries the curriculum's tolerances of the moment, the pool's the
         # task's own (what the curriculum scales): each keeps its tolerances.
         core.task = dataclasses.replace(core.task, **focus)
         venv.tasks[k] = dataclasses.replace(venv.tasks[k], **focus)
-        out.append(ranges)
     return out
 
 
@@ -151,8 +163,6 @@ class PeriodFocusStart(BaseCallback):
         self.on = False
 
     def _on_rollout_start(self) -> None:
-        from agents.curriculum import core_env
-
         if not self.on and self.num_timesteps >= self.at:
             apply_period_focus(core_env(self.training_env), self.spec)
             self.on = True

@@ -291,10 +291,11 @@ def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
     if kind == "core":
         venv: VecEnv = CoreVecEnv(env_id, config["n_envs"], env_kwargs, config.get("param_pool"))
         focus = config.get("period_focus")
-        if focus and not focus.get("start"):
-            from agents.focus import apply_period_focus
+        if focus:
+            from agents.focus import apply_period_focus, period_focus_ranges
 
-            apply_period_focus(venv, focus)
+            # A late focus (PeriodFocusStart) is checked now, not a run's share in.
+            (period_focus_ranges if focus.get("start") else apply_period_focus)(venv, focus)
     elif kind == "dummy":
         pool = config.get("param_pool")
         venv = DummyVecEnv([_make_env(env_id, env_kwargs, pool) for _ in range(config["n_envs"])])

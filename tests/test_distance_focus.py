@@ -129,12 +129,17 @@ def test_ranges_are_clipped_to_the_training_distances_and_empty_ones_dropped():
     np.testing.assert_allclose(focus_ranges(P, (0.5, 2.45), spec), ((1.1, 1.3), (2.3, 2.45)), rtol=1e-12)
 
 
-def test_a_pool_member_with_nothing_in_range_is_refused():
+@pytest.mark.parametrize("start", [0.0, 0.5])
+def test_a_pool_member_with_nothing_in_range_is_refused_before_the_first_step(start):
     config = resolve_config(
         "ppo",
         "CraneGym/Crane1D-v0",
         n_timesteps=65536,
-        hyperparams={"train_task": {"distance_range": [0.1, 0.3]}, "n_envs": 16, "period_focus": SPEC},
+        hyperparams={
+            "train_task": {"distance_range": [0.1, 0.3]},
+            "n_envs": 16,
+            "period_focus": {**SPEC, "start": start},
+        },
     )
     with pytest.raises(ValueError, match=r"period_focus: no range of \[1, 2\] periods' travel"):
         make_training_env(config, "CraneGym/Crane1D-v0", 0)
