@@ -72,14 +72,13 @@ def tolerance_factor(spec: dict[str, float], timesteps: int, budget: int) -> flo
     return spec["tolerance"] ** (1.0 - done) * spec.get("final", 1.0) ** done
 
 
-def core_env(venv: VecEnv) -> CoreVecEnv:
-    """The batched core under ``venv``'s wrappers (normalization, stacking, residual)."""
+def core_env(venv: VecEnv, what: str = "a tolerance curriculum") -> CoreVecEnv:
+    """The batched core under ``venv``'s wrappers (normalization, stacking, residual); the
+    ValueError where there is none names ``what`` needs it."""
     env: Any = venv
     while not isinstance(env, CoreVecEnv):
         if not hasattr(env, "venv"):
-            raise ValueError(
-                f"a tolerance curriculum needs the batched core (vec_env: core), got {type(env).__name__}"
-            )
+            raise ValueError(f"{what} needs the batched core (vec_env: core), got {type(env).__name__}")
         env = env.venv
     return env
 

@@ -164,7 +164,7 @@ class PeriodFocusStart(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         if not self.on and self.num_timesteps >= self.at:
-            apply_period_focus(core_env(self.training_env), self.spec)
+            apply_period_focus(core_env(self.training_env, "a late period_focus"), self.spec)
             self.on = True
         self.logger.record("train/period_focus", float(self.on))
 

@@ -15,6 +15,7 @@ import pytest
 from scipy import stats
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 import crane_gym  # noqa: F401
 from agents.config import resolve_config
@@ -171,6 +172,12 @@ def test_period_focus_needs_the_batched_core():
         resolve_config("sac", "CraneGym/Crane1D-v0", hyperparams={"period_focus": SPEC, "vec_env": "dummy"})
     with pytest.raises(ValueError, match="period_focus draws the batched core's tasks"):
         apply_period_focus(object(), SPEC)
+    # The late focus's callback, on a training env with no batched core, names itself (at
+    # the second rollout, its start: half of a budget of 2 steps).
+    model = PPO("MlpPolicy", DummyVecEnv([lambda: gym.make("CraneGym/Crane1D-v0")]), n_steps=8, batch_size=8)
+    message = r"a late period_focus needs the batched core \(vec_env: core\), got DummyVecEnv"
+    with pytest.raises(ValueError, match=message):
+        model.learn(16, callback=PeriodFocusStart({**SPEC, "start": 0.5}, 2))
 
 
 def test_a_late_focus_begins_at_its_share_of_the_budget_and_keeps_the_curriculums_tolerances():
