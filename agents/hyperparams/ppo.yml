@@ -41,6 +41,8 @@ CraneGym/Crane1D-v0:
   # drawn on that band (period_focus, agents/focus.py; 3 seeds): 1258 of the dense grid's
   # 1271 cells for seed 0 (the shipped seeds 1243-1246), but seeds 1 and 2 fell back after
   # 22-24M (1181 and 1167 cells); with a tenth (seeds 1, 2) 1199 and 1250.
+  # The quarter from 24M on only (start: 0.75, seed 2): 1249. With a 128-128 network
+  # (seeds 0, 1): 1260 and 1253 cells, but 53 and 64 min a run, past the budget.
   n_timesteps: 32000000
   policy: MlpPolicy
   vec_env: core
