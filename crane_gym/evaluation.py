@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -32,13 +33,14 @@ class Evaluation:
     Attributes
     ----------
     episodes : list of dict
-        Per-episode metrics (:func:`crane_gym.metrics.episode_metrics`) plus ``seed`` and the
-        task drawn at reset.
+        Per-episode metrics (:func:`crane_gym.metrics.episode_metrics`), the policy's compute
+        per period (:func:`compute_metrics`) and what it reports of the episode
+        (:func:`policy_episode_info`), plus ``seed`` and the task drawn at reset.
     summary : dict
         Means and standard deviations over the episodes.
     trajectories : list of dict of ndarray
-        Per episode: ``time``, the info signals, every ``state_dict()`` entry, ``action`` and
-        ``reward``.
+        Per episode: ``time``, the info signals, every ``state_dict()`` entry, ``action``,
+        ``reward`` and ``compute`` (seconds per ``predict`` call).
     """
 
     episodes: list[dict[str, Any]]
@@ -74,11 +76,13 @@ def run_episode(policy: Policy, env: gym.Env, seed: int | None, options: dict | 
     rec: dict[str, list] = {k: [v] for k, v in base.state_dict().items()}
     for name in SIGNALS:
         rec[name] = [float(reset_info[name])]
-    rec["action"], rec["reward"] = [], []
+    rec["action"], rec["reward"], rec["compute"] = [], [], []
     state, start = None, np.ones((1,), dtype=bool)
     terminated = truncated = False
     while not (terminated or truncated):
+        tic = time.perf_counter()
         action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+        rec["compute"].append(time.perf_counter() - tic)
         start = np.zeros((1,), dtype=bool)
         obs, reward, terminated, truncated, info = env.step(action)
         for k, v in base.state_dict().items():
@@ -92,6 +96,32 @@ def run_episode(policy: Policy, env: gym.Env, seed: int | None, options: dict | 
     traj["success"] = np.asarray(bool(info.get("is_success", terminated)))
     traj["termination"] = np.asarray(str(info.get("termination", "")))
     return traj, reset_info
+
+
+def policy_episode_info(policy: Any) -> dict[str, Any]:
+    """What a policy reports of its last episode: the dict of its ``episode_info()``, where it
+    has one (e.g. a model predictive controller's solves and fallbacks), else nothing."""
+    report = getattr(policy, "episode_info", None)
+    return dict(report()) if callable(report) else {}
+
+
+#: The fields of an episode that are measurements of the machine, not results of the
+#: episode: they differ from run to run (and :data:`TIMING_SIGNALS` in a trajectory).
+TIMING_FIELDS = ("compute_median_ms", "compute_max_ms")
+TIMING_SIGNALS = ("compute",)
+
+
+def without_timing(record: dict[str, Any]) -> dict[str, Any]:
+    """An episode's metrics or trajectory without its timing (:data:`TIMING_FIELDS`,
+    :data:`TIMING_SIGNALS`): what two runs of the same episode must agree on."""
+    return {k: v for k, v in record.items() if k not in TIMING_FIELDS + TIMING_SIGNALS}
+
+
+def compute_metrics(seconds: np.ndarray) -> dict[str, float]:
+    """``compute_median_ms`` and ``compute_max_ms``: the policy's wall-clock time per control
+    period [ms] (one ``predict`` call each), what a crane's computer must fit in ``dt``."""
+    ms = 1e3 * np.asarray(seconds, dtype=float)
+    return {"compute_median_ms": float(np.median(ms)), "compute_max_ms": float(np.max(ms))}
 
 
 def evaluate(
@@ -160,6 +190,8 @@ def evaluate(
     for i in iterator:
         traj, reset_info = run_episode(policy, env, seed + i, per_episode[i])
         metrics = episode_metrics(traj, task, bool(traj["success"]))
+        metrics.update(compute_metrics(traj["compute"]))
+        metrics.update(policy_episode_info(policy))
         metrics["seed"] = seed + i
         metrics.update({f"task_{k}": v for k, v in reset_info.get("task", {}).items()})
         episodes.append(metrics)

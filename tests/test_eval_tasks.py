@@ -12,6 +12,7 @@ import baselines
 import crane_gym
 from agents.eval_tasks import check_entries, evaluate_entries
 from agents.train import train
+from crane_gym.evaluation import without_timing
 
 ENV_ID = "CraneGym/Crane1D-v0"
 
@@ -47,7 +48,7 @@ def test_a_set_without_params_is_the_plain_evaluation():
     got = evaluate_entries(zv_for, env, {}, entries, seed=0)
     plain = crane_gym.evaluate(zv_for(env), env, n_episodes=2, seed=0, options=entries)
     env.close()
-    assert got.episodes == plain.episodes
+    assert [without_timing(e) for e in got.episodes] == [without_timing(e) for e in plain.episodes]
 
 
 @pytest.mark.parametrize(

@@ -6,6 +6,7 @@ import pytest
 
 import baselines
 import crane_gym
+from crane_gym.evaluation import without_timing
 from crane_gym.metrics import METRIC_NAMES, episode_metrics
 from crane_gym.tasks import TransferTask
 from crane_lab.cli import main
@@ -94,7 +95,7 @@ def test_same_seed_gives_the_same_evaluation():
     env = gym.make(ENV_ID)
     a = crane_gym.evaluate(baselines.make("zv", env), env, n_episodes=2, seed=11)
     b = crane_gym.evaluate(baselines.make("zv", env), env, n_episodes=2, seed=11)
-    assert a.episodes == b.episodes
+    assert [without_timing(e) for e in a.episodes] == [without_timing(e) for e in b.episodes]
 
 
 def test_cli_prints_the_table_with_both_reference_policies(capsys):

@@ -17,6 +17,7 @@ import pytest
 
 ray = pytest.importorskip("ray")
 
+from crane_gym.evaluation import without_timing  # noqa: E402
 from crane_lab import executors  # noqa: E402
 from crane_lab.benchmark import run_env, run_episode, task_set  # noqa: E402
 from crane_lab.cli import main  # noqa: E402
@@ -31,12 +32,21 @@ def local_ray():
     ray.shutdown()
 
 
+def _untimed(records):
+    """``results.json`` without the measured compute times of each episode."""
+    for env in records.values():
+        for policy in env["policies"].values():
+            policy["episodes"] = [without_timing(e) for e in policy["episodes"]]
+    return records
+
+
 def _same(a, b):
     assert [r.name for r in a[1]] == [r.name for r in b[1]]
     for x, y in zip(a[1], b[1]):
-        assert x.episodes == y.episodes, x.name
+        assert [without_timing(e) for e in x.episodes] == [without_timing(e) for e in y.episodes], x.name
         for tx, ty in zip(x.trajectories, y.trajectories):
             assert tx.keys() == ty.keys()
+            tx, ty = without_timing(tx), without_timing(ty)
             assert all(np.array_equal(tx[k], ty[k]) for k in tx), x.name
     assert a[2:] == b[2:]
 
@@ -147,15 +157,18 @@ def test_a_benchmark_across_two_ray_nodes(tmp_path):
         calls = [(ENV, {}, task, spec) for task in task_set(ENV)[:4]] * 2
         ran = executors.run_calls(node_of, calls, executor="ray", progress=False)
         assert len({node for node, _ in ran}) == 2  # both nodes took episodes
-        assert [o["episode"] for _, o in ran] == [run_episode(*c)["episode"] for c in calls]
+        assert [without_timing(o["episode"]) for _, o in ran] == [
+            without_timing(run_episode(*c)["episode"]) for c in calls
+        ]
         ray.shutdown()
         # The command line, as a user runs it on a cluster.
         args = ["benchmark", ENV, "--quick", "--baselines-only", "--no-progress", "--no-sensitivity", "--out"]
         assert main([*args, str(tmp_path / "cluster"), "--executor", "ray", "--ray-address", address]) == 0
         ray.shutdown()
         assert main([*args, str(tmp_path / "local")]) == 0
-        cluster, local = ((tmp_path / d / "results.json").read_text() for d in ("cluster", "local"))
-        assert cluster == local
+        runs = ("cluster", "local")
+        cluster, local = (json.loads((tmp_path / d / "results.json").read_text()) for d in runs)
+        assert _untimed(cluster) == _untimed(local)
     finally:
         if ray.is_initialized():
             ray.shutdown()
