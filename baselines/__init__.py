@@ -20,8 +20,9 @@ name                          controller
 ``zv``, ``zvd``, ``ei``       the top-speed trapezoid shaped by a ZV, ZVD or EI (V = 1 %) shaper;
                               while hoisting the impulses sit on the accumulated swing phase
                               (:mod:`baselines.shaped_transfer`) (all cranes)
-``time_optimal``              the minimum-time swing-free move of the sampled linear model, an LP
-                              (1D)
+``time_optimal``              the minimum-time swing-free move of the sampled linear model, an LP;
+                              per axis on the 2D crane, along the hoist's fastest profile on the
+                              linear time-varying model while hoisting (all cranes)
 ``lqr``                       saturated discrete LQR state feedback to the target; per axis and
                               gain-scheduled on the rope length beyond 1D (all cranes)
 ``anti_swing``                paper 000: speed step, velocity-form anti-swing law, pre-programmed
@@ -47,6 +48,7 @@ import gymnasium as gym
 
 from baselines.anti_swing import AntiSwingController
 from baselines.axis_lqr import AxisLQR
+from baselines.axis_time_optimal import AxisTimeOptimal
 from baselines.estimation import KalmanPredictor, covers
 from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
@@ -91,6 +93,10 @@ def _shaped(shaper: str | None, cruise_fraction: float = 1.0) -> Callable[..., A
     return build
 
 
+def _time_optimal(env: Any, **options: Any) -> Any:
+    return TimeOptimalTransfer(env, **options) if _is_1d(env) else AxisTimeOptimal(env, **options)
+
+
 def _lqr(env: Any, **options: Any) -> Any:
     return LQRController(env, **options) if _is_1d(env) else AxisLQR(env, **options)
 
@@ -103,7 +109,7 @@ _FACTORIES: dict[str, tuple[tuple[str, ...], Callable[..., Any]]] = {
     "zv": (MOVERS, _shaped("zv")),
     "zvd": (MOVERS, _shaped("zvd")),
     "ei": (MOVERS, _shaped("ei")),
-    "time_optimal": (("1d",), TimeOptimalTransfer),
+    "time_optimal": (MOVERS, _time_optimal),
     "lqr": (MOVERS, _lqr),
     "anti_swing": (("1d",), AntiSwingController),
     "lqr_digital_redesign": (("1d",), LQRDigitalRedesign),

@@ -122,23 +122,62 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], task: Task) -> gym.Env:
     return gym.make(env_id, **kwargs)
 
 
+#: What the bound column of each nominal crane's tables bounds.
+BOUND_NOTES = {
+    "CraneGym/Crane1D-v0": (
+        "The bound is the least transport time of any swing-free rest-to-rest move sampled at the "
+        "control period `dt` (acceleration held over each period) on the linear crane, with "
+        "`|a| <= max_accel` and `|v| <= max_speed` (the LP of `baselines.time_optimal`)."
+    ),
+    "CraneGym/Crane2D-v0": (
+        "The bound is the larger of the two axes' 1D bounds (each axis the linear crane with its "
+        "own limits, sampled at `dt`): about the hanging payload the axes decouple, so neither can "
+        "arrive sooner, and the faster one can wait at rest."
+    ),
+    "CraneGym/HoistCrane-v0": (
+        "The bound is the least time of any move sampled at `dt` on the linear time-varying model "
+        "with the hoist on its own fastest profile (`|l'| <= hoist_max_speed`, `|l''| <= "
+        "hoist_max_accel`): the later of the hoist's arrival and the trolley's least swing-free "
+        "arrival along that profile (`baselines.time_optimal.hoisting_plan`). A hoist profile chosen "
+        "jointly with the trolley could be faster; [hoist_bound_check.md](hoist_bound_check.md) "
+        "compares it with the nonlinear minimum-time optimal-control solve."
+    ),
+}
+
+
 def time_optimal_bound(env: gym.Env, task: Task) -> float | None:
     """The minimum transport time of a swing-free transfer at the env's control period
-    (:func:`baselines.time_optimal.time_optimal_bound`) on Crane1D; on Crane2D the larger of
-    the two axes' bounds (about the hanging payload the axes decouple and have their own
-    limits, so neither can finish sooner and the faster one can wait at rest); None where
-    no bound is known (other cranes and drives)."""
+    (:data:`BOUND_NOTES` says what each bounds): on Crane1D
+    :func:`baselines.time_optimal.time_optimal_bound`; on Crane2D the larger of the two axes'
+    bounds (about the hanging payload the axes decouple and have their own limits, so
+    neither can finish sooner and the faster one can wait at rest); on HoistCrane
+    :func:`baselines.time_optimal.hoist_time_optimal_bound`; None where no bound is known
+    (other drives, the robust suites)."""
     try:
+        from baselines.time_optimal import hoist_time_optimal_bound
         from baselines.time_optimal import time_optimal_bound as bound
     except ImportError:
         return None
     env_id = env.spec.id if env.spec is not None else None
     base = env.unwrapped
+    opts = task.options
     try:
-        if env_id == "CraneGym/Crane1D-v0" and "distance" in task.options:
-            value = bound(base.params, float(task.options["distance"]), base.dt)
-        elif env_id == "CraneGym/Crane2D-v0" and "target" in task.options and base.actuator == "acceleration":
-            value = max(bound(base.params, float(d), base.dt) for d in task.options["target"])
+        if env_id == "CraneGym/Crane1D-v0" and "distance" in opts:
+            value = bound(base.params, float(opts["distance"]), base.dt)
+        elif env_id == "CraneGym/Crane2D-v0" and "target" in opts and base.actuator == "acceleration":
+            value = max(bound(base.params, float(d), base.dt) for d in opts["target"])
+        elif (
+            env_id == "CraneGym/HoistCrane-v0"
+            and base.actuator == "acceleration"
+            and {"distance", "initial_length", "target_length"} <= set(opts)
+        ):
+            value = hoist_time_optimal_bound(
+                base.params,
+                float(opts["distance"]),
+                float(opts["initial_length"]),
+                float(opts["target_length"]),
+                base.dt,
+            )
         else:
             return None
     except (ValueError, NotImplementedError):
@@ -312,22 +351,39 @@ def _cell(metric: str, value: float) -> str:
     return f"{value:.0%}" if metric == "success" else f"{value:.3f}"
 
 
+def compute_cells(result: PolicyResult) -> list[str]:
+    """A policy's compute per control period over its episodes, ``median / max`` [ms] (the
+    median of the episodes' medians, the largest maximum; where recorded), and the count of
+    its fallbacks (where the policy reports them: :func:`crane_gym.evaluation.policy_episode_info`)."""
+    eps = result.episodes
+    timed = [ep for ep in eps if "compute_median_ms" in ep]
+    compute = ""
+    if timed:
+        median = np.median([ep["compute_median_ms"] for ep in timed])
+        compute = f"{median:.2f} / {max(ep['compute_max_ms'] for ep in timed):.1f}"
+    counted = [int(ep["fallbacks"]) for ep in eps if "fallbacks" in ep]
+    return [compute, str(sum(counted)) if counted else ""]
+
+
 def summary_table(results: list[PolicyResult], bounds: list[float | None]) -> str:
     """Markdown table of the means over the task set, one row per policy, with the mean
-    time-optimal bound and each policy's worst ratio of transport time to bound."""
+    time-optimal bound and each policy's worst ratio of transport time to bound, its compute
+    per control period and its fallbacks (:func:`compute_cells`)."""
     known = all(b is not None for b in bounds) and bounds
     head = ["policy", *[f"{m} [{METRIC_UNITS[m]}]" if METRIC_UNITS.get(m) else m for m in TABLE_METRICS]]
     if known:
         head += ["worst time / bound"]
+    head += ["compute median / max [ms]", "fallbacks"]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     if known:
-        cells = ["time-optimal bound", f"{np.mean(bounds):.3f}", *["" for _ in TABLE_METRICS[1:]], ""]
+        cells = ["time-optimal bound", f"{np.mean(bounds):.3f}", *["" for _ in TABLE_METRICS[1:]], "", "", ""]
         lines.append("| " + " | ".join(cells) + " |")
     for r in results:
         s = r.summary()
         cells = [r.name, *[_cell(m, s[m]) for m in TABLE_METRICS]]
         if known:
             cells.append(f"{_worst_ratio([r], bounds):.3f}")
+        cells += compute_cells(r)
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -518,7 +574,10 @@ def benchmark(
         # The other seeds of a served agent appear in the seeds table only.
         results = [r for r in everything if r.kind != "seed"]
         stats = seed_statistics(everything)
-        text = [f"## {env_id}", "", summary_table(results, bounds), "", task_table(tasks, results, bounds)]
+        text = [f"## {env_id}", ""]
+        if env_id in BOUND_NOTES and any(b is not None for b in bounds):
+            text += [BOUND_NOTES[env_id], ""]
+        text += [summary_table(results, bounds), "", task_table(tasks, results, bounds)]
         text += ["", "Per task: transport time [s] / residual swing [deg]; * did not settle."]
         if stats:
             text += [

@@ -9,6 +9,7 @@ import gymnasium as gym
 import pytest
 
 import baselines
+from baselines.time_optimal import hoist_time_optimal_bound
 from crane_lab.benchmark import Task, run_env, summary_table, task_set, time_optimal_bound
 from crane_lab.cli import main
 
@@ -58,13 +59,19 @@ def test_task_sets_are_fixed_and_varied():
     assert tasks == task_set("CraneGym/Crane1D-v0")
     assert {t.params.get("rope_length") for t in tasks} >= {None, 1.3, 1.95}
     assert any("payload_mass" in t.params for t in tasks)
-    # Crane2D's bound is the slower axis's 1D bound; HoistCrane has none.
+    # Crane2D's bound is the slower axis's 1D bound; HoistCrane's the hoisting plan's.
     env = gym.make("CraneGym/Crane2D-v0")
     task = Task("diagonal", {}, {"target": (1.8, -1.0)})
     one_d = gym.make("CraneGym/Crane1D-v0")
     assert time_optimal_bound(env, task) == time_optimal_bound(one_d, Task("x", {}, {"distance": 1.8}))
     hoist = gym.make("CraneGym/HoistCrane-v0")
-    assert time_optimal_bound(hoist, task_set("CraneGym/HoistCrane-v0")[0]) is None
+    first = task_set("CraneGym/HoistCrane-v0")[0]
+    o = first.options
+    want = hoist_time_optimal_bound(
+        hoist.unwrapped.params, o["distance"], o["initial_length"], o["target_length"], 0.05
+    )
+    assert time_optimal_bound(hoist, first) == want
+    assert time_optimal_bound(gym.make("CraneGym/HoistCrane-v0", actuator="velocity"), first) is None
     with pytest.raises(ValueError, match="no benchmark task set"):
         task_set("CraneGym/Nope-v0")
 
