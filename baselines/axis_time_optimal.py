@@ -15,7 +15,11 @@ move of the linear time-varying model along it (:func:`baselines.time_optimal.ho
 Each axis tracks its planned samples with the discrete LQR of that axis's drive
 (:func:`baselines.lqr.lqr_gain`), ``u = u_k - K(l) (s - s_k)``, the gain scheduled on the
 observed rope length while hoisting; the hoist tracks its profile with the discrete LQR of
-its own two-state model. After the move every loop holds the target. What the nonlinear
+its own two-state model. A force drive is planned and tracked as the acceleration drive at
+``max_accel``, the accelerations turned into forces by the design model's inverse dynamics
+(:class:`baselines.policy.ComputedForce`, the drive's computed-force loop, as
+:class:`baselines.axis_lqr.AxisLQR` does), which keeps the loop's gain where a payload of
+unknown mass leaves it. After the move every loop holds the target. What the nonlinear
 plant does with the linear plan (the coupling of the two swing planes, the large-angle
 terms) is what the tracking corrects and the benchmark's residual swing reports.
 """
@@ -30,8 +34,9 @@ from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
 
 from baselines.lqr import lqr_gain
-from baselines.policy import Policy, axis_layout, hoist_index, trolley_index
+from baselines.policy import ComputedForce, Policy, axis_layout, hoist_index, trolley_index
 from baselines.time_optimal import hoisting_plan, time_optimal_commands
+from crane_gym.models.drives import AccelerationDrive
 
 #: Rope lengths in the tracking gain's schedule while hoisting.
 SCHEDULE = 12
@@ -70,16 +75,15 @@ class AxisTimeOptimal(Policy):
         self.dt = base.dt
         self.plant = type(base.plant)(self.design)
         self.drives = self.plant.make_drives(name)
+        # A force drive is commanded through the design model's inverse dynamics (the drive's
+        # computed-force loop, as AxisLQR's): planned and tracked as the acceleration drive.
+        self.computed_force = ComputedForce(env, self.design) if name == "force" else None
+        if name == "force":
+            trolley = AccelerationDrive(self.design.max_accel, self.design.max_speed)
+            self.drives = (*(trolley,) * self.axes, *self.drives[self.axes :])
         self._trolley = trolley_index(env)
         self._hoist = hoist_index(env, self.hoisting)
         p = self.design
-        # Each axis's 1D design: the axis's own moved mass on the force drive.
-        self.axis_params = [
-            p.replace(trolley_mass=self.plant.axis_mass(self.plant.axes[k]))
-            if self.drives[k].kind == "force"
-            else p
-            for k in range(self.axes)
-        ]
         lengths = np.linspace(p.min_rope_length, p.max_rope_length, SCHEDULE) if self.hoisting else None
         self.lengths = lengths
         self.gains = [self._schedule(k) for k in range(self.axes)]
@@ -91,7 +95,7 @@ class AxisTimeOptimal(Policy):
 
     def _schedule(self, axis: int) -> NDArray:
         """The axis's LQR gain (1, 4), or on the hoisting crane one per scheduled length."""
-        drive, p = self.drives[axis], self.axis_params[axis]
+        drive, p = self.drives[axis], self.design
         if self.lengths is None:
             return lqr_gain(drive, p, self.dt)[0][0]
         return np.array(
@@ -116,7 +120,7 @@ class AxisTimeOptimal(Policy):
                 self._plans[key] = (axes, (plan.hoist_commands, plan.hoist_states))
             else:
                 axes = [
-                    time_optimal_commands(self.drives[k], self.axis_params[k], d, self.dt)
+                    time_optimal_commands(self.drives[k], self.design, d, self.dt)
                     for k, d in enumerate(key[0])
                 ]
                 self._plans[key] = (axes, None)
@@ -160,4 +164,8 @@ class AxisTimeOptimal(Policy):
             u_ff, ref = (commands[k], states[k]) if k < len(commands) else (0.0, states[-1])
             z = np.array([length, float(obs[self._hoist[1]])])
             action.append((u_ff - float(self.hoist_gain @ (z - ref))) / self.drives[-1].scale)
-        return np.clip(np.array(action, dtype=np.float32), -1.0, 1.0)
+        u = np.clip(np.array(action), -1.0, 1.0)
+        if self.computed_force is not None:
+            accel = u * np.array([d.scale for d in self.drives])
+            u[: self.axes] = self.computed_force(obs, accel)
+        return np.clip(u.astype(np.float32), -1.0, 1.0)

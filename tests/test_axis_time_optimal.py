@@ -38,23 +38,17 @@ def test_crane2d_every_task_at_its_bound_and_swing_free_on_the_nonlinear_plant()
         assert ep["residual_swing"] <= 0.1, task.name
 
 
-def test_crane2d_axis_plans_are_the_1d_plans_with_each_axis_mass():
-    """Each axis plays the 1D crane's minimum-time move with that axis's limits; on the force
-    drive the girder axis moves trolley and girder, so its plan is the 1D crane's with that
-    mass, and the move's time is the slower axis's 1D bound."""
-    env = gym.make("CraneGym/Crane2D-v0", actuator="force")
+def test_crane2d_axis_plans_are_the_1d_plans():
+    """Each axis plays the 1D crane's minimum-time move with that axis's limits, and the
+    move's time is the slower axis's 1D bound."""
+    env = gym.make("CraneGym/Crane2D-v0")
     policy = baselines.make("time_optimal", env)
     p = env.unwrapped.nominal_params
     axes, _ = policy.plan((1.2, -0.8))
-    heavy = p.replace(trolley_mass=p.trolley_mass + p.girder_mass)
-    for (commands, states), params, d in zip(axes, (p, heavy), (1.2, -0.8)):
-        want_u, want_s = time_optimal_commands(policy.drives[0], params, d, DT)
-        np.testing.assert_allclose(commands, want_u, atol=1e-9)
-        np.testing.assert_allclose(states, want_s, atol=1e-9)
-    env.close()
-    env = gym.make("CraneGym/Crane2D-v0")
-    policy = baselines.make("time_optimal", env)
-    policy.plan((1.8, 0.7))
+    for (commands, states), d in zip(axes, (1.2, -0.8)):
+        want_u, want_s = time_optimal_commands(policy.drives[0], p, d, DT)
+        np.testing.assert_array_equal(commands, want_u)
+        np.testing.assert_array_equal(states, want_s)
     policy.act(np.r_[-1.8, -0.7, np.zeros(7)], True)
     assert policy.duration == pytest.approx(max(time_optimal_bound(p, d, DT) for d in (1.8, 0.7)))
     env.close()
