@@ -25,6 +25,8 @@ name                          controller
                               linear time-varying model while hoisting (all cranes)
 ``lqr``                       saturated discrete LQR state feedback to the target; per axis and
                               gain-scheduled on the rope length beyond 1D (all cranes)
+``mpc``                       minimum-time model predictive control from the (estimated) state: a
+                              shrinking-horizon QP per axis, OSQP (all cranes)
 ``anti_swing``                paper 000: speed step, velocity-form anti-swing law, pre-programmed
                               deceleration, stop-position control (1D, ``"velocity"`` actuator)
 ``lqr_digital_redesign``      paper 001: continuous LQR, bilinear digital redesign (or the optimal
@@ -53,6 +55,7 @@ from baselines.estimation import KalmanPredictor, covers
 from baselines.lqr import LQRController
 from baselines.lqr_redesign import LQRDigitalRedesign
 from baselines.measured import MeasuredRopeLength
+from baselines.mpc import MPCController
 from baselines.open_loop import PlannedTransfer
 from baselines.partial_state_feedback import PartialStateFeedback
 from baselines.residual_vibration import ResidualVibrationInput
@@ -111,6 +114,7 @@ _FACTORIES: dict[str, tuple[tuple[str, ...], Callable[..., Any]]] = {
     "ei": (MOVERS, _shaped("ei")),
     "time_optimal": (MOVERS, _time_optimal),
     "lqr": (MOVERS, _lqr),
+    "mpc": (MOVERS, MPCController),
     "anti_swing": (("1d",), AntiSwingController),
     "lqr_digital_redesign": (("1d",), LQRDigitalRedesign),
     "partial_state_feedback": (("2d",), PartialStateFeedback),
