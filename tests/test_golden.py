@@ -1,0 +1,28 @@
+"""Behaviour kept: every crane x drive x backend x condition replays its golden trajectories
+(``benchmarks/golden.py``, recorded on fixed seeds and stored actions) bit for bit: states,
+observations, rewards, flags and every numeric info field."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ARCHIVE = ROOT / "tests" / "golden" / "trajectories.npz"
+_spec = importlib.util.spec_from_file_location("golden", ROOT / "benchmarks" / "golden.py")
+golden = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(golden)
+CASES, ARRAYS = golden.load(ARCHIVE)
+
+
+def test_the_archive_holds_every_case_the_recorder_knows():
+    assert [c[0] for c in CASES] == [c[0] for c in golden.CASES]
+
+
+@pytest.mark.parametrize("name, env_id, kwargs", CASES, ids=[c[0] for c in CASES])
+def test_replay_is_bit_identical(name, env_id, kwargs):
+    worst = golden.compare(name, env_id, kwargs, ARRAYS)
+    assert set(worst) >= {"obs", "reward", "terminated", "truncated", "info", "state", "actions"}
+    assert all(v == 0.0 for v in worst.values()), worst
