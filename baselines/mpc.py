@@ -65,7 +65,6 @@ from numpy.typing import NDArray
 from scipy.linalg import expm
 from scipy.signal import cont2discrete
 
-from baselines.lqr import lqr_gain
 from baselines.policy import (
     ComputedForce,
     Policy,
@@ -82,6 +81,8 @@ from crane_gym.models.drives import AccelerationDrive, Drive, ServoDrive
 FALLBACK = "lqr"
 #: Gain of the hoist's length loop [1/s] (that of :class:`baselines.axis_lqr.AxisLQR`).
 HOIST_GAIN = 1.5
+#: The far plan's shortest horizon to the cruise [periods].
+CRUISE_FLOOR = 10
 #: Terminal residual (in units of the settled tolerances, summed) below which an arrival
 #: counts as feasible.
 FEASIBLE = 0.05
@@ -363,10 +364,35 @@ def solve_horizon(
     solver = osqp.OSQP()
     opts = {"verbose": False, "eps_abs": 1e-4, "eps_rel": 1e-4, "max_iter": 400, "polish": False}
     opts.update(settings or {})
-    solver.setup(sp.triu(Pm, format="csc"), q, A, np.concatenate(lo), np.concatenate(hi), **opts)
-    if warm is not None and warm[0] is not None and len(warm[0]) == n:
-        solver.warm_start(x=warm[0])
-    res = solver.solve()
+    lo_all, hi_all = np.concatenate(lo), np.concatenate(hi)
+    if not (np.all(lo_all <= hi_all) and np.all(np.isfinite(A.data)) and np.all(np.isfinite(q))):
+        # Contradictory bounds (or a non-finite model): no solve to try.
+        return HorizonSolution(
+            np.full(N, np.nan),
+            np.vstack([s0, np.full((N, 4), np.nan)]),
+            math.inf,
+            False,
+            "invalid",
+            0,
+            np.full(n, np.nan),
+            np.zeros(row),
+        )
+    try:
+        solver.setup(sp.triu(Pm, format="csc"), q, A, lo_all, hi_all, **opts)
+        if warm is not None and warm[0] is not None and len(warm[0]) == n:
+            solver.warm_start(x=warm[0])
+        res = solver.solve(raise_error=False)
+    except (ValueError, RuntimeError, ArithmeticError) as exc:  # the solver refused the problem
+        return HorizonSolution(
+            np.full(N, np.nan),
+            np.vstack([s0, np.full((N, 4), np.nan)]),
+            math.inf,
+            False,
+            f"error: {exc}",
+            0,
+            np.full(n, np.nan),
+            np.zeros(row),
+        )
     x = res.x if res.x is not None else np.full(n, np.nan)
     y = res.y if res.y is not None else np.zeros(row)
     w = np.asarray(x[:nw], dtype=float)
@@ -394,6 +420,30 @@ def discrete_axis(
         M[i, :4, :4], M[i, :4, 4] = A, B[:, 0]
     E = expm(M * dt)
     return E[:, :4, :4], E[:, :4, 4]
+
+
+def regulator_gain(drive: Drive, params: Any, dt: float) -> NDArray:
+    """The discrete LQR gain ``K`` (4,) of :func:`baselines.lqr.lqr_gain` (its Bryson
+    weights, the same exact discretization), the Riccati equation solved by the
+    structure-preserving doubling algorithm: a few 4x4 steps, cheap enough for a redesign
+    inside a control period."""
+    A, B = Crane1DPlant(params).linearize((drive,))
+    Phi, Gam, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
+    th = math.radians(1.0)
+    Q = np.diag([1 / 0.05**2, 1 / params.max_speed**2, 1 / th**2, 1 / (params.omega * th) ** 2])
+    R = 1.0 / drive.scale**2
+    Ak, Gk, Hk = Phi.copy(), (Gam @ Gam.T) / R, Q.copy()
+    eye = np.eye(4)
+    for _ in range(60):
+        W = np.linalg.solve(eye + Gk @ Hk, np.hstack([Ak, Gk]))
+        WA, WG = W[:, :4], W[:, 4:]
+        H_next = Hk + Ak.T @ Hk @ WA
+        Gk, Ak = Gk + Ak @ WG @ Ak.T, Ak @ WA
+        done = np.max(np.abs(H_next - Hk)) <= 1e-12 * max(1.0, np.max(np.abs(H_next)))
+        Hk = H_next
+        if done:
+            break
+    return np.linalg.solve(R + Gam.T @ Hk @ Gam, Gam.T @ Hk @ Phi)[0]
 
 
 def _interval(G: NDArray, H: float, s: NDArray, lo: float, hi: float) -> tuple[float, float]:
@@ -427,12 +477,14 @@ class _Axis:
         self.Q = np.diag([ctrl.q_position, 0.0, 0.0, 0.0])
         self.R = ctrl.r_input / self.w_scale**2
         self.Rd = ctrl.r_rate / self.w_scale**2
-        self.gain = lqr_gain(self.plan_drive, p, dt)[0][0]
+        self.gain = regulator_gain(self.plan_drive, p, dt)
         a = p.max_accel
         #: The near plan's longest horizon [periods]: a swing-free stop from the cruise.
         self.horizon = min(
             ctrl.max_horizon, int(math.ceil((p.period / 2 + p.max_speed / a) / dt)) + ctrl.horizon_margin
         )
+        #: Periods of a swing-free change of speed from rest to the cruise (about).
+        self.stop_N = int(math.ceil((p.period / 2 + p.max_speed / a) / dt)) + 4
         self.set_model(np.array([p.rope_length]), np.array([0.0]))
         self.reset()
 
@@ -467,6 +519,7 @@ class _Axis:
 
     def reset(self) -> None:
         self.far = False
+        self.cruise_N = 0
         self.far_warm: NDArray | None = None
         self.N = 0
         self.jump = 0
@@ -542,7 +595,12 @@ class _Axis:
 
     def regulator(self, s: NDArray, t: int, previous: float) -> float:
         """The LQR's planned input, within the command box, rate and speed limits."""
-        w = -float(self.gain @ s)
+        return self.clip(-float(self.gain @ s), s, t, previous)
+
+    def clip(self, w: float, s: NDArray, t: int, previous: float) -> float:
+        """``w`` within this period's command box and rate limit, and within the speed
+        limit at the period's end on the model (where both can hold; the box first): the
+        solver's answer is accurate to its tolerances only, the plant's limits exactly."""
         lo, hi = -math.inf, math.inf
         for f in self.forms(t, 1, previous):
             G = np.asarray(f.G).reshape(-1, 4)[0]
@@ -577,9 +635,13 @@ class _Axis:
         self.jump = max(1, self.N // 4)
         self.warm = None
         self.far = self.N > self.horizon
+        self.cruise_N = min(self.horizon, self.stop_N)
 
     def step(self, s: NDArray, t: int, previous: float, last_w: float) -> float:
         """The planned input of this period from the state ``s`` (error coordinates)."""
+        return self.clip(self._step(s, t, previous, last_w), s, t, previous)
+
+    def _step(self, s: NDArray, t: int, previous: float, last_w: float) -> float:
         c = self.ctrl
         if self.regulating:
             if np.all(np.abs(s) * self.scale <= c.release):
@@ -646,8 +708,13 @@ class _Axis:
                 self.jump = max(1, H // 8)
                 self.warm = near.x
                 return float(near.inputs[0])
+        # The cruise is reached at a set period (counted down to a floor, so the plan
+        # does not put the swing's end off period after period).
+        self.cruise_N = max(CRUISE_FLOOR, self.cruise_N - 1)
         self.warm = self.far_warm
-        sol = self.solve(s, t, H, previous, last_w, cruise=direction * self.speed)
+        sol = self.solve(s, t, self.cruise_N, previous, last_w, cruise=direction * self.speed)
+        if sol.ok and sol.residual > FEASIBLE and self.cruise_N < H:
+            self.cruise_N = min(H, self.cruise_N + 2)
         self.far_warm = sol.x
         self.warm = None
         if not (sol.ok and math.isfinite(sol.inputs[0])):
@@ -703,7 +770,7 @@ class MPCController(Policy):
         r_input: float = 0.1,
         r_rate: float = 0.0,
         force_margin: float = 0.9,
-        rate_margin: float = 0.9,
+        rate_margin: float = 1.0,
         speed_margin: float = 1.0,
         reprobe: int = 10,
         max_horizon: int = 600,
