@@ -23,7 +23,14 @@ Constraints
     the terminal rest ``s_N = 0`` (soft, an exact L1 penalty, so every problem has a
     solution and an unreachable target shows as a residual).
 Minimum time
-    ``N`` is the arrival period, counted down by one each period (a shrinking horizon).
+    A target beyond the reach of the near plan's longest horizon (about half a swing
+    period plus a stop from the speed limit, :attr:`_Axis.horizon`) is approached by the
+    far plan: the most progress (a linear cost on the terminal position error) over a
+    horizon that ends at the cruise speed with the payload at rest relative to the
+    trolley, that horizon counted down to a floor (:data:`CRUISE_FLOOR`) so that the swing's
+    end is not put off period after period. Once the near plan is feasible it takes over.
+    In the near plan ``N`` is the arrival period, counted down by one each period (a
+    shrinking horizon).
     Each period also probes a shorter arrival ``N - j`` and keeps it where it is feasible
     (``j`` halves after a miss), and lengthens ``N`` where the estimate has moved the
     target out of reach; so the arrival stays about the least feasible one, re-decided
@@ -46,10 +53,14 @@ one period. The hoist runs its own loop (the proportional length loop of
 :class:`baselines.axis_lqr.AxisLQR`).
 
 Tuning
-    The knobs (``handover``, ``q_position``, ``force_margin``, ``speed_margin``) were chosen
-    on the benchmark's reward: ``scripts/tune_mpc.py`` scores a small grid of them on the
-    benchmark tasks of a suite (:mod:`crane_lab.benchmark`) and prints the mean return
-    of each point; the defaults are the best point found there.
+    The knobs were chosen on the benchmark's reward, not by hand: ``scripts/tune_mpc.py``
+    scores a grid of them on every task of a suite (:mod:`crane_lab.benchmark`'s task set)
+    and prints each point's mean return, success and compute. On
+    ``CraneGym/Crane1DRobust-v0`` the grid ``force_margin`` in (0.8, 0.9, 1.0) x
+    ``rate_margin`` in (0.8, 1.0) gave mean returns from -2.97 to -2.60, all settled; the
+    best, 0.9 and 1.0, are the defaults. Single probes of ``r_input`` (0.01, 1.0),
+    ``horizon_margin`` (40) and ``handover`` (0) on the nominal crane's 2.2 m and -1.5 m
+    tasks did not beat the defaults (mean return -2.49 to -2.77 against -2.48).
 """
 
 from __future__ import annotations
@@ -411,13 +422,19 @@ def discrete_axis(
     velocity servo) at the rope lengths ``lengths`` [m] and hoist speeds ``rates`` [m/s]
     (the ``-2 l'/l`` swing term), one per period: ``exp([[A, B], [0, 0]] dt)``, the
     formula of :func:`scipy.signal.cont2discrete`'s ``zoh``, batched."""
-    lengths = np.atleast_1d(np.asarray(lengths, dtype=float))
-    rates = np.broadcast_to(np.asarray(rates, dtype=float), lengths.shape)
-    M = np.zeros((len(lengths), 5, 5))
-    for i, (l, ld) in enumerate(zip(lengths, rates)):
-        A, B = Crane1DPlant(params.replace(rope_length=float(l))).linearize((drive,))
-        A[3, 3] -= 2.0 * ld / l
-        M[i, :4, :4], M[i, :4, 4] = A, B[:, 0]
+    l = np.atleast_1d(np.asarray(lengths, dtype=float))
+    ld = np.broadcast_to(np.asarray(rates, dtype=float), l.shape)
+    # Crane1DPlant.linearize's rows, at each length (analytic, batched), with -2 l'/l.
+    M = np.zeros((len(l), 5, 5))
+    M[:, 0, 1] = M[:, 2, 3] = 1.0
+    M[:, 3, 2] = -params.gravity / l
+    M[:, 3, 3] = -params.pivot_damping / (params.payload_mass * l**2) - 2.0 * ld / l
+    if drive.name == "velocity":
+        tau = drive.time_constant
+        M[:, 1, 1], M[:, 3, 1] = -1.0 / tau, -1.0 / (tau * l)
+        M[:, 1, 4], M[:, 3, 4] = 1.0 / tau, 1.0 / (tau * l)
+    else:
+        M[:, 1, 4], M[:, 3, 4] = 1.0, 1.0 / l
     E = expm(M * dt)
     return E[:, :4, :4], E[:, :4, 4]
 
@@ -507,11 +524,11 @@ class _Axis:
         elif self.drive.name == "velocity":
             H[:] = 1.0 / self.params.max_speed
         else:  # F = (a - A_f[1] s) / B_f[1] on the force drive's linear model
-            for i, l in enumerate(self.lengths):
-                d = p.replace(rope_length=float(l), trolley_mass=self.mass)
-                A, B = Crane1DPlant(d).linearize((self.drive,))
-                G[i] = -A[1] / (B[1, 0] * self.drive.scale)
-                H[i] = 1.0 / (B[1, 0] * self.drive.scale)
+            # Crane1DPlant.linearize's force row: x'' = (F - D x' - m g th - m l b th') / M.
+            l, F, m = self.lengths, self.drive.scale, p.payload_mass
+            damping = p.pivot_damping / (m * l**2)
+            G[:, 1], G[:, 2], G[:, 3] = p.trolley_friction / F, m * p.gravity / F, m * l * damping / F
+            H[:] = self.mass / F
         self.cmd_G, self.cmd_H = G, H
         # The trolley's acceleration at the period's start.
         A0, B0 = Crane1DPlant(p).linearize((self.plan_drive,))
@@ -870,7 +887,14 @@ class MPCController(Policy):
         p = self.design
         l, ld, err = (float(obs[i]) for i in self._hoist)
         target = l - err
-        K = self.max_horizon
+        # As far ahead as the longest plan can reach: the move at the speed limit, a
+        # swing period and the near plan's horizon.
+        e = max(abs(float(obs[i[0]])) for i in self._trolley)
+        T = 2.0 * math.pi * math.sqrt(p.max_rope_length / p.gravity)
+        K = min(
+            self.max_horizon,
+            int(math.ceil((e / p.max_speed + 2 * T) / self.dt)) + 2 * self.horizon_margin + 60,
+        )
         lengths, rates = np.empty(K), np.empty(K)
         for k in range(K):
             wanted = float(np.clip(-HOIST_GAIN * (l - target), -p.hoist_max_speed, p.hoist_max_speed))
