@@ -373,7 +373,16 @@ def solve_horizon(
     if terminal_linear is not None:
         q[nw + ns - 4 : nw + ns] += np.asarray(terminal_linear, dtype=float)
     solver = osqp.OSQP()
-    opts = {"verbose": False, "eps_abs": 1e-4, "eps_rel": 1e-4, "max_iter": 400, "polish": False}
+    # A fixed adaptive-rho interval: OSQP's default (0) times it by the setup's wall clock,
+    # which makes the iterates, and so the controller, depend on the machine's load.
+    opts = {
+        "verbose": False,
+        "eps_abs": 1e-4,
+        "eps_rel": 1e-4,
+        "max_iter": 400,
+        "polish": False,
+        "adaptive_rho_interval": 25,
+    }
     opts.update(settings or {})
     lo_all, hi_all = np.concatenate(lo), np.concatenate(hi)
     if not (np.all(lo_all <= hi_all) and np.all(np.isfinite(A.data)) and np.all(np.isfinite(q))):
@@ -843,7 +852,7 @@ class MPCController(Policy):
             self.drive_name = base.actuator
             plant = Crane1DPlant(self.design)
             drive = plant.make_drives(base.actuator)[0]
-            self._plant = plant
+            self.design_plant = plant
             self.drives = [drive]
             masses = [self.design.trolley_mass]
             self.computed_force = None
@@ -945,7 +954,8 @@ class MPCController(Policy):
         if self.drive_name == "force":
             if self.kind == "1d":
                 s = np.asarray(obs[self._trolley[0]], dtype=float)
-                u[0] = float(crane1d_action_for(self.drives[0], self._plant, s, accel[0], None, self.dt))
+                action = crane1d_action_for(self.drives[0], self.design_plant, s, accel[0], None, self.dt)
+                u[0] = float(action)
             else:
                 full = accel
                 if self.hoisting:

@@ -85,7 +85,7 @@ def test_a_worker_killed_mid_episode_is_retried_and_nothing_changes(local_ray, t
     got = executors.run_calls(dies_once, calls, executor="ray", progress=False)
     assert marker.exists()
     want = [run_episode(*c) for c in calls]
-    assert [g["episode"] for g in got] == [w["episode"] for w in want]
+    assert [without_timing(g["episode"]) for g in got] == [without_timing(w["episode"]) for w in want]
 
 
 def test_train_seeds_on_ray_writes_one_run_per_seed(local_ray, tmp_path):

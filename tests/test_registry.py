@@ -25,15 +25,18 @@ FITS = {
         "time_optimal",
         "lqr",
         "lqr_digital_redesign",
+        "mpc",
     },
     ("CraneGym/Crane1D-v0", "velocity"): {
-        *("uncontrolled", "zv", "zvd", "ei", "time_optimal", "lqr", "lqr_digital_redesign"),
+        *("uncontrolled", "zv", "zvd", "ei", "time_optimal", "lqr", "lqr_digital_redesign", "mpc"),
         "anti_swing",
     },
-    ("CraneGym/Crane2D-v0", ""): {"uncontrolled", "zv", "zvd", "ei", "lqr"},
+    ("CraneGym/Crane2D-v0", ""): {"uncontrolled", "zv", "zvd", "ei", "lqr", "time_optimal", "mpc"},
     ("CraneGym/Crane2D-v0", "paper002"): {"partial_state_feedback"},
-    ("CraneGym/HoistCrane-v0", ""): {"uncontrolled", "zv", "zvd", "ei", "lqr", "residual_vibration_input"},
-    ("CraneGym/HoistCrane-v0", "2"): {"uncontrolled", "zv", "zvd", "ei", "lqr"},
+    ("CraneGym/HoistCrane-v0", ""): {
+        *("uncontrolled", "zv", "zvd", "ei", "lqr", "residual_vibration_input", "time_optimal", "mpc"),
+    },
+    ("CraneGym/HoistCrane-v0", "2"): {"uncontrolled", "zv", "zvd", "ei", "lqr", "time_optimal", "mpc"},
     ("CraneGym/PathPendulum-v0", ""): {"residual_vibration_input"},
 }
 
