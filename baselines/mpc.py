@@ -39,9 +39,11 @@ Minimum time
     moves early and settles late, which leaves room for the disturbances.
 Near the target
     With ``N`` at or below ``handover`` periods, the discrete LQR of the same model
-    (:func:`baselines.lqr.lqr_gain`) regulates the axis to rest and holds it, its command
-    within the same limits; a disturbance that moves the axis out of the settled
-    tolerances again hands it back to the planner.
+    (:func:`baselines.lqr.lqr_gain`'s weights, at the rope's final length), with integral
+    action on the position error (:func:`regulator_gain`: the wind's steady push would
+    otherwise hold the trolley off the target by more than its tolerance), regulates the
+    axis to rest and holds it, its command within the same limits; a disturbance that
+    moves the axis out of the settled tolerances again hands it back to the planner.
 Fallback
     A solve that fails (the solver's status, a non-finite move) or finds no feasible
     arrival within ``max_horizon`` periods never raises: the axis takes the LQR command
@@ -49,18 +51,35 @@ Fallback
     (:meth:`MPCController.episode_info`).
 
 The solver is OSQP, each problem warm-started from the last period's solution shifted by
-one period. The hoist runs its own loop (the proportional length loop of
-:class:`baselines.axis_lqr.AxisLQR`).
+one period (:func:`shift_warm`). The hoist runs its own loop, predicted over the horizon
+to give the axes their time-varying model: the hoist's speed limit, a braking curve at
+:data:`HOIST_BRAKING` of its acceleration limit, and a proportional loop of gain
+``hoist_gain`` at the end (:meth:`MPCController._hoist_speed`).
 
 Tuning
     The knobs were chosen on the benchmark's reward, not by hand: ``scripts/tune_mpc.py``
     scores a grid of them on every task of a suite (:mod:`crane_lab.benchmark`'s task set)
-    and prints each point's mean return, success and compute. On
-    ``CraneGym/Crane1DRobust-v0`` the grid ``force_margin`` in (0.8, 0.9, 1.0) x
-    ``rate_margin`` in (0.8, 1.0) gave mean returns from -2.97 to -2.60, all settled; the
-    best, 0.9 and 1.0, are the defaults. Single probes of ``r_input`` (0.01, 1.0),
-    ``horizon_margin`` (40) and ``handover`` (0) on the nominal crane's 2.2 m and -1.5 m
-    tasks did not beat the defaults (mean return -2.49 to -2.77 against -2.48).
+    and prints each point's mean return, success and compute, e.g.
+    ``python scripts/tune_mpc.py CraneGym/HoistCraneRobust-v0 handover=2,12,20``. The
+    grids run, all points settling every task, and the defaults they gave:
+
+    - ``force_margin`` (0.8, 0.9, 1.0) x ``rate_margin`` (0.8, 1.0) on
+      ``CraneGym/Crane1DRobust-v0``: mean returns -2.97 to -2.60; 0.9 and 1.0.
+    - ``hoist_gain`` (1.5, 1.75, 2.0, 3.0) on ``CraneGym/HoistCrane-v0``: -2.27, -1.92,
+      -1.90, -1.93; 2.0 (on ``CraneGym/HoistCraneRobust-v0`` 1.5 to 2.5 gave -2.52 to
+      -3.38 with the handovers below, 2.0 and handover 2 -2.65).
+    - ``handover`` (2, 12, 20) on ``CraneGym/Crane2DRobust-v0``: -2.60, -2.66, -2.91;
+      on ``CraneGym/HoistCraneRobust-v0`` (2, 6, 12, 20, 30, 40 at ``hoist_gain`` 1.5):
+      -2.74, -2.68, -2.61, -2.52, -3.53, -4.46; on ``CraneGym/HoistCrane-v0`` 2 and 20:
+      -2.27, -2.42; 2.
+    - ``integral_time`` (None, 2.0): Crane1D -2.258, -2.257; Crane2D -1.628, -1.627;
+      Crane1DRobust -2.799, -2.733; Crane2DRobust -2.624, -2.661; HoistCrane -1.898,
+      -1.897; HoistCraneRobust -3.948, -2.807 (one task held 1.2 tolerances off the
+      target by the wind for 10 s without it); 2.0.
+    - Single probes of ``r_input`` (0.01, 1.0), ``horizon_margin`` (40) and
+      ``handover`` (0) on the nominal Crane1D's 2.2 m and -1.5 m tasks did not beat the
+      defaults; ``horizon_margin`` 200 brought the -1.5 m task from 1.13x to within
+      1.05x of the bound (a near plan instead of the far plan's swing-free start).
 """
 
 from __future__ import annotations
@@ -90,8 +109,10 @@ from crane_gym.models.drives import AccelerationDrive, Drive, ServoDrive
 
 #: The name of the safe action a failed or infeasible solve falls back to.
 FALLBACK = "lqr"
-#: Gain of the hoist's length loop [1/s] (that of :class:`baselines.axis_lqr.AxisLQR`).
-HOIST_GAIN = 1.5
+#: Gain of the hoist's length loop near its target [1/s].
+HOIST_GAIN = 2.0
+#: The share of the hoist's acceleration limit its braking curve plans with.
+HOIST_BRAKING = 0.8
 #: The far plan's shortest horizon to the cruise [periods].
 CRUISE_FLOOR = 10
 #: Terminal residual (in units of the settled tolerances, summed) below which an arrival
@@ -147,8 +168,8 @@ class HorizonSolution:
         The solver's status.
     iterations : int
         The solver's iterations.
-    x : ndarray
-        The solver's primal solution (to warm-start the next solve).
+    x, y : ndarray
+        The solver's primal and dual solutions (``x`` warm-starts the next solve).
     """
 
     inputs: NDArray
@@ -159,6 +180,24 @@ class HorizonSolution:
     iterations: int
     x: NDArray
     y: NDArray
+
+
+def shift_warm(sol: HorizonSolution, N: int) -> tuple[NDArray, NDArray | None]:
+    """A primal start for the solve of the next period over ``N`` periods from ``sol``,
+    the one of this period: its inputs and states shifted by one period (the last one's
+    repeated where ``N`` is longer), the terminal slacks as they were. (A dual start
+    shifted the same way was measured not to cut OSQP's iterations on these problems:
+    237 against 244 on average over a Crane2DRobust episode.)"""
+    n_old = (len(sol.x) - 8) // 5
+    w_old, s_old, tail = sol.x[:n_old], sol.x[n_old : 5 * n_old].reshape(n_old, 4), sol.x[5 * n_old :]
+
+    def shifted(a: NDArray) -> NDArray:
+        a = a[1:] if len(a) > 1 else a
+        idx = np.minimum(np.arange(N), len(a) - 1)
+        return a[idx]
+
+    x = np.concatenate([shifted(w_old), shifted(s_old).ravel(), tail])
+    return x, None
 
 
 def _per_period(array: NDArray, N: int, shape: tuple[int, ...]) -> NDArray:
@@ -230,7 +269,7 @@ def solve_horizon(
     terminal_linear : ndarray, shape (4,), optional
         A linear cost ``c^T s_N`` (the far plan's progress).
     warm : (x, y), optional
-        Primal start of the solver (``x``; ``y`` is not used).
+        Primal start of the solver (:func:`shift_warm`; ``y`` is not used).
     settings : dict, optional
         OSQP settings.
 
@@ -380,7 +419,7 @@ def solve_horizon(
         "eps_abs": 1e-4,
         "eps_rel": 1e-4,
         "max_iter": 400,
-        "polish": False,
+        "polishing": False,
         "adaptive_rho_interval": 25,
     }
     opts.update(settings or {})
@@ -416,8 +455,17 @@ def solve_horizon(
     x = res.x if res.x is not None else np.full(n, np.nan)
     y = res.y if res.y is not None else np.zeros(row)
     w = np.asarray(x[:nw], dtype=float)
-    states = np.vstack([s0, np.asarray(x[nw : nw + ns]).reshape(N, 4)])
-    residual = float(np.sum(x[nw + ns :])) if soft else 0.0
+    # The states the inputs really give on the model, not the solver's iterate: an ADMM
+    # iterate stopped at its iteration limit can show a zero terminal slack while it
+    # violates the dynamics, which would pass an unreachable arrival as feasible.
+    states = np.empty((N + 1, 4))
+    states[0] = s0
+    for j in range(N):
+        states[j + 1] = Phis[j] @ states[j] + Gams[j] * w[j]
+    residual = 0.0
+    if soft:
+        aim = np.zeros(4) if terminal_state is None else np.asarray(terminal_state, dtype=float)
+        residual = float(np.sum(np.abs(np.asarray(terminal_scale, dtype=float) * (states[N] - aim))))
     status = str(res.info.status)
     ok = bool(np.all(np.isfinite(x))) and "infeasible" not in status and "non_convex" not in status
     return HorizonSolution(w, states, residual, ok, status, int(res.info.iter), np.asarray(x), np.asarray(y))
@@ -448,21 +496,35 @@ def discrete_axis(
     return E[:, :4, :4], E[:, :4, 4]
 
 
-def regulator_gain(drive: Drive, params: Any, dt: float) -> NDArray:
+def regulator_gain(drive: Drive, params: Any, dt: float, integral_time: float | None = None) -> NDArray:
     """The discrete LQR gain ``K`` (4,) of :func:`baselines.lqr.lqr_gain` (its Bryson
     weights, the same exact discretization), the Riccati equation solved by the
-    structure-preserving doubling algorithm: a few 4x4 steps, cheap enough for a redesign
-    inside a control period."""
+    structure-preserving doubling algorithm: a few small steps, cheap enough for a redesign
+    inside a control period.
+
+    With ``integral_time`` [s] the model is augmented by the position error's running sum
+    ``z_{k+1} = z_k + dt e_k`` (weighted as an error of 0.05 m held ``integral_time``) and
+    the gain ``[k_z, K]`` (5,) has integral action: a constant disturbance (the wind's
+    force on the payload) leaves no position error at rest, where the plain LQR holds the
+    trolley off the target by the wind's swing times its swing-to-position gain ratio."""
     A, B = Crane1DPlant(params).linearize((drive,))
     Phi, Gam, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
     th = math.radians(1.0)
-    Q = np.diag([1 / 0.05**2, 1 / params.max_speed**2, 1 / th**2, 1 / (params.omega * th) ** 2])
+    q = [1 / 0.05**2, 1 / params.max_speed**2, 1 / th**2, 1 / (params.omega * th) ** 2]
+    if integral_time is not None:
+        n = 5
+        Phi = np.block([[np.ones((1, 1)), dt * np.eye(1, 4)], [np.zeros((4, 1)), Phi]])
+        Gam = np.vstack([np.zeros((1, 1)), Gam])
+        q = [1 / (0.05 * integral_time) ** 2, *q]
+    else:
+        n = 4
+    Q = np.diag(q)
     R = 1.0 / drive.scale**2
     Ak, Gk, Hk = Phi.copy(), (Gam @ Gam.T) / R, Q.copy()
-    eye = np.eye(4)
+    eye = np.eye(n)
     for _ in range(60):
         W = np.linalg.solve(eye + Gk @ Hk, np.hstack([Ak, Gk]))
-        WA, WG = W[:, :4], W[:, 4:]
+        WA, WG = W[:, :n], W[:, n:]
         H_next = Hk + Ak.T @ Hk @ WA
         Gk, Ak = Gk + Ak @ WG @ Ak.T, Ak @ WA
         done = np.max(np.abs(H_next - Hk)) <= 1e-12 * max(1.0, np.max(np.abs(H_next)))
@@ -503,7 +565,7 @@ class _Axis:
         self.Q = np.diag([ctrl.q_position, 0.0, 0.0, 0.0])
         self.R = ctrl.r_input / self.w_scale**2
         self.Rd = ctrl.r_rate / self.w_scale**2
-        self.gain = regulator_gain(self.plan_drive, p, dt)
+        self.gain = regulator_gain(self.plan_drive, p, dt, ctrl.integral_time)
         a = p.max_accel
         #: The near plan's longest horizon [periods]: a swing-free stop from the cruise.
         self.horizon = min(
@@ -524,6 +586,9 @@ class _Axis:
         else:
             self.Phi, self.Gamma = discrete_axis(p, self.plan_drive, lengths, rates, self.dt)
         self.lengths = np.asarray(lengths, dtype=float)
+        if len(self.lengths) > 1:  # the regulator designed at the rope's final length
+            final = p.replace(rope_length=float(self.lengths[-1]))
+            self.gain = regulator_gain(self.plan_drive, final, self.dt, self.ctrl.integral_time)
         # The command as a linear form of the state and the planned input, normalized.
         K = len(self.lengths)
         G = np.zeros((K, 4))
@@ -544,14 +609,16 @@ class _Axis:
         self.acc_G, self.acc_H = A0[1], float(B0[1, 0])
 
     def reset(self) -> None:
+        self.lower = 0
         self.far = False
         self.cruise_N = 0
-        self.far_warm: NDArray | None = None
+        self.far_warm: HorizonSolution | None = None
         self.N = 0
         self.jump = 0
         self.regulating = False
-        self.warm: NDArray | None = None
+        self.warm: HorizonSolution | None = None
         self.since_probe = 0
+        self.z = 0.0
 
     def _slice(self, t: int, N: int) -> tuple[NDArray, ...]:
         K = len(self.Phi)
@@ -582,17 +649,7 @@ class _Axis:
         self, s: NDArray, t: int, N: int, previous: float, last_w: float, cruise: float | None = None
     ) -> HorizonSolution:
         Phi, Gam, _, _ = self._slice(t, N)
-        warm = None
-        if self.warm is not None:
-            old = self.warm
-            nw_old = (len(old) - 8) // 5
-            w_old, s_old = old[:nw_old], old[nw_old : 5 * nw_old].reshape(nw_old, 4)
-            w = np.zeros(N)
-            st = np.zeros((N, 4))
-            m = min(N, nw_old - 1)
-            if m > 0:
-                w[:m], st[:m] = w_old[1 : m + 1], s_old[1 : m + 1]
-            warm = (np.concatenate([w, st.ravel(), np.zeros(8)]), None)
+        warm = None if self.warm is None else shift_warm(self.warm, N)
         sol = solve_horizon(
             Phi,
             Gam,
@@ -621,7 +678,9 @@ class _Axis:
 
     def regulator(self, s: NDArray, t: int, previous: float) -> float:
         """The LQR's planned input, within the command box, rate and speed limits."""
-        return self.clip(-float(self.gain @ s), s, t, previous)
+        if len(self.gain) == 4:
+            return self.clip(-float(self.gain @ s), s, t, previous)
+        return self.clip(-float(self.gain[1:] @ s + self.gain[0] * self.z), s, t, previous)
 
     def clip(self, w: float, s: NDArray, t: int, previous: float) -> float:
         """``w`` within this period's command box and rate limit, and within the speed
@@ -655,13 +714,20 @@ class _Axis:
     def settled(self, s: NDArray) -> bool:
         return bool(np.all(np.abs(s) * self.scale <= self.ctrl.reenter))
 
-    def start(self, s: NDArray) -> None:
-        """A new plan from ``s``: the near plan at an estimated arrival, or the far one."""
+    def start(self, s: NDArray, t: int, previous: float, last_w: float) -> None:
+        """A new plan from ``s``: the near plan at an estimated arrival, or the far one. The
+        least feasible arrival is then found by bisection, one probe a period between the
+        rigid body's least time (:attr:`lower`, infeasible) and the arrival in force, both
+        counted down with time, so the search costs one more solve a period for a few
+        periods rather than all its solves in the first."""
         self.N = self.initial_N(s)
-        self.jump = max(1, self.N // 4)
+        self.z = 0.0
+        self.jump = 0
         self.warm = None
         self.far = self.N > self.horizon
         self.cruise_N = min(self.horizon, self.stop_N)
+        p = self.params
+        self.lower = max(self.ctrl.handover, int(abs(s[0]) / p.max_speed / self.dt) - 1) + 1
 
     def step(self, s: NDArray, t: int, previous: float, last_w: float) -> float:
         """The planned input of this period from the state ``s`` (error coordinates)."""
@@ -671,14 +737,15 @@ class _Axis:
         c = self.ctrl
         if self.regulating:
             if np.all(np.abs(s) * self.scale <= c.release):
+                self.z += self.dt * float(s[0])
                 return self.regulator(s, t, previous)
             self.regulating = False
-            self.start(s)
+            self.start(s, t, previous, last_w)
         elif (self.N == 0 and not self.far) or self.settled(s):
             if self.settled(s):
                 self.regulating = True
                 return self.regulator(s, t, previous)
-            self.start(s)
+            self.start(s, t, previous, last_w)
         else:
             self.N -= 1
         if self.far:
@@ -703,8 +770,19 @@ class _Axis:
             c.fallbacks += 1
             self.warm = None
             return self.regulator(s, t, previous)
-        self.warm = sol.x
-        # Probe an earlier arrival.
+        self.warm = sol
+        # Bisection for the least feasible arrival, one probe a period.
+        self.lower -= 1
+        if self.N - self.lower > 1:
+            mid = (self.N + self.lower) // 2
+            probe = self.solve(s, t, mid, previous, last_w)
+            if self.feasible(probe):
+                self.N = mid
+                self.warm = probe
+                return float(probe.inputs[0])
+            self.lower = mid
+            return float(sol.inputs[0])
+        # Then now and then an earlier arrival, where the plant did better than planned.
         self.since_probe += 1
         if self.jump == 0 and self.since_probe >= c.reprobe:
             self.jump = 1
@@ -713,7 +791,7 @@ class _Axis:
             probe = self.solve(s, t, self.N - self.jump, previous, last_w)
             if self.feasible(probe):
                 self.N -= self.jump
-                self.warm = probe.x
+                self.warm = probe
                 return float(probe.inputs[0])
             self.jump //= 2
         return float(sol.inputs[0])
@@ -732,7 +810,7 @@ class _Axis:
                 self.far = False
                 self.N = H
                 self.jump = max(1, H // 8)
-                self.warm = near.x
+                self.warm = near
                 return float(near.inputs[0])
         # The cruise is reached at a set period (counted down to a floor, so the plan
         # does not put the swing's end off period after period).
@@ -741,7 +819,7 @@ class _Axis:
         sol = self.solve(s, t, self.cruise_N, previous, last_w, cruise=direction * self.speed)
         if sol.ok and sol.residual > FEASIBLE and self.cruise_N < H:
             self.cruise_N = min(H, self.cruise_N + 2)
-        self.far_warm = sol.x
+        self.far_warm = sol
         self.warm = None
         if not (sol.ok and math.isfinite(sol.inputs[0])):
             c.fallbacks += 1
@@ -780,6 +858,17 @@ class MPCController(Policy):
         Periods between probes of an earlier arrival once the arrival is the least found.
     max_horizon : int
         Longest horizon [periods].
+    terminal_weight : float
+        The exact L1 penalty of the terminal rest's residual, per settled tolerance, > 0.
+    horizon_margin : int
+        Periods the near plan's longest horizon has beyond a swing-free stop from the
+        cruise (the far plan takes the targets beyond it).
+    progress : float
+        The far plan's weight of the terminal position error (its linear cost).
+    integral_time : float or None
+        The regulator's integral action (:func:`regulator_gain`), None for none [s].
+    hoist_gain : float
+        Gain of the hoist's length loop near its target [1/s], > 0.
 
     Raises
     ------
@@ -801,8 +890,10 @@ class MPCController(Policy):
         reprobe: int = 10,
         max_horizon: int = 600,
         terminal_weight: float = 100.0,
-        horizon_margin: int = 20,
+        horizon_margin: int = 200,
         progress: float = 100.0,
+        integral_time: float | None = 2.0,
+        hoist_gain: float = HOIST_GAIN,
     ) -> None:
         base = env.unwrapped
         kind = crane_kind(env)
@@ -836,6 +927,14 @@ class MPCController(Policy):
         self.reprobe, self.max_horizon, self.terminal_weight = int(reprobe), int(max_horizon), terminal_weight
         self.horizon_margin = int(horizon_margin)
         self.progress = float(progress)
+        if integral_time is not None and not (
+            isinstance(integral_time, (int, float)) and math.isfinite(integral_time) and integral_time > 0
+        ):
+            raise ValueError(f"integral_time must be a finite number > 0 or None, got {integral_time!r}")
+        self.integral_time = None if integral_time is None else float(integral_time)
+        if not (isinstance(hoist_gain, (int, float)) and math.isfinite(hoist_gain) and hoist_gain > 0):
+            raise ValueError(f"hoist_gain must be a finite number > 0, got {hoist_gain!r}")
+        self.hoist_gain = float(hoist_gain)
         self.settings: dict[str, Any] = {"eps_abs": 1e-3, "eps_rel": 1e-3, "max_iter": 300}
         spec = getattr(base, "conditions", None)
         lag = getattr(spec, "drive", None) if spec is not None else None
@@ -906,7 +1005,7 @@ class MPCController(Policy):
         )
         lengths, rates = np.empty(K), np.empty(K)
         for k in range(K):
-            wanted = float(np.clip(-HOIST_GAIN * (l - target), -p.hoist_max_speed, p.hoist_max_speed))
+            wanted = self._hoist_speed(l - target)
             if self.hoist.mode == "acceleration":
                 a = (
                     float(np.clip(wanted - ld, -p.hoist_max_accel * self.dt, p.hoist_max_accel * self.dt))
@@ -915,14 +1014,28 @@ class MPCController(Policy):
             else:
                 a = (wanted - ld) / p.servo_time_constant
             ld_next = ld + a * self.dt
-            lengths[k], rates[k] = l + 0.5 * (ld + ld_next) * self.dt * 0.5 + 0.0, 0.5 * (ld + ld_next)
-            l, ld = l + 0.5 * (ld + ld_next) * self.dt, ld_next
+            mean_rate = 0.5 * (ld + ld_next)
+            # The period's model at its middle: the length half a period on, the mean speed.
+            lengths[k], rates[k] = l + 0.5 * mean_rate * self.dt, mean_rate
+            l, ld = l + mean_rate * self.dt, ld_next
         return lengths, rates
+
+    def _hoist_speed(self, error: float) -> float:
+        """The hoist speed wanted at the length error ``error`` [m]: the speed limit, then
+        the braking curve ``sqrt(2 a e)`` at :data:`HOIST_BRAKING` of the hoist's
+        acceleration limit (a drive's square-root position loop, which arrives about as
+        fast as the hoist can), and a proportional loop of :data:`HOIST_GAIN` at the end."""
+        p = self.design
+        e = abs(error)
+        speed = min(
+            p.hoist_max_speed, math.sqrt(2.0 * HOIST_BRAKING * p.hoist_max_accel * e), self.hoist_gain * e
+        )
+        return -math.copysign(speed, error)
 
     def _hoist_action(self, obs: NDArray) -> float:
         p = self.design
         speed, error = obs[self._hoist[1]], obs[self._hoist[2]]
-        wanted = np.clip(-HOIST_GAIN * error, -p.hoist_max_speed, p.hoist_max_speed)
+        wanted = self._hoist_speed(float(error))
         if self.hoist.mode == "acceleration":
             return float((wanted - speed) / (p.hoist_max_accel * self.dt))
         return float(wanted / p.hoist_max_speed)

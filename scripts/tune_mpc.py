@@ -6,10 +6,14 @@ and compute per period; the defaults of :class:`baselines.mpc.MPCController` are
 point found this way. Usage::
 
     python scripts/tune_mpc.py CraneGym/Crane1DRobust-v0
+    python scripts/tune_mpc.py CraneGym/HoistCraneRobust-v0 handover=2,10 integral_time=None,2.0
+
+(a ``knob=value,value`` argument replaces the default grid by the values given).
 """
 
 from __future__ import annotations
 
+import ast
 import itertools
 import sys
 
@@ -43,9 +47,22 @@ def score(env_id: str, options: dict) -> tuple[float, float, float, float]:
     return float(np.mean(returns)), float(np.mean(successes)), float(np.median(ms)), float(ms.max())
 
 
-def main(env_id: str) -> None:
-    keys = list(GRID)
-    for values in itertools.product(*(GRID[k] for k in keys)):
+def parse_grid(arguments: list[str]) -> dict[str, tuple]:
+    """``["knob=1,2", ...]`` as a grid; the default :data:`GRID` for none."""
+    if not arguments:
+        return dict(GRID)
+    grid = {}
+    for argument in arguments:
+        key, sep, values = argument.partition("=")
+        if not sep or not values:
+            raise SystemExit(f"a grid argument is knob=value,value..., got {argument!r}")
+        grid[key] = tuple(ast.literal_eval(v) for v in values.split(","))
+    return grid
+
+
+def main(env_id: str, grid: dict[str, tuple]) -> None:
+    keys = list(grid)
+    for values in itertools.product(*(grid[k] for k in keys)):
         options = dict(zip(keys, values))
         mean, success, median, worst = score(env_id, options)
         print(f"{options}: mean return {mean:.3f}, success {success:.0%}, ", end="")
@@ -53,4 +70,4 @@ def main(env_id: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "CraneGym/Crane1DRobust-v0")
+    main(sys.argv[1] if len(sys.argv) > 1 else "CraneGym/Crane1DRobust-v0", parse_grid(sys.argv[2:]))

@@ -10,6 +10,7 @@ import pytest
 
 import baselines
 from baselines.time_optimal import hoist_time_optimal_bound
+from crane_gym.evaluation import without_timing
 from crane_lab.benchmark import Task, run_env, summary_table, task_set, time_optimal_bound
 from crane_lab.cli import main
 
@@ -84,7 +85,7 @@ def test_robust_tasks_are_seeded_draws_and_the_suites_sit_side_by_side():
     runs = [
         run_env("CraneGym/Crane1DRobust-v0", tasks, baselines_only=True, progress=False) for _ in range(2)
     ]
-    first, second = ({r.name: r.episodes for r in run[1]} for run in runs)
+    first, second = ({r.name: [without_timing(e) for e in r.episodes] for r in run[1]} for run in runs)
     assert first == second  # the seed fixes the draw, the disturbances and the noise
     lqr = first["lqr"]
     assert lqr[0]["task"] != lqr[1]["task"] or lqr[0]["return"] != lqr[1]["return"]

@@ -13,10 +13,10 @@ import pytest
 import baselines
 import crane_gym
 from baselines.mpc import Form, MPCController, solve_horizon
-from baselines.time_optimal import discrete_crane, time_optimal_bound
+from baselines.time_optimal import discrete_crane
 from crane_gym.models import CraneParams
 
-TIGHT = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polish": True}
+TIGHT = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polishing": True}
 
 
 def _riccati_first_gain(Phi, Gamma, Q, R, P, N):
@@ -84,27 +84,65 @@ def test_episode_info_reaches_through_the_wrappers():
     env.close()
 
 
-@pytest.mark.parametrize(
-    "distance",
-    [
-        0.5,
-        1.8,
-        2.5,
-        pytest.param(
-            -1.5,
-            marks=pytest.mark.xfail(reason="1.13x the bound: the far plan's swing-free start", strict=True),
-        ),
-    ],
-)
-def test_nominal_transfer_within_5_percent_of_the_bound(distance):
-    env = gym.make("CraneGym/Crane1D-v0")
-    result = crane_gym.evaluate(baselines.make("mpc", env), env, n_episodes=1, options={"distance": distance})
-    episode = result.episodes[0]
-    bound = time_optimal_bound(env.unwrapped.params, distance, env.unwrapped.dt)
-    assert episode["success"]
-    assert episode["transport_time"] <= 1.05 * bound + 1e-9
-    assert episode["residual_swing"] <= 0.2
-    env.close()
+@pytest.mark.parametrize("env_id", ["CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0"])
+def test_nominal_benchmark_tasks_within_5_percent_of_the_bound(env_id):
+    """Every nominal benchmark task (the benchmark's own task set and bound) arrives
+    within 1.05x of the time-optimal bound, settled, its residual swing <= 0.2 deg."""
+    from crane_lab.benchmark import SEED, _make_env, task_bounds, task_set
+
+    tasks = task_set(env_id)
+    for task, bound in zip(tasks, task_bounds(env_id, {}, tasks)):
+        env = _make_env(env_id, {}, task)
+        result = crane_gym.evaluate(
+            baselines.make("mpc", env),
+            env,
+            n_episodes=1,
+            seed=SEED if task.seed is None else task.seed,
+            options=task.options or None,
+        )
+        episode = result.episodes[0]
+        assert episode["success"], task
+        assert episode["transport_time"] <= 1.05 * bound + 1e-9, (task, episode["transport_time"], bound)
+        assert episode["residual_swing"] <= 0.2, task
+        env.close()
+
+
+def test_regulator_with_integral_action_is_the_augmented_lqr():
+    """With ``integral_time`` the gain is the DARE's (scipy) on the model augmented by the
+    position error's running sum, and under a constant push on the payload the closed
+    loop comes to rest at the target, where the plain LQR holds an offset."""
+    from scipy.linalg import solve_discrete_are
+    from scipy.signal import cont2discrete
+
+    from baselines.mpc import regulator_gain
+    from crane_gym.models.crane1d import Crane1DPlant
+    from crane_gym.models.drives import AccelerationDrive
+
+    p, dt, Ti = CraneParams(rope_length=2.0), 0.05, 2.0
+    drive = AccelerationDrive(p.max_accel, p.max_speed)
+    A, B = Crane1DPlant(p).linearize((drive,))
+    Phi, Gam, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
+    Pa = np.block([[np.ones((1, 1)), dt * np.eye(1, 4)], [np.zeros((4, 1)), Phi]])
+    Ga = np.vstack([np.zeros((1, 1)), Gam])
+    th = math.radians(1.0)
+    Qa = np.diag([1 / (0.05 * Ti) ** 2, 1 / 0.05**2, 1 / p.max_speed**2, 1 / th**2, 1 / (p.omega * th) ** 2])
+    Ra = np.array([[1.0 / drive.scale**2]])
+    X = solve_discrete_are(Pa, Ga, Qa, Ra)
+    expected = np.linalg.solve(Ra + Ga.T @ X @ Ga, Ga.T @ X @ Pa)[0]
+    K = regulator_gain(drive, p, dt, integral_time=Ti)
+    assert K == pytest.approx(expected, rel=1e-8, abs=1e-8)
+    # A constant push on the swing (a wind of 0.02 rad/s^2 on theta'').
+    push = np.array([0.0, 0.0, 0.5 * dt**2, dt]) * 0.02
+    ends = {}
+    for name, gain in (("integral", K), ("plain", regulator_gain(drive, p, dt))):
+        s, z = np.zeros(4), 0.0
+        for _ in range(4000):
+            w = -(gain[1:] @ s + gain[0] * z) if len(gain) == 5 else -(gain @ s)
+            z += dt * s[0]
+            s = Phi @ s + Gam[:, 0] * w + push
+        ends[name] = s
+    assert abs(ends["integral"][0]) <= 1e-6
+    assert abs(ends["plain"][0]) >= 1e-3
 
 
 @pytest.mark.parametrize("actuator", ["velocity", "force"])
