@@ -185,3 +185,23 @@ def test_regulator_gain_is_the_discrete_lqr():
         ):
             expected = lqr_gain(drive, p, 0.05)[0][0]
             assert regulator_gain(drive, p, 0.05) == pytest.approx(expected, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("env_id", "kwargs"),
+    [
+        ("CraneGym/Crane1D-v0", {"actuator": "velocity"}),
+        ("CraneGym/Crane1D-v0", {"actuator": "force"}),
+        ("CraneGym/Crane1DFlexible-v0", {}),
+        ("CraneGym/HoistCrane-v0", {"axes": 2}),
+    ],
+)
+def test_settles_every_crane_and_drive(env_id, kwargs):
+    """Every crane and drive the issue lists, the flexible rope designed on the rigid
+    model: seeded episodes settled, the fallbacks counted in the episode's metrics."""
+    env = gym.make(env_id, **kwargs)
+    result = crane_gym.evaluate(baselines.make("mpc", env), env, n_episodes=2, seed=1)
+    for episode in result.episodes:
+        assert episode["success"], episode
+        assert episode["fallbacks"] >= 0 and episode["solves"] > 0
+    env.close()
