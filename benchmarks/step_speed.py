@@ -19,6 +19,8 @@ drifts by as much as 2x over minutes):
 * **SB3 PPO**: env-steps per second of ``PPO.learn`` (n_steps 128, batch 2048, 1 epoch,
   16 envs) through the batched adapter (:class:`agents.core_vec_env.CoreVecEnv`) and
   through ``make_vec_env`` (16 single envs), beside CartPole through ``make_vec_env``;
+* **beside a MuJoCo env**: the MuJoCo cases' single env paired, in turns, with Gymnasium's
+  ``InvertedDoublePendulum-v5`` (a MuJoCo env of about the same size, stepped the same way);
 * **first step**: the time of the first ``gym.make`` + ``reset`` + ``step`` of each crane in
   a fresh process (numba's compilation, or loading it from its on-disk cache).
 """
@@ -56,6 +58,8 @@ CASES = [
     ("CraneGym/Crane1D-v0", {"backend": "mujoco"}),
 ]
 CARTPOLE = "CartPole-v1"
+#: The MuJoCo env the MuJoCo cases are set beside.
+MUJOCO_REFERENCE = "InvertedDoublePendulum-v5"
 
 
 def _label(env_id: str, kwargs: dict) -> str:
@@ -206,6 +210,19 @@ def main() -> None:
         "\nCartPole-v1 beside them (each crane's ratio is to the CartPole measured in turns with it): "
         + "; ".join(f"{k} {min(v):,.0f}-{max(v):,.0f}" for k, v in carts.items())
     )
+
+    print(f"\n| env | single [steps/s] | {MUJOCO_REFERENCE} [steps/s] | x {MUJOCO_REFERENCE} |")
+    print("|---|---|---|---|")
+    for env_id, kwargs in CASES:
+        if not uses_mujoco(env_id, kwargs):
+            continue
+        rate, reference = paired(
+            reps,
+            lambda e=env_id, k=kwargs: single_rate(e, k, steps // 2),
+            lambda: single_rate(MUJOCO_REFERENCE, {}, steps),
+        )
+        cells = (_label(env_id, kwargs), f"{rate:,.0f}", f"{reference:,.0f}", f"{rate / reference:.2f}")
+        print("| " + " | ".join(cells) + " |", flush=True)
 
     if not args.no_first_step:
         print("\n| env | first make + reset + step in a fresh process [s] |\n|---|---|")
