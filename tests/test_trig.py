@@ -5,9 +5,11 @@ instructions (what it is for), checked in the generated code, not by timing."""
 from __future__ import annotations
 
 import math
+import platform
 import re
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numba import njit
@@ -54,6 +56,7 @@ def test_non_finite_gives_nan():
     assert np.all(np.isnan(s)) and np.all(np.isnan(c))
 
 
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="reads x86-64 assembly")
 def test_the_loop_over_cranes_vectorizes():
     """No call to a sine, cosine or floor routine is left in the loop, and its arithmetic is
     on packed doubles (``...pd`` on ``xmm``/``ymm``/``zmm`` registers)."""
