@@ -392,18 +392,23 @@ def solve_horizon(
     # Cost 1/2 z^T P z + q^T z.
     Q = np.asarray(Q, dtype=float)
     P_N = Q if terminal_cost is None else np.asarray(terminal_cost, dtype=float)
-    diag = np.zeros(n)
-    diag[:nw] = 2.0 * R
-    off = np.zeros(n - 1)
-    if rate_weight > 0:
-        diag[: nw - 1] += 4.0 * rate_weight
-        diag[nw - 1] += 2.0 * rate_weight
-        off[: nw - 1] = -2.0 * rate_weight
-    Pm = sp.diags([diag, off], [0, 1], shape=(n, n), format="csc")
-    if np.any(Q) or np.any(P_N):
-        blocks = sp.block_diag([2.0 * Q] * (N - 1) + [2.0 * P_N], format="csc")
-        parts = [sp.csc_matrix((nw, nw)), blocks] + ([sp.csc_matrix((8, 8))] if soft else [])
-        Pm = Pm + sp.block_diag(parts, format="csc")
+    if rate_weight > 0 or np.any(Q) or np.any(P_N):
+        diag = np.zeros(n)
+        diag[:nw] = 2.0 * R
+        off = np.zeros(n - 1)
+        if rate_weight > 0:
+            diag[: nw - 1] += 4.0 * rate_weight
+            diag[nw - 1] += 2.0 * rate_weight
+            off[: nw - 1] = -2.0 * rate_weight
+        Pm = sp.diags([diag, off], [0, 1], shape=(n, n), format="csc")
+        if np.any(Q) or np.any(P_N):
+            blocks = sp.block_diag([2.0 * Q] * (N - 1) + [2.0 * P_N], format="csc")
+            parts = [sp.csc_matrix((nw, nw)), blocks] + ([sp.csc_matrix((8, 8))] if soft else [])
+            Pm = Pm + sp.block_diag(parts, format="csc")
+        P_upper = sp.triu(Pm, format="csc")
+    else:  # the inputs' weight alone (the defaults): its upper triangle built directly
+        indptr = np.minimum(np.arange(n + 1), nw).astype(np.int32)
+        P_upper = sp.csc_matrix((np.full(nw, 2.0 * R), np.arange(nw, dtype=np.int32), indptr), shape=(n, n))
     q = np.zeros(n)
     if rate_weight > 0:
         q[0] = -2.0 * rate_weight * previous_input
@@ -411,7 +416,9 @@ def solve_horizon(
         q[nw + ns :] = terminal_weight
     if terminal_linear is not None:
         q[nw + ns - 4 : nw + ns] += np.asarray(terminal_linear, dtype=float)
-    solver = osqp.OSQP()
+    # The algebra named: OSQP's default looks for its CUDA and MKL builds first, an import
+    # attempt on the file system per solve (0.2 ms here); the builtin one is what it finds.
+    solver = osqp.OSQP(algebra="builtin")
     # A fixed adaptive-rho interval: OSQP's default (0) times it by the setup's wall clock,
     # which makes the iterates, and so the controller, depend on the machine's load.
     opts = {
@@ -437,7 +444,7 @@ def solve_horizon(
             np.zeros(row),
         )
     try:
-        solver.setup(sp.triu(Pm, format="csc"), q, A, lo_all, hi_all, **opts)
+        solver.setup(P_upper, q, A, lo_all, hi_all, **opts)
         if warm is not None and warm[0] is not None and len(warm[0]) == n:
             solver.warm_start(x=warm[0])
         res = solver.solve(raise_error=False)
