@@ -68,6 +68,16 @@ STEPS = 160
 #: so observations and states stay identical; the flags they decide could only differ for
 #: a value within an ulp of its threshold.
 TOL = 1e-12
+#: Kernels whose sine and cosine are the branch-free polynomial (their module's ``SINCOS``,
+#: within 1 ulp of the C library's the reference calls) agree with the reference to
+#: rounding: states and real values within this, float32 observations within a few of
+#: their ulps, flags and counts exactly.
+POLY_TOL = 1e-10
+
+
+def _loose(env) -> bool:
+    fast = env.unwrapped.core.fast
+    return fast is not None and getattr(fast.module, "SINCOS", "libm") == "polynomial"
 
 
 def _ids(case):
@@ -75,27 +85,39 @@ def _ids(case):
     return env_id.split("/")[1] + "-" + "-".join(f"{k}={v}" for k, v in kwargs.items())
 
 
-def _assert_same(a, b, what):
+def _assert_same(a, b, what, loose=False):
     if isinstance(a, tuple):
         assert len(a) == len(b), what
         for k, (x, y) in enumerate(zip(a, b)):
-            _assert_same(x, y, f"{what}[{k}]")
+            _assert_same(x, y, f"{what}[{k}]", loose)
         return
     if isinstance(a, dict):
         assert a.keys() == b.keys(), what
         for k in a:
-            _assert_same(a[k], b[k], f"{what}[{k!r}]")
+            _assert_same(a[k], b[k], f"{what}[{k!r}]", loose)
         return
     a, b = np.asarray(a), np.asarray(b)
     assert a.dtype == b.dtype and a.shape == b.shape, what
     if a.dtype == object:
         for i, (x, y) in enumerate(zip(a.ravel(), b.ravel())):
-            _assert_same(x, y, f"{what}[{i}]")
+            _assert_same(x, y, f"{what}[{i}]", loose)
         return
     if a.dtype == np.float64:
-        assert np.allclose(a, b, rtol=0.0, atol=TOL, equal_nan=True), f"{what}: {a - b}"
+        tol = POLY_TOL if loose else TOL
+        assert np.allclose(a, b, rtol=0.0, atol=tol, equal_nan=True), f"{what}: {a - b}"
+    elif loose and a.dtype == np.float32:
+        assert np.allclose(a, b, rtol=4 * np.finfo(np.float32).eps, atol=1e-9, equal_nan=True), (
+            f"{what}: {a - b}"
+        )
     else:  # observations (float32), flags, counts, names: exact
         assert np.array_equal(a, b), f"{what}: {a} != {b}"
+
+
+def _assert_same_state(a, b, what, loose):
+    if loose:
+        assert np.allclose(a, b, rtol=0.0, atol=POLY_TOL), f"{what}: {a - b}"
+    else:
+        assert np.array_equal(a, b), what
 
 
 def _actions(rng, space, k):
@@ -114,8 +136,9 @@ def test_vector_env_fast_equals_reference(case):
     ]
     assert (envs[0].unwrapped.core.fast is not None) == compiled
     assert envs[1].unwrapped.core.fast is None
+    loose = _loose(envs[0])
     outs = [env.reset(seed=3) for env in envs]
-    _assert_same(outs[0], outs[1], "reset")
+    _assert_same(outs[0], outs[1], "reset", loose)
     rng = np.random.default_rng(0)
     for k in range(STEPS):
         actions = _actions(rng, envs[0].action_space, k)
@@ -126,27 +149,28 @@ def test_vector_env_fast_equals_reference(case):
             for env in envs:
                 env.unwrapped.core.external_force[:] = force
         outs = [env.step(actions) for env in envs]
-        _assert_same(outs[0], outs[1], f"step {k}")
-        _assert_same(*(env.unwrapped.core.state for env in envs), f"state after step {k}")
-        assert np.array_equal(*(env.unwrapped.core.state for env in envs)), f"state after step {k}"
+        _assert_same(outs[0], outs[1], f"step {k}", loose)
+        _assert_same(*(env.unwrapped.core.state for env in envs), f"state after step {k}", loose)
+        _assert_same_state(*(env.unwrapped.core.state for env in envs), f"state after step {k}", loose)
     outs = [env.reset(options=None) for env in envs]
-    _assert_same(outs[0], outs[1], "second reset")
+    _assert_same(outs[0], outs[1], "second reset", loose)
 
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_single_env_fast_equals_reference(case):
     env_id, kwargs, _ = case
     envs = [gym.make(env_id, fast=fast, **kwargs) for fast in (True, False)]
+    loose = _loose(envs[0])
     rng = np.random.default_rng(1)
     for episode in range(3):
         outs = [env.reset(seed=episode) for env in envs]
-        _assert_same(outs[0], outs[1], f"reset {episode}")
+        _assert_same(outs[0], outs[1], f"reset {episode}", loose)
         for k in range(STEPS):
             actions = _actions(rng, envs[0].action_space, k + episode)
             outs = [env.step(actions) for env in envs]
             for a, b in zip(outs[0], outs[1]):
                 assert type(a) is type(b)
-            _assert_same(outs[0], outs[1], f"episode {episode} step {k}")
+            _assert_same(outs[0], outs[1], f"episode {episode} step {k}", loose)
             if outs[0][2] or outs[0][3]:
                 break
 
@@ -177,16 +201,46 @@ def test_a_large_batch_split_over_threads_equals_the_reference(env_id, monkeypat
         gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", fast=f)
         for f in (True, False)
     ]
+    loose = _loose(envs[0])
     outs = [env.reset(seed=1) for env in envs]
-    _assert_same(outs[0], outs[1], "reset")
+    _assert_same(outs[0], outs[1], "reset", loose)
     rng = np.random.default_rng(2)
     for k in range(30):
         actions = _actions(rng, envs[0].action_space, k)
         outs = [env.step(actions) for env in envs]
-        _assert_same(outs[0], outs[1], f"step {k}")
+        _assert_same(outs[0], outs[1], f"step {k}", loose)
     # A crane that diverges in the last chunk is the one the error names.
     for env in envs:
         env.unwrapped.core.state[n - 2, :] = np.inf
     for env in envs:
         with np.errstate(all="ignore"), pytest.raises(SimulationDivergedError, match=f"of crane {n - 2}:"):
             env.step(np.zeros(envs[0].action_space.shape, dtype=np.float32))
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{"actuator": "acceleration"}, {"actuator": "velocity"}, {"actuator": "force"}]
+)
+def test_a_crane_steps_the_same_in_a_batch_of_any_size(kwargs):
+    """The stage-by-stage integration of a large batch (``crane1d.STAGE_LOOPS`` cranes or
+    more, vectorized) and the crane-by-crane one of a small batch give every crane the same
+    result bit for bit: sub-env i of a vector env equals a single env seeded s + i."""
+    from crane_gym.fast import crane1d
+
+    n = crane1d.STAGE_LOOPS + 4
+    vec = gym.make_vec("CraneGym/Crane1D-v0", num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    singles = [gym.make("CraneGym/Crane1D-v0", **kwargs) for _ in range(n)]
+    obs, _ = vec.reset(seed=11)
+    for i, env in enumerate(singles):
+        assert np.array_equal(env.reset(seed=11 + i)[0], obs[i])
+    rng = np.random.default_rng(4)
+    live = set(range(n))  # cranes whose episode has not ended (the vector env autoresets)
+    for k in range(120):
+        actions = _actions(rng, vec.action_space, k)
+        obs, reward, terminated, truncated, _ = vec.step(actions)
+        for i in sorted(live):
+            o, r, te, tr, _ = singles[i].step(actions[i])
+            assert np.array_equal(o, obs[i]) and r == reward[i], (k, i)
+            assert (te, tr) == (terminated[i], truncated[i]), (k, i)
+            if te or tr:
+                live.discard(i)
+    assert live, "every episode ended: nothing compared at the end"

@@ -2,8 +2,10 @@ r"""The 1D crane's compiled step (:class:`~crane_gym.models.crane1d.Crane1DPlant
 
 The reference is :mod:`crane_gym.models.crane1d` and :mod:`crane_gym.models.drives` stepped
 by :class:`~crane_gym.envs.transfer_core.TransferCore`; this is the same arithmetic in the
-same order, one crane at a time in registers, so it is bit-identical to it
-(``tests/test_fast_path.py``).
+same order but for the sine and cosine (:data:`SINCOS`), so it agrees with it to rounding
+(``tests/test_fast_path.py``: states within 1e-10 over its episodes, every flag the same).
+A batch is integrated stage by stage over all its cranes (:func:`_rk4_stages`), which
+LLVM vectorizes; a crane's result is the same in a batch of any size.
 """
 
 from __future__ import annotations
@@ -19,11 +21,16 @@ from crane_gym.fast.transfer import (
     OK,
     book,
     clip_action,
-    forced,
     holding,
     row_params,
     time_fraction,
 )
+from crane_gym.fast.trig import sincos
+
+#: The sine and cosine the kernel uses: the branch-free polynomial of
+#: :mod:`crane_gym.fast.trig` (within 1 ulp of the C library's, which the numpy reference
+#: calls), so its states agree with the reference's to rounding, not bit for bit.
+SINCOS = "polynomial"
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``drive``.
 ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
@@ -75,26 +82,34 @@ def params_vector(core) -> np.ndarray:
 
 @njit(cache=True, inline="always", error_model="numpy")
 def derivative(
-    xd: float, th: float, thd: float, cmd: float, fx: float, fz: float, pushed: bool, pp: np.ndarray
+    xd: float,
+    th: float,
+    thd: float,
+    cmd: float,
+    fx: float,
+    fz: float,
+    drive: float,
+    g: float,
+    l: float,
+    b: float,
+    m: float,
+    M: float,
+    friction: float,
+    tau: float,
 ) -> tuple[float, float, float, float]:
     """``d/dt [x, x', theta, theta']`` under the held command (``Crane1DPlant.derivative``
-    or ``derivative_forced`` with the drive's acceleration)."""
-    g, l, b = pp[G], pp[L], pp[BETA]
-    drive = pp[DRIVE]
-    s, c = math.sin(th), math.cos(th)
-    if drive == ACCELERATION:
-        a = cmd
-    elif drive == VELOCITY:
-        a = (cmd - xd) / pp[TAU]
-    else:  # trolley_acceleration_under_force
-        m, M = pp[MASS], pp[TROLLEY_MASS]
-        num = cmd - pp[FRICTION] * xd + m * s * (0.0 - l * thd**2 - g * c) - m * l * b * thd * c
-        if pushed:
-            num = num + s * (fx * s + fz * c)
-        a = num / (M + m * s**2)
-    thdd = (a * c - g * s - 2.0 * 0.0 * thd) / l - b * thd
-    if pushed:
-        thdd += (-fx * c + fz * s) / (pp[MASS] * l)
+    or ``derivative_forced`` with the drive's acceleration), without a branch: every
+    drive's acceleration is computed and the crane's picked (``drive`` is the same for
+    every crane of a batch), and the external force's terms are added as they are (zeros
+    without a force), so a loop over cranes of it vectorizes."""
+    s, c = sincos(th)
+    velocity = (cmd - xd) / tau
+    num = cmd - friction * xd + m * s * (0.0 - l * thd**2 - g * c) - m * l * b * thd * c
+    num = num + s * (fx * s + fz * c)
+    by_force = num / (M + m * s**2)
+    a = cmd if drive == ACCELERATION else (velocity if drive == VELOCITY else by_force)
+    thdd = (a * c - g * s) / l - b * thd
+    thdd += (-fx * c + fz * s) / (m * l)
     return xd, a, thd, thdd
 
 
@@ -127,6 +142,101 @@ def observe(y, target, counts, episode, params, task, obs) -> None:
             obs[i, 5] = time_fraction(i, counts, task)
 
 
+#: Batches of at least this many cranes are integrated stage by stage over all cranes
+#: (:func:`_rk4_stages`, which vectorizes); smaller ones crane by crane (:func:`_rk4_one`,
+#: without the arrays' allocations). Both do each crane's arithmetic in the same order,
+#: so a crane's result does not depend on the batch it is stepped in.
+STAGE_LOOPS = 16
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _rk4_one(x, xd, th, thd, cmd, fx, fz, drive, g, l, b, m, M, fr, tau, sub, h):
+    """One crane's RK4 over the period."""
+    half = 0.5 * h
+    w = h / 6.0
+    for _ in range(sub):
+        a0, a1, a2, a3 = derivative(xd, th, thd, cmd, fx, fz, drive, g, l, b, m, M, fr, tau)
+        b0, b1, b2, b3 = derivative(
+            xd + half * a1, th + half * a2, thd + half * a3, cmd, fx, fz, drive, g, l, b, m, M, fr, tau
+        )
+        c0, c1, c2, c3 = derivative(
+            xd + half * b1, th + half * b2, thd + half * b3, cmd, fx, fz, drive, g, l, b, m, M, fr, tau
+        )
+        d0, d1, d2, d3 = derivative(
+            xd + h * c1, th + h * c2, thd + h * c3, cmd, fx, fz, drive, g, l, b, m, M, fr, tau
+        )
+        x = x + w * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
+        xd = xd + w * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+        th = th + w * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+        thd = thd + w * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
+    return x, xd, th, thd
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _rk4_stages(x, xd, th, thd, cmd, fx, fz, drive, p, sub, h):
+    """Every crane's RK4 over the period in place, each stage a loop over cranes (the
+    arrays' structure; branch-free, so LLVM vectorizes it across cranes)."""
+    n = x.size
+    half = 0.5 * h
+    w = h / 6.0
+    g, l, b, m, M, fr, tau = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    k = np.empty((4, 4, n))
+    for _ in range(sub):
+        for i in range(n):
+            k[0, 0, i], k[0, 1, i], k[0, 2, i], k[0, 3, i] = derivative(
+                xd[i], th[i], thd[i], cmd[i], fx[i], fz[i], drive, g[i], l[i], b[i], m[i], M[i], fr[i], tau[i]
+            )
+        for j in range(1, 4):
+            step_h = h if j == 3 else half
+            for i in range(n):
+                k[j, 0, i], k[j, 1, i], k[j, 2, i], k[j, 3, i] = derivative(
+                    xd[i] + step_h * k[j - 1, 1, i],
+                    th[i] + step_h * k[j - 1, 2, i],
+                    thd[i] + step_h * k[j - 1, 3, i],
+                    cmd[i],
+                    fx[i],
+                    fz[i],
+                    drive,
+                    g[i],
+                    l[i],
+                    b[i],
+                    m[i],
+                    M[i],
+                    fr[i],
+                    tau[i],
+                )
+        for i in range(n):
+            x[i] = x[i] + w * (k[0, 0, i] + 2.0 * k[1, 0, i] + 2.0 * k[2, 0, i] + k[3, 0, i])
+            xd[i] = xd[i] + w * (k[0, 1, i] + 2.0 * k[1, 1, i] + 2.0 * k[2, 1, i] + k[3, 1, i])
+            th[i] = th[i] + w * (k[0, 2, i] + 2.0 * k[1, 2, i] + 2.0 * k[2, 2, i] + k[3, 2, i])
+            thd[i] = thd[i] + w * (k[0, 3, i] + 2.0 * k[1, 3, i] + 2.0 * k[2, 3, i] + k[3, 3, i])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _finish(i, x, xd, th, thd, g, l, y, target, counts, episode, task, out, obs, bad) -> bool:
+    """Crane ``i``'s divergence and model-range check, then (where it passes) its new
+    state, bookkeeping (:func:`crane_gym.fast.transfer.book`) and observation; whether it
+    passed (if not, its new state is in ``bad``)."""
+    omega2 = g / l
+    hh = math.sin(0.5 * th) ** 2 + thd**2 / (4.0 * omega2)
+    amplitude = 2.0 * math.asin(math.sqrt(min(hh, 1.0)))
+    finite = (abs(x) < math.inf) & (abs(xd) < math.inf) & (abs(th) < math.inf) & (abs(thd) < math.inf)
+    if not (finite and amplitude < math.pi / 2):
+        bad[0], bad[1], bad[2], bad[3] = x, xd, th, thd
+        return False
+    y[i, 0], y[i, 1], y[i, 2], y[i, 3] = x, xd, th, thd
+    error = x - target[i, 0]
+    book(i, math.sqrt(error * error), math.sqrt(xd * xd), abs(th), amplitude, l, counts, episode, task, out)
+    obs[i, 0] = error
+    obs[i, 1] = xd
+    obs[i, 2] = th
+    obs[i, 3] = thd
+    obs[i, 4] = l
+    if task[OBSERVE_TIME] != 0.0:
+        obs[i, 5] = time_fraction(i, counts, task)
+    return True
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane: command, RK4, divergence check, bookkeeping
@@ -141,47 +251,34 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
     dt = params[0, DT]
     sub = int(params[0, SUBSTEPS])
     h = dt / sub
-    half = 0.5 * h
-    w = h / 6.0
+    drive = params[0, DRIVE]
+    if n < STAGE_LOOPS:
+        for i in range(n):
+            pp = row_params(params, i)
+            cmd = command(clip_action(u[i, 0]), y[i, 1], holding(i, counts, episode, dt), pp)
+            x, xd, th, thd = _rk4_one(
+                y[i, 0], y[i, 1], y[i, 2], y[i, 3], cmd, force[i, 0], force[i, 2], drive,
+                pp[G], pp[L], pp[BETA], pp[MASS], pp[TROLLEY_MASS], pp[FRICTION], pp[TAU], sub, h,
+            )  # fmt: skip
+            if not _finish(i, x, xd, th, thd, pp[G], pp[L], y, target, counts, episode, task, out, obs, bad):
+                return i
+        return OK
+    # A batch: the state after the period, and each crane's inputs to it, as arrays.
+    x, xd, th, thd = y[:, 0].copy(), y[:, 1].copy(), y[:, 2].copy(), y[:, 3].copy()
+    p = np.empty((7, n))  # g, l, b, m, M, friction, tau
+    cmd, fx, fz = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
         pp = row_params(params, i)
-        g, l = pp[G], pp[L]
-        omega2 = g / l
-        x, xd, th, thd = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
-        fx, fz = force[i, 0], force[i, 2]
-        pushed = forced(force, i)
-        cmd = command(clip_action(u[i, 0]), xd, holding(i, counts, episode, dt), pp)
-        for _ in range(sub):
-            a0, a1, a2, a3 = derivative(xd, th, thd, cmd, fx, fz, pushed, pp)
-            b0, b1, b2, b3 = derivative(
-                xd + half * a1, th + half * a2, thd + half * a3, cmd, fx, fz, pushed, pp
-            )
-            c0, c1, c2, c3 = derivative(
-                xd + half * b1, th + half * b2, thd + half * b3, cmd, fx, fz, pushed, pp
-            )
-            d0, d1, d2, d3 = derivative(xd + h * c1, th + h * c2, thd + h * c3, cmd, fx, fz, pushed, pp)
-            x = x + w * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
-            xd = xd + w * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-            th = th + w * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
-            thd = thd + w * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
-        hh = math.sin(0.5 * th) ** 2 + thd**2 / (4.0 * omega2)
-        amplitude = 2.0 * math.asin(math.sqrt(min(hh, 1.0)))
-        finite = (abs(x) < math.inf) & (abs(xd) < math.inf) & (abs(th) < math.inf) & (abs(thd) < math.inf)
-        if not (finite and amplitude < math.pi / 2):
-            bad[0], bad[1], bad[2], bad[3] = x, xd, th, thd
+        p[0, i], p[1, i], p[2, i], p[3, i] = pp[G], pp[L], pp[BETA], pp[MASS]
+        p[4, i], p[5, i], p[6, i] = pp[TROLLEY_MASS], pp[FRICTION], pp[TAU]
+        fx[i], fz[i] = force[i, 0], force[i, 2]
+        cmd[i] = command(clip_action(u[i, 0]), xd[i], holding(i, counts, episode, dt), pp)
+    _rk4_stages(x, xd, th, thd, cmd, fx, fz, drive, p, sub, h)
+    for i in range(n):
+        if not _finish(
+            i, x[i], xd[i], th[i], thd[i], p[0, i], p[1, i], y, target, counts, episode, task, out, obs, bad
+        ):
             return i
-        y[i, 0], y[i, 1], y[i, 2], y[i, 3] = x, xd, th, thd
-        error = x - target[i, 0]
-        book(
-            i, math.sqrt(error * error), math.sqrt(xd * xd), abs(th), amplitude, l, counts, episode, task, out
-        )
-        obs[i, 0] = error
-        obs[i, 1] = xd
-        obs[i, 2] = th
-        obs[i, 3] = thd
-        obs[i, 4] = l
-        if task[OBSERVE_TIME] != 0.0:
-            obs[i, 5] = time_fraction(i, counts, task)
     return OK
 
 
