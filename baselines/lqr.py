@@ -38,6 +38,14 @@ from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive
 
 
+def bryson_weights(params: CraneParams) -> NDArray:
+    """The default state weight of :func:`lqr_gain`, Bryson's rule on the errors one would
+    accept: 5 cm of position, the top speed, 1 deg of swing and its rate at the swing
+    frequency."""
+    th = np.radians(1.0)
+    return np.diag([1 / 0.05**2, 1 / params.max_speed**2, 1 / th**2, 1 / (params.omega * th) ** 2])
+
+
 def lqr_gain(
     drive: Drive, params: CraneParams, dt: float, Q: NDArray | None = None, R: float | None = None
 ) -> tuple[NDArray, NDArray, NDArray]:
@@ -54,10 +62,7 @@ def lqr_gain(
         raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
     A, B = Crane1DPlant(params).linearize((drive,))
     Phi, Gamma, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
-    if Q is None:
-        th = np.radians(1.0)
-        Q = np.diag([1 / 0.05**2, 1 / params.max_speed**2, 1 / th**2, 1 / (params.omega * th) ** 2])
-    Q = np.asarray(Q, dtype=float)
+    Q = np.asarray(bryson_weights(params) if Q is None else Q, dtype=float)
     if Q.shape != (4, 4) or not np.all(np.isfinite(Q)) or np.any(np.linalg.eigvalsh((Q + Q.T) / 2) < -1e-12):
         raise ValueError(f"Q must be a finite positive semi-definite 4x4 matrix, got {Q!r}")
     R_arr = np.array([[1.0 / drive.scale**2 if R is None else float(R)]])

@@ -39,7 +39,7 @@ Minimum time
     moves early and settles late, which leaves room for the disturbances.
 Near the target
     With ``N`` at or below ``handover`` periods, the discrete LQR of the same model
-    (:func:`baselines.lqr.lqr_gain`'s weights, at the rope's final length), with integral
+    (:func:`baselines.lqr.lqr_gain`, at the rope's final length), with integral
     action on the position error (:func:`regulator_gain`: the wind's steady push would
     otherwise hold the trolley off the target by more than its tolerance), regulates the
     axis to rest and holds it, its command within the same limits; a disturbance that
@@ -92,9 +92,10 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 from numpy.typing import NDArray
-from scipy.linalg import expm
+from scipy.linalg import expm, solve_discrete_are
 from scipy.signal import cont2discrete
 
+from baselines.lqr import bryson_weights, lqr_gain
 from baselines.policy import (
     ComputedForce,
     Policy,
@@ -505,40 +506,22 @@ def discrete_axis(
 
 def regulator_gain(drive: Drive, params: Any, dt: float, integral_time: float | None = None) -> NDArray:
     """The discrete LQR gain ``K`` (4,) of :func:`baselines.lqr.lqr_gain` (its Bryson
-    weights, the same exact discretization), the Riccati equation solved by the
-    structure-preserving doubling algorithm: a few small steps, cheap enough for a redesign
-    inside a control period.
+    weights, the same exact discretization).
 
     With ``integral_time`` [s] the model is augmented by the position error's running sum
     ``z_{k+1} = z_k + dt e_k`` (weighted as an error of 0.05 m held ``integral_time``) and
     the gain ``[k_z, K]`` (5,) has integral action: a constant disturbance (the wind's
     force on the payload) leaves no position error at rest, where the plain LQR holds the
     trolley off the target by the wind's swing times its swing-to-position gain ratio."""
-    A, B = Crane1DPlant(params).linearize((drive,))
-    Phi, Gam, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), dt, method="zoh")
-    th = math.radians(1.0)
-    q = [1 / 0.05**2, 1 / params.max_speed**2, 1 / th**2, 1 / (params.omega * th) ** 2]
-    if integral_time is not None:
-        n = 5
-        Phi = np.block([[np.ones((1, 1)), dt * np.eye(1, 4)], [np.zeros((4, 1)), Phi]])
-        Gam = np.vstack([np.zeros((1, 1)), Gam])
-        q = [1 / (0.05 * integral_time) ** 2, *q]
-    else:
-        n = 4
-    Q = np.diag(q)
-    R = 1.0 / drive.scale**2
-    Ak, Gk, Hk = Phi.copy(), (Gam @ Gam.T) / R, Q.copy()
-    eye = np.eye(n)
-    for _ in range(60):
-        W = np.linalg.solve(eye + Gk @ Hk, np.hstack([Ak, Gk]))
-        WA, WG = W[:, :n], W[:, n:]
-        H_next = Hk + Ak.T @ Hk @ WA
-        Gk, Ak = Gk + Ak @ WG @ Ak.T, Ak @ WA
-        done = np.max(np.abs(H_next - Hk)) <= 1e-12 * max(1.0, np.max(np.abs(H_next)))
-        Hk = H_next
-        if done:
-            break
-    return np.linalg.solve(R + Gam.T @ Hk @ Gam, Gam.T @ Hk @ Phi)[0]
+    K, Phi, Gam = lqr_gain(drive, params, dt)
+    if integral_time is None:
+        return K[0]
+    Phi = np.block([[np.ones((1, 1)), dt * np.eye(1, 4)], [np.zeros((4, 1)), Phi]])
+    Gam = np.vstack([np.zeros((1, 1)), Gam])
+    Q = np.diag([1 / (0.05 * integral_time) ** 2, *np.diag(bryson_weights(params))])
+    R = np.array([[1.0 / drive.scale**2]])
+    P = solve_discrete_are(Phi, Gam, Q, R)
+    return np.linalg.solve(R + Gam.T @ P @ Gam, Gam.T @ P @ Phi)[0]
 
 
 def _interval(G: NDArray, H: float, s: NDArray, lo: float, hi: float) -> tuple[float, float]:
@@ -575,11 +558,14 @@ class _Axis:
         self.gain = regulator_gain(self.plan_drive, p, dt, ctrl.integral_time)
         a = p.max_accel
         #: The near plan's longest horizon [periods]: a swing-free stop from the cruise.
-        self.horizon = min(
-            ctrl.max_horizon, int(math.ceil((p.period / 2 + p.max_speed / a) / dt)) + ctrl.horizon_margin
-        )
+        cruise_change = int(math.ceil((p.period / 2 + p.max_speed / a) / dt))
+        self.horizon = min(ctrl.max_horizon, cruise_change + ctrl.horizon_margin)
         #: Periods of a swing-free change of speed from rest to the cruise (about).
-        self.stop_N = int(math.ceil((p.period / 2 + p.max_speed / a) / dt)) + 4
+        self.stop_N = cruise_change + 4
+        # The linear model at the hanging rest, and the trolley's acceleration at a period's
+        # start on it (the velocity servo's acceleration bound).
+        self._A, self._B = Crane1DPlant(p).linearize((self.plan_drive,))
+        self.acc_G, self.acc_H = self._A[1], float(self._B[1, 0])
         self.set_model(np.array([p.rope_length]), np.array([0.0]))
         self.reset()
 
@@ -587,8 +573,8 @@ class _Axis:
         """The model along the rope lengths and hoist speeds of the periods ahead."""
         p = self.params
         if len(lengths) == 1 and rates[0] == 0.0:
-            A, B = Crane1DPlant(p).linearize((self.plan_drive,))
-            Phi, Gam, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), self.dt, method="zoh")
+            model = (self._A, self._B, np.eye(4), np.zeros((4, 1)))
+            Phi, Gam, *_ = cont2discrete(model, self.dt, method="zoh")
             self.Phi, self.Gamma = Phi[None], Gam[:, 0][None]
         else:
             self.Phi, self.Gamma = discrete_axis(p, self.plan_drive, lengths, rates, self.dt)
@@ -611,9 +597,6 @@ class _Axis:
             G[:, 1], G[:, 2], G[:, 3] = p.trolley_friction / F, m * p.gravity / F, m * l * damping / F
             H[:] = self.mass / F
         self.cmd_G, self.cmd_H = G, H
-        # The trolley's acceleration at the period's start.
-        A0, B0 = Crane1DPlant(p).linearize((self.plan_drive,))
-        self.acc_G, self.acc_H = A0[1], float(B0[1, 0])
 
     def reset(self) -> None:
         self.lower = 0
@@ -647,8 +630,8 @@ class _Axis:
                 previous,
             )
         ]
-        if c.accel_limit(self) is not None:
-            a = c.accel_limit(self)
+        a = c.accel_limit(self)
+        if a is not None:
             out.append(Form(self.acc_G, np.array(self.acc_H), -a, a))
         return tuple(out)
 
@@ -913,16 +896,18 @@ class MPCController(Policy):
         ):
             if not (isinstance(value, (int, float)) and low < value <= high):
                 raise ValueError(f"{name} must be a number in (0, 1], got {value!r}")
-        for name, value in (("r_input", r_input), ("terminal_weight", terminal_weight)):
+        positive = (("r_input", r_input), ("terminal_weight", terminal_weight), ("hoist_gain", hoist_gain))
+        for name, value in positive:
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        for name, value in (("q_position", q_position), ("r_rate", r_rate)):
+        for name, value in (("q_position", q_position), ("r_rate", r_rate), ("progress", progress)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         for name, value, least in (
             ("handover", handover, 0),
             ("reprobe", reprobe, 1),
             ("max_horizon", max_horizon, 2),
+            ("horizon_margin", horizon_margin, 0),
         ):
             if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= least):
                 raise ValueError(f"{name} must be an integer >= {least}, got {value!r}")
@@ -939,8 +924,6 @@ class MPCController(Policy):
         ):
             raise ValueError(f"integral_time must be a finite number > 0 or None, got {integral_time!r}")
         self.integral_time = None if integral_time is None else float(integral_time)
-        if not (isinstance(hoist_gain, (int, float)) and math.isfinite(hoist_gain) and hoist_gain > 0):
-            raise ValueError(f"hoist_gain must be a finite number > 0, got {hoist_gain!r}")
         self.hoist_gain = float(hoist_gain)
         self.settings: dict[str, Any] = {"eps_abs": 1e-3, "eps_rel": 1e-3, "max_iter": 300}
         spec = getattr(base, "conditions", None)

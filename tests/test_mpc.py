@@ -172,7 +172,7 @@ def test_rate_limit_holds_under_the_robust_conditions():
 
 
 def test_regulator_gain_is_the_discrete_lqr():
-    """The doubling algorithm's Riccati solution gives :func:`baselines.lqr.lqr_gain`'s gain."""
+    """Without integral action the regulator is :func:`baselines.lqr.lqr_gain`'s gain."""
     from baselines.lqr import lqr_gain
     from baselines.mpc import regulator_gain
     from crane_gym.models.drives import AccelerationDrive, ServoDrive
