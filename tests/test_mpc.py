@@ -51,6 +51,12 @@ def test_bad_options_name_the_value():
         MPCController(env, force_margin=1.5)
     with pytest.raises(ValueError, match="handover.*-1"):
         MPCController(env, handover=-1)
+    with pytest.raises(ValueError, match="horizon_margin.*-3"):
+        MPCController(env, horizon_margin=-3)
+    with pytest.raises(ValueError, match="hoist_gain.*0"):
+        MPCController(env, hoist_gain=0.0)
+    with pytest.raises(ValueError, match="progress.*nan"):
+        MPCController(env, progress=float("nan"))
     with pytest.raises(ValueError, match="horizon N"):
         solve_horizon(np.eye(4), np.ones(4), np.zeros(4), 0, np.eye(4), 1.0)
     with pytest.raises(ValueError, match="input weight R"):
