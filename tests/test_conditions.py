@@ -588,3 +588,47 @@ def test_wind_on_a_randomized_flexible_rope_takes_the_payload_velocity_of_its_ow
     truth = core.row_plant(0).payload_velocity(core.state)
     np.testing.assert_array_equal(core.conditions.truth_payload_velocity(core), truth)
     assert not np.allclose(core.plant.payload_velocity(core.state), truth)
+
+
+@pytest.mark.parametrize(
+    "env_id, kwargs, kind",
+    [
+        ("CraneGym/Crane1D-v0", {"actuator": "force"}, "pendulum"),
+        ("CraneGym/HoistCrane-v0", {}, "hoist"),
+        ("CraneGym/Crane2D-v0", {}, "spherical"),
+        ("CraneGym/HoistCrane-v0", {"axes": 2}, "hoist2d"),
+    ],
+)
+def test_the_compiled_drag_reads_the_payload_velocity_of_the_plant(env_id, kwargs, kind):
+    """The compiled step's wind drag (crane_gym.fast.conditions) takes the payload's velocity
+    of the plant's own kinematics: on swinging, hoisting states, with rope lengths drawn per
+    crane, its force equals the drag law evaluated on ``Plant.payload_velocity``."""
+    from crane_gym.conditions.spec import AIR_DENSITY
+
+    spec = {"wind": {"speed": 4.0, "direction": 0.4, "drag_area": 0.3}}
+    if kind in ("pendulum", "spherical"):
+        spec["randomize"] = {"rope_length": (0.8, 2.5)}
+    env = gym.make_vec(env_id, 16, vectorization_mode="vector_entry_point", conditions=spec, **kwargs)
+    env.reset(seed=5)
+    core = env.unwrapped.core
+    layer = core.conditions
+    assert layer._velocity_kind == kind
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        env.step(rng.uniform(-1, 1, (16, *env.single_action_space.shape)).astype(np.float32))
+    core.state[:] += rng.normal(0.0, 0.2, core.state.shape) * (np.abs(core.state) > 0)
+    layer.before_step(core, np.zeros((16, core.action_dim)))
+    velocity = layer.truth_plant().payload_velocity(core.state)
+    wind = layer.spec.wind
+    relative = np.column_stack(
+        (
+            np.full(16, wind.speed * math.cos(wind.direction)),
+            np.full(16, 0.0 if layer.planar else wind.speed * math.sin(wind.direction)),
+            np.zeros(16),
+        )
+    ) - velocity
+    if layer.planar:
+        relative[:, 1] = 0.0
+    drag = 0.5 * AIR_DENSITY * wind.drag_area * np.linalg.norm(relative, axis=1, keepdims=True) * relative
+    np.testing.assert_allclose(core.external_force, drag, rtol=1e-14, atol=1e-14)
+    assert np.any(core.external_force != 0.0)

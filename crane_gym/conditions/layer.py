@@ -9,6 +9,12 @@ Every draw comes from the crane's own generator (the single env's ``np_random``;
 vector env's sub-env generator): one call per crane at each reset, and the steps' noise in
 blocks of :data:`BLOCK` periods per call (a new block at the first step of each episode),
 so a vector env and single envs seeded alike stay identical.
+
+The draws and the resets are Python; each step's arithmetic (the drive's queue and rate
+limit, the gust, the drag at the payload's velocity, the pushes, the sensor's pipeline) is
+compiled (:mod:`crane_gym.fast.conditions`), two calls around the plant's kernel, with the
+same operations in the same order on the same draws as the numpy layer it replaced (the
+golden trajectories of the robust ids replay bit for bit).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ from numpy.typing import NDArray
 from scipy.special import ndtr
 
 from crane_gym.conditions.spec import AIR_DENSITY, Conditions
+from crane_gym.fast import conditions as compiled
 
 #: Names of the observation's entries by the kind of sensor that measures them.
 ANGLES = ("theta", "alpha", "beta")
@@ -119,11 +126,75 @@ class ConditionsLayer:
         self.actions = np.zeros((depth, n, core.action_dim))
         self.applied = np.zeros((n, core.action_dim))
         self._tick = 0
-        #: Cranes whose step is thrown away (a vector env's rows that reset this step):
-        #: their conditions do not advance and draw nothing.
-        self.idle = np.zeros(0, dtype=np.intp)
-        self._stepping = np.ones(n, dtype=bool)
+        self._active = np.ones(n, dtype=bool)
+        self._idle = np.zeros(0, dtype=np.intp)
         self._setup_sensor(core)
+        self._setup_compiled(core)
+
+    @property
+    def idle(self) -> NDArray[np.intp]:
+        """Cranes whose step is thrown away (a vector env's rows that reset this step):
+        their conditions do not advance and draw nothing."""
+        return self._idle
+
+    @idle.setter
+    def idle(self, rows: NDArray[np.intp]) -> None:
+        self._idle = np.asarray(rows, dtype=np.intp)
+        self._active[:] = True
+        self._active[self._idle] = False
+
+    # -- the compiled step's settings (crane_gym.fast.conditions) ---------------------------------
+    #: The payload velocity the compiled step computes, by the plant's class; any other plant's
+    #: comes from its own ``payload_velocity``.
+    VELOCITY_BY_PLANT = {
+        "Crane1DPlant": "pendulum",
+        "HoistPlant": "hoist",
+        "Crane2DPlant": "spherical",
+        "Hoist2DPlant": "hoist2d",
+    }
+
+    def _setup_compiled(self, core: Any) -> None:
+        spec, n = self.spec, self.n
+        wind, push, drive = spec.wind, spec.push, spec.drive
+        pushes = push is not None and push.rate > 0 and push.impulse > 0
+        self._pushing = pushes
+        values = dict.fromkeys(compiled.SETTINGS, 0.0)
+        if drive is not None:
+            values.update(has_drive=1.0, delay=float(drive.delay), rate_step=drive.rate_limit * core.dt)
+        if wind is not None:
+            a = self.gust_decay
+            values.update(
+                wind=1.0,
+                gust_on=float(wind.gust > 0),
+                gust_decay=a,
+                gust_scale=wind.gust * math.sqrt(1.0 - a * a),
+                wind_speed=wind.speed,
+                wind_cos=math.cos(wind.direction),
+                wind_sin=0.0 if self.planar else math.sin(wind.direction),
+                drag=0.5 * AIR_DENSITY * wind.drag_area,
+            )
+        if pushes:
+            values.update(
+                push=1.0, push_chance=1.0 - math.exp(-push.rate * core.dt), push_force=push.impulse / core.dt
+            )
+        kind = self.VELOCITY_BY_PLANT.get(type(self.nominal).__name__, "given")
+        if self.plants is not None and not self.nominal.velocity_by_rope_length:
+            kind = "given"
+        self._velocity_kind = kind
+        values.update(
+            planar=float(self.planar),
+            velocity=float(compiled.VELOCITY_KINDS.index(kind)),
+            forces=float(wind is not None or spec.push is not None),
+        )
+        self._settings = np.array([values[k] for k in compiled.SETTINGS])
+        length = getattr(self.nominal.params, "rope_length", math.nan)
+        self._lengths = self.draws.get("rope_length", np.full(n, float(length)))
+        self._velocity = np.zeros((n, 3))
+        self._z = np.zeros((n, self._step_draws + self.sensor_draws))
+        self._pushes = np.zeros((n, BLOCK, 3))
+        self._u = np.zeros((n, self.action_dim))
+        self._select = np.arange(len(self.full_names)) if self.select is None else self.select
+        self._reading = np.zeros(len(self.full_names))
 
     # -- the sensor's layout ---------------------------------------------------------------------
     def _setup_sensor(self, core: Any) -> None:
@@ -161,7 +232,6 @@ class ConditionsLayer:
         depth = (sensor.delay if sensor else 0) + 1
         self.readings = np.zeros((depth, self.n, len(full)))
         self.sensor_draws = len(noise)
-        self._noise = np.zeros((self.n, len(noise)))
         count = self._step_draws + self.sensor_draws
         self._block = np.zeros((self.n, BLOCK, count))
         self._used = np.full(self.n, BLOCK)
@@ -258,84 +328,65 @@ class ConditionsLayer:
         self._publish(rows)
 
     # -- the step ----------------------------------------------------------------------------------
-    def _active(self) -> NDArray[np.bool_]:
-        active = np.ones(self.n, dtype=bool)
-        active[self.idle] = False
-        return active
-
     def before_step(self, core: Any, u: NDArray) -> NDArray:
         """The actions the drives get (delayed, rate limited), and the external force of
-        this period (wind, pushes) set on the core; draws this step's noise."""
-        if not np.all(np.isfinite(u)):
-            raise ValueError(f"action must be finite, got {u.tolist()}")
-        u = np.clip(u, -1.0, 1.0)
-        active = self._active()
-        self._stepping = active  # the same cranes' sensors read after the step
-        z = self._draw(active)
-        drive = self.spec.drive
-        if drive is not None:
+        this period (wind, pushes) set on the core; takes this step's noise
+        (:func:`crane_gym.fast.conditions.before`)."""
+        settings = self._settings
+        if self.spec.drive is not None:
             depth = self.actions.shape[0]
+            tick = self._tick + 1
+            settings[compiled.SLOT] = tick % depth
+            settings[compiled.DELAYED_SLOT] = (tick - self.spec.drive.delay) % depth
+        if self._velocity_kind == "given" and self.spec.wind is not None:
+            self._velocity[:] = self.truth_payload_velocity(core)
+        u = np.asarray(u, dtype=np.float64)
+        while True:
+            code = compiled.before(
+                u,
+                self._active,
+                self._used,
+                self._block,
+                self._pushes,
+                self._z,
+                settings,
+                self.actions,
+                self.applied,
+                self._u,
+                self.gust,
+                core.state,
+                self._lengths,
+                self._velocity,
+                core.external_force,
+            )
+            if code != compiled.NEED_BLOCK:
+                break
+            self._refill(np.flatnonzero(self._active & (self._used >= BLOCK)))
+        if code == compiled.BAD_ACTION:
+            raise ValueError(f"action must be finite, got {u.tolist()}")
+        if self.spec.drive is not None:
             self._tick += 1
-            slot = self._tick % depth
-            self.actions[slot, active] = u[active]
-            delayed = self.actions[(self._tick - drive.delay) % depth] if drive.delay else u
-            if math.isfinite(drive.rate_limit):
-                step = drive.rate_limit * core.dt
-                applied = self.applied + np.clip(delayed - self.applied, -step, step)
-            else:
-                applied = delayed.copy()
-            self.applied[active] = applied[active]
-            u = self.applied.copy()
-        if self.spec.wind is not None or self.spec.push is not None:
-            core.external_force[:] = self._force(core, z, active)
-        return u
+        return self._u.copy()
 
-    def _draw(self, active: NDArray[np.bool_]) -> NDArray:
+    def _refill(self, rows: NDArray[np.intp]) -> None:
+        """A new block of normals for each crane of ``rows``, from its generator, with the
+        pushes' probabilities and directions computed from them."""
         count = self._step_draws + self.sensor_draws
-        z = np.zeros((self.n, count))
-        if count:
-            for row in np.flatnonzero(active & (self._used >= BLOCK)).tolist():
-                self._block[row] = self.rngs[row].standard_normal((BLOCK, count))
-                self._used[row] = 0
-            rows = np.flatnonzero(active)
-            z[rows] = self._block[rows, self._used[rows]]
-            self._used[rows] += 1
-        self._noise = z[:, self._step_draws :]
-        return z[:, : self._step_draws]
-
-    def _force(self, core: Any, z: NDArray, active: NDArray[np.bool_]) -> NDArray:
-        """Wind drag (:class:`~crane_gym.conditions.spec.Wind`) at the payload's velocity at
-        the period's start, plus this period's pushes, (n, 3) [N]."""
-        force = np.zeros((self.n, 3))
-        col = 0
-        wind = self.spec.wind
-        if wind is not None:
-            if wind.gust > 0:
-                a = self.gust_decay
-                new = a * self.gust + wind.gust * math.sqrt(1.0 - a * a) * z[:, col]
-                self.gust = np.where(active, new, self.gust)
-                col += 1
-            speed = wind.speed + self.gust
-            c, s = math.cos(wind.direction), 0.0 if self.planar else math.sin(wind.direction)
-            relative = np.column_stack((speed * c, speed * s, np.zeros(self.n)))
-            relative -= self.truth_payload_velocity(core)
+        for row in rows.tolist():
+            self._block[row] = self.rngs[row].standard_normal((BLOCK, count))
+        self._used[rows] = 0
+        if self._pushing:
+            col = int(self.spec.wind is not None and self.spec.wind.gust > 0)
+            block = self._block[rows]
+            pushes = np.zeros((len(rows), BLOCK, 3))
+            pushes[:, :, 0] = ndtr(block[:, :, col])
             if self.planar:
-                relative[:, 1] = 0.0
-            norm = np.linalg.norm(relative, axis=1, keepdims=True)
-            force += 0.5 * AIR_DENSITY * wind.drag_area * norm * relative
-        push = self.spec.push
-        if push is not None and push.rate > 0 and push.impulse > 0:
-            chance = 1.0 - math.exp(-push.rate * core.dt)
-            hit = (ndtr(z[:, col]) < chance) & active
-            if self.planar:
-                direction = np.where(ndtr(z[:, col + 1]) < 0.5, -1.0, 1.0)
-                force[:, 0] += np.where(hit, push.impulse / core.dt * direction, 0.0)
+                pushes[:, :, 1] = np.where(ndtr(block[:, :, col + 1]) < 0.5, -1.0, 1.0)
             else:
-                angle = 2.0 * math.pi * ndtr(z[:, col + 1])
-                size = np.where(hit, push.impulse / core.dt, 0.0)
-                force[:, 0] += size * np.cos(angle)
-                force[:, 1] += size * np.sin(angle)
-        return np.where(active[:, None], force, 0.0)
+                angle = 2.0 * math.pi * ndtr(block[:, :, col + 1])
+                pushes[:, :, 1] = np.cos(angle)
+                pushes[:, :, 2] = np.sin(angle)
+            self._pushes[rows] = pushes
 
     def truth_payload_velocity(self, core: Any) -> NDArray:
         """Each payload's velocity on its true plant, (n, 3) [m/s]: as one array with the
@@ -346,29 +397,28 @@ class ConditionsLayer:
         return self.truth_plant().payload_velocity(core.state)
 
     def after_step(self, true_obs: NDArray) -> None:
-        """The sensor reads this period's true observations (n, full layout)."""
-        active = self._stepping
-        reading = np.asarray(true_obs, dtype=np.float64).copy()
-        if self.noise_cols.size:
-            reading[:, self.noise_cols] += self.noise_sigma * self._noise
-        if self.length_cols.size:
-            reading[:, self.length_cols] += self.bias[:, None]
-        self._jump(reading)
-        if self.band > 0 and self.angle_cols.size:
-            half = 0.5 * self.band
-            angles = reading[:, self.angle_cols]
-            held = np.clip(self.held, angles - half, angles + half)
-            self.held = np.where(active[:, None], held, self.held)
-            reading[:, self.angle_cols] = self.held
-        reading = self._finish(reading)
-        depth = self.readings.shape[0]
-        if depth == 1:
-            self.readings[0, active] = reading[active]
-        else:
-            # Shift the active cranes' readings one slot older; slot 0 is the newest.
-            self.readings[1:, active] = self.readings[:-1, active]
-            self.readings[0, active] = reading[active]
-        self._publish(np.flatnonzero(active))
+        """The sensor reads this period's true observations (n, full layout)
+        (:func:`crane_gym.fast.conditions.after`)."""
+        compiled.after(
+            np.asarray(true_obs, dtype=np.float32),
+            self._active,
+            self._z,
+            self._step_draws,
+            self.noise_cols,
+            self.noise_sigma,
+            self.length_cols,
+            self.bias,
+            self.angle_cols,
+            0.5 * self.jump,
+            0.5 * self.band,
+            self.held,
+            self.quantum,
+            self.high,
+            self.readings,
+            self._select,
+            self.measured,
+            self._reading,
+        )
 
     def _jump(self, reading: NDArray) -> None:
         if self.jump > 0 and self.angle_cols.size:

@@ -621,13 +621,18 @@ class TransferCore:
         returns it: observation, reward, terminated, truncated and info of plain Python
         values."""
         fast = self.fast
-        if fast is None or self.conditions is not None:
+        if fast is None:
             reward, terminated, truncated, info = self.step(u)
             info = {k: (v[0].item() if isinstance(v[0], np.generic) else v[0]) for k, v in info.items()}
             return self.observe()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+        cond = self.conditions
+        if cond is not None:
+            u = cond.before_step(self, u)
         code = fast(self, u)
         if code != OK:
             self._fast_failed(code, u)
+        if cond is not None:
+            cond.after_step(fast.obs)
         v = fast.out[:, 0].tolist()
         info = {
             "time": v[4],
@@ -642,7 +647,8 @@ class TransferCore:
             "termination": _TERMINATION_NAMES[int(v[3])],
             "is_success": v[13] != 0.0,
         }
-        return fast.obs[0].copy(), v[0], v[1] != 0.0, v[2] != 0.0, info
+        obs = fast.obs[0] if cond is None else cond.measured[0]
+        return obs.copy(), v[0], v[1] != 0.0, v[2] != 0.0, info
 
     def _fast_failed(self, code: int, u: NDArray) -> None:
         if code == BAD_ACTION:
