@@ -14,7 +14,7 @@ import pytest
 import crane_gym  # noqa: F401  (registers the envs)
 from crane_gym.conditions import AIR_DENSITY, parse_conditions
 from crane_gym.registration import ROBUST_IDS
-from tests.test_fast_path import _assert_same
+from tests.test_fast_path import _assert_same, _assert_same_state, _loose
 
 WIND_5 = {"speed": 5.0}
 ROBUST_CASES = [
@@ -44,14 +44,16 @@ def test_fast_equals_reference_under_conditions(case):
         for fast in (True, False)
     ]
     assert envs[0].unwrapped.core.fast is not None and envs[1].unwrapped.core.fast is None
+    # Kernels with the branch-free sine and cosine agree with the reference to rounding.
+    loose = _loose(envs[0])
     outs = [env.reset(seed=11) for env in envs]
-    _assert_same(outs[0], outs[1], "reset")
+    _assert_same(outs[0], outs[1], "reset", loose)
     rng = np.random.default_rng(0)
     for k in range(150):
         actions = rng.uniform(-1, 1, envs[0].action_space.shape).astype(np.float32)
         outs = [env.step(actions) for env in envs]
-        _assert_same(outs[0], outs[1], f"step {k}")
-        assert np.array_equal(*(env.unwrapped.core.state for env in envs)), f"state after step {k}"
+        _assert_same(outs[0], outs[1], f"step {k}", loose)
+        _assert_same_state(*(env.unwrapped.core.state for env in envs), f"state after step {k}", loose)
 
 
 @pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
@@ -620,13 +622,16 @@ def test_the_compiled_drag_reads_the_payload_velocity_of_the_plant(env_id, kwarg
     layer.before_step(core, np.zeros((16, core.action_dim)))
     velocity = layer.truth_plant().payload_velocity(core.state)
     wind = layer.spec.wind
-    relative = np.column_stack(
-        (
-            np.full(16, wind.speed * math.cos(wind.direction)),
-            np.full(16, 0.0 if layer.planar else wind.speed * math.sin(wind.direction)),
-            np.zeros(16),
+    relative = (
+        np.column_stack(
+            (
+                np.full(16, wind.speed * math.cos(wind.direction)),
+                np.full(16, 0.0 if layer.planar else wind.speed * math.sin(wind.direction)),
+                np.zeros(16),
+            )
         )
-    ) - velocity
+        - velocity
+    )
     if layer.planar:
         relative[:, 1] = 0.0
     drag = 0.5 * AIR_DENSITY * wind.drag_area * np.linalg.norm(relative, axis=1, keepdims=True) * relative

@@ -217,18 +217,25 @@ def test_a_large_batch_split_over_threads_equals_the_reference(env_id, monkeypat
             env.step(np.zeros(envs[0].action_space.shape, dtype=np.float32))
 
 
-@pytest.mark.parametrize(
-    "kwargs", [{"actuator": "acceleration"}, {"actuator": "velocity"}, {"actuator": "force"}]
-)
-def test_a_crane_steps_the_same_in_a_batch_of_any_size(kwargs):
-    """The stage-by-stage integration of a large batch (``crane1d.STAGE_LOOPS`` cranes or
-    more, vectorized) and the crane-by-crane one of a small batch give every crane the same
-    result bit for bit: sub-env i of a vector env equals a single env seeded s + i."""
-    from crane_gym.fast import crane1d
+#: The cranes whose kernel integrates a large batch stage by stage (``STAGE_LOOPS``).
+STAGED = [
+    (env_id, {"actuator": drive})
+    for env_id in ("CraneGym/Crane1D-v0", "CraneGym/Crane2D-v0", "CraneGym/HoistCrane-v0")
+    for drive in ("acceleration", "velocity", "force")
+]
 
-    n = crane1d.STAGE_LOOPS + 4
-    vec = gym.make_vec("CraneGym/Crane1D-v0", num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
-    singles = [gym.make("CraneGym/Crane1D-v0", **kwargs) for _ in range(n)]
+
+@pytest.mark.parametrize(
+    "env_id, kwargs", STAGED, ids=[f"{e.split('/')[1]}-{k['actuator']}" for e, k in STAGED]
+)
+def test_a_crane_steps_the_same_in_a_batch_of_any_size(env_id, kwargs):
+    """The stage-by-stage integration of a large batch (the kernel's ``STAGE_LOOPS`` cranes
+    or more, vectorized) and the crane-by-crane one of a small batch give every crane the
+    same result bit for bit: sub-env i of a vector env equals a single env seeded s + i."""
+    vec = gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point", **kwargs)
+    n = vec.unwrapped.core.fast.module.STAGE_LOOPS + 4
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    singles = [gym.make(env_id, **kwargs) for _ in range(n)]
     obs, _ = vec.reset(seed=11)
     for i, env in enumerate(singles):
         assert np.array_equal(env.reset(seed=11 + i)[0], obs[i])

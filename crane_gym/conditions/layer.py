@@ -19,6 +19,7 @@ golden trajectories of the robust ids replay bit for bit).
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 from types import SimpleNamespace
@@ -125,7 +126,6 @@ class ConditionsLayer:
         depth = (drive.delay if drive else 0) + 1
         self.actions = np.zeros((depth, n, core.action_dim))
         self.applied = np.zeros((n, core.action_dim))
-        self._tick = 0
         self._active = np.ones(n, dtype=bool)
         self._idle = np.zeros(0, dtype=np.intp)
         self._setup_sensor(core)
@@ -144,15 +144,6 @@ class ConditionsLayer:
         self._active[self._idle] = False
 
     # -- the compiled step's settings (crane_gym.fast.conditions) ---------------------------------
-    #: The payload velocity the compiled step computes, by the plant's class; any other plant's
-    #: comes from its own ``payload_velocity``.
-    VELOCITY_BY_PLANT = {
-        "Crane1DPlant": "pendulum",
-        "HoistPlant": "hoist",
-        "Crane2DPlant": "spherical",
-        "Hoist2DPlant": "hoist2d",
-    }
-
     def _setup_compiled(self, core: Any) -> None:
         spec, n = self.spec, self.n
         wind, push, drive = spec.wind, spec.push, spec.drive
@@ -177,10 +168,11 @@ class ConditionsLayer:
             values.update(
                 push=1.0, push_chance=1.0 - math.exp(-push.rate * core.dt), push_force=push.impulse / core.dt
             )
-        kind = self.VELOCITY_BY_PLANT.get(type(self.nominal).__name__, "given")
+        kind = self.nominal.velocity_layout
         if self.plants is not None and not self.nominal.velocity_by_rope_length:
             kind = "given"
         self._velocity_kind = kind
+        self._given_velocity = kind == "given" and wind is not None
         values.update(
             planar=float(self.planar),
             velocity=float(compiled.VELOCITY_KINDS.index(kind)),
@@ -195,6 +187,7 @@ class ConditionsLayer:
         self._u = np.zeros((n, self.action_dim))
         self._select = np.arange(len(self.full_names)) if self.select is None else self.select
         self._reading = np.zeros(len(self.full_names))
+        self._half_jump, self._half_band = 0.5 * self.jump, 0.5 * self.band
 
     # -- the sensor's layout ---------------------------------------------------------------------
     def _setup_sensor(self, core: Any) -> None:
@@ -286,10 +279,7 @@ class ConditionsLayer:
             for c, name in enumerate(names):
                 self.draws[name][rows] = values[:, c]
                 out[name] = values[:, c].copy()
-            nominal = self.nominal.params
-            plants = [
-                self.nominal.with_params(nominal.replace(**dict(zip(names, v)))) for v in values.tolist()
-            ]
+            plants = [self.nominal.with_params(self._params_at(dict(zip(names, v)))) for v in values.tolist()]
             for row, plant in zip(rows.tolist(), plants):
                 self.plants[row] = plant
             if core.fast is not None:
@@ -315,6 +305,17 @@ class ConditionsLayer:
         core.external_force[rows] = 0.0
         return out
 
+    def _params_at(self, values: dict[str, float]) -> Any:
+        """The nominal parameters with the drawn ``values``, which lie in the box whose
+        corners were validated when the conditions were built (:attr:`corners`). Every
+        parameter check is a bound on one field or an order between two, so it holds inside
+        the box where it holds at the corners: the copy skips the checks (they cost more
+        than the rest of a reset)."""
+        params = copy.copy(self.nominal.params)
+        for name, value in values.items():
+            object.__setattr__(params, name, value)
+        return params
+
     def start_rows(self, rows: NDArray, true_obs: NDArray) -> None:
         """The sensor's state for cranes just reset, from their true observations (the
         first reading: no noise, the dead band centred, every delayed slot filled)."""
@@ -332,15 +333,8 @@ class ConditionsLayer:
         """The actions the drives get (delayed, rate limited), and the external force of
         this period (wind, pushes) set on the core; takes this step's noise
         (:func:`crane_gym.fast.conditions.before`)."""
-        settings = self._settings
-        if self.spec.drive is not None:
-            depth = self.actions.shape[0]
-            tick = self._tick + 1
-            settings[compiled.SLOT] = tick % depth
-            settings[compiled.DELAYED_SLOT] = (tick - self.spec.drive.delay) % depth
-        if self._velocity_kind == "given" and self.spec.wind is not None:
+        if self._given_velocity:
             self._velocity[:] = self.truth_payload_velocity(core)
-        u = np.asarray(u, dtype=np.float64)
         while True:
             code = compiled.before(
                 u,
@@ -349,7 +343,7 @@ class ConditionsLayer:
                 self._block,
                 self._pushes,
                 self._z,
-                settings,
+                self._settings,
                 self.actions,
                 self.applied,
                 self._u,
@@ -363,10 +357,8 @@ class ConditionsLayer:
                 break
             self._refill(np.flatnonzero(self._active & (self._used >= BLOCK)))
         if code == compiled.BAD_ACTION:
-            raise ValueError(f"action must be finite, got {u.tolist()}")
-        if self.spec.drive is not None:
-            self._tick += 1
-        return self._u.copy()
+            raise ValueError(f"action must be finite, got {np.asarray(u).tolist()}")
+        return self._u
 
     def _refill(self, rows: NDArray[np.intp]) -> None:
         """A new block of normals for each crane of ``rows``, from its generator, with the
@@ -377,13 +369,12 @@ class ConditionsLayer:
         self._used[rows] = 0
         if self._pushing:
             col = int(self.spec.wind is not None and self.spec.wind.gust > 0)
-            block = self._block[rows]
             pushes = np.zeros((len(rows), BLOCK, 3))
-            pushes[:, :, 0] = ndtr(block[:, :, col])
+            pushes[:, :, 0] = ndtr(self._block[rows, :, col])
             if self.planar:
-                pushes[:, :, 1] = np.where(ndtr(block[:, :, col + 1]) < 0.5, -1.0, 1.0)
+                pushes[:, :, 1] = np.where(ndtr(self._block[rows, :, col + 1]) < 0.5, -1.0, 1.0)
             else:
-                angle = 2.0 * math.pi * ndtr(block[:, :, col + 1])
+                angle = 2.0 * math.pi * ndtr(self._block[rows, :, col + 1])
                 pushes[:, :, 1] = np.cos(angle)
                 pushes[:, :, 2] = np.sin(angle)
             self._pushes[rows] = pushes
@@ -409,8 +400,8 @@ class ConditionsLayer:
             self.length_cols,
             self.bias,
             self.angle_cols,
-            0.5 * self.jump,
-            0.5 * self.band,
+            self._half_jump,
+            self._half_band,
             self.held,
             self.quantum,
             self.high,

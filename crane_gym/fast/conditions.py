@@ -30,8 +30,7 @@ from crane_gym.fast.trig import sincos
 #: The scalar settings :func:`before` reads, in order.
 SETTINGS = (
     "has_drive",  # 1: the drive's delay and rate limit apply
-    "slot",  # the queue's slot of this period's action
-    "delayed_slot",  # the queue's slot of the action the drive applies now
+    "tick",  # periods the queue has taken (its slot: tick modulo its depth)
     "delay",  # the drive's delay in periods
     "rate_step",  # the drive's rate limit times the period [1/period]; inf without one
     "wind",  # 1: wind drag
@@ -51,8 +50,7 @@ SETTINGS = (
 )
 (
     HAS_DRIVE,
-    SLOT,
-    DELAYED_SLOT,
+    TICK,
     DELAY,
     RATE_STEP,
     WIND,
@@ -152,8 +150,10 @@ def before(
         if count and active[i] and used[i] >= block.shape[1]:
             return NEED_BLOCK
     has_drive = settings[HAS_DRIVE] != 0.0
-    slot, delayed_slot = int(settings[SLOT]), int(settings[DELAYED_SLOT])
+    depth = actions.shape[0]
+    tick = int(settings[TICK]) + 1
     delay, rate_step = settings[DELAY], settings[RATE_STEP]
+    slot, delayed_slot = tick % depth, (tick - int(delay)) % depth  # Python's modulo: >= 0
     limited = math.isfinite(rate_step)
     wind, gust_on, planar = settings[WIND] != 0.0, settings[GUST_ON] != 0.0, settings[PLANAR] != 0.0
     push = settings[PUSH] != 0.0
@@ -220,6 +220,8 @@ def before(
                 force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
             else:
                 force[i, 0] = force[i, 1] = force[i, 2] = 0.0
+    if has_drive:
+        settings[TICK] = tick
     return DONE
 
 

@@ -10,10 +10,13 @@ The reference is :mod:`crane_gym.models.crane2d` (``swing_accelerations``,
 :mod:`crane_gym.models.drives` stepped by
 :class:`~crane_gym.envs.transfer_core.TransferCore` (``command``, ``derivative``,
 ``step_reference``) through :func:`crane_gym.models.integrators.rk4`; this is the same
-arithmetic in the same order, one crane at a time in registers, so states and observations
-are bit-identical to it (``tests/test_fast_path.py``). The swing amplitude's ``arcsin`` and
-the swing angle's ``arccos`` are the C library's, which may differ from numpy's by an ulp:
-those values only enter the reward and the info, never the motion.
+arithmetic in the same order but for the sine and cosine (:data:`SINCOS`), so
+it agrees with it to rounding (``tests/test_fast_path.py``: states within 1e-10 over its
+episodes, every flag the same). A batch is integrated stage by stage over all its cranes
+(:func:`_rk4_stages`, which LLVM vectorizes); a crane's result is the same in a batch of any
+size. The swing amplitude's ``arcsin`` and the swing angle's ``arccos`` are the C
+library's, which may differ from numpy's by an ulp: those values only enter the reward and
+the info, never the motion.
 """
 
 from __future__ import annotations
@@ -23,19 +26,24 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast.rk4 import combine, later_input, second_input
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
     OK,
     book,
     clip_action,
-    forced,
     holding,
     row_params,
     time_fraction,
 )
+from crane_gym.fast.trig import sincos
 from crane_gym.models.crane2d import BETA_LIMIT
 from crane_gym.models.drives import same_drive
+
+#: The sine and cosine (of the motion and the swing's signals): the branch-free polynomial of
+#: :mod:`crane_gym.fast.trig` (within 1 ulp of the C library's, which the reference calls).
+SINCOS = "polynomial"
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``drive``.
 ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
@@ -103,19 +111,19 @@ def swing(
     fx: float,
     fy: float,
     fz: float,
-    pushed: bool,
-    pp: np.ndarray,
+    g: float,
+    l: float,
+    damping: float,
+    m: float,
 ) -> tuple[float, float]:
-    """``(alpha'', beta'')`` for pivot accelerations ``ax``, ``ay`` (``swing_accelerations``,
-    plus ``external_swing_accelerations`` when ``pushed``)."""
-    g, l, damping = pp[G], pp[L], pp[BETA]
-    k = 2.0 * 0.0 / l + damping  # (2 l' / l + beta_d) at l' = 0
-    add = (ax * ca - g * sa + 2.0 * l * sb * ad * bd) / (l * cb) - k * ad
-    bdd = (ay * cb - ax * sa * sb - g * ca * sb - l * sb * cb * (ad * ad)) / l - k * bd
-    if pushed:
-        ml = pp[MASS] * l
-        add += (-fx * ca + fz * sa) / (ml * cb)
-        bdd += (fx * sa * sb - fy * cb + fz * ca * sb) / ml
+    """``(alpha'', beta'')`` for pivot accelerations ``ax``, ``ay`` (``swing_accelerations``
+    at a constant rope length, plus ``external_swing_accelerations``: zeros without a
+    force, so no branch)."""
+    add = (ax * ca - g * sa + 2.0 * l * sb * ad * bd) / (l * cb) - damping * ad
+    bdd = (ay * cb - ax * sa * sb - g * ca * sb - l * sb * cb * (ad * ad)) / l - damping * bd
+    ml = m * l
+    add += (-fx * ca + fz * sa) / (ml * cb)
+    bdd += (fx * sa * sb - fy * cb + fz * ca * sb) / ml
     return add, bdd
 
 
@@ -132,47 +140,47 @@ def derivative(
     fx: float,
     fy: float,
     fz: float,
-    pushed: bool,
-    pp: np.ndarray,
+    drive: float,
+    g: float,
+    l: float,
+    damping: float,
+    m: float,
+    mx: float,
+    my: float,
+    friction: float,
+    tau: float,
 ) -> tuple[float, float, float, float, float, float, float, float]:
     """``d/dt [x, x', y, y', alpha, alpha', beta, beta']`` under the held commands:
     ``Drive.acceleration`` of each axis into ``Crane2DPlant.derivative``
-    (``state_derivative``, ``swing_accelerations``, plus ``external_swing_accelerations``
-    when ``pushed``), or the forces through ``Crane2DPlant.derivative_forced``."""
-    sa, ca = math.sin(a), math.cos(a)
-    sb, cb = math.sin(b), math.cos(b)
-    if pp[DRIVE] == ACCELERATION:
-        ax, ay = cmd_x, cmd_y
-    elif pp[DRIVE] == VELOCITY:  # ServoDrive.acceleration
-        ax = (cmd_x - xd) / pp[TAU]
-        ay = (cmd_y - yd) / pp[TAU]
-    else:
-        # The payload's acceleration at zero pivot acceleration (payload_acceleration with
-        # l' = l'' = 0: l times u's second derivative), then the 2x2 system.
-        add0, bdd0 = swing(0.0, 0.0, sa, ca, sb, cb, ad, bd, fx, fy, fz, pushed, pp)
-        l, m = pp[L], pp[MASS]
-        px = l * (
-            -ca * cb * add0
-            + sa * sb * bdd0
-            + sa * cb * (ad * ad)
-            + 2.0 * ca * sb * ad * bd
-            + sa * cb * (bd * bd)
-        )
-        py = l * (-cb * bdd0 + sb * (bd * bd))
-        wx = sa * cb
-        wy = sb
-        rx = cmd_x - pp[FRICTION] * xd - m * px
-        ry = cmd_y - pp[FRICTION] * yd - m * py
-        if pushed:
-            rx = rx + fx
-            ry = ry + fy
-        a11 = pp[MX] + m * wx * wx
-        a22 = pp[MY] + m * wy * wy
-        a12 = m * wx * wy
-        det = a11 * a22 - a12 * a12
-        ax = (rx * a22 - a12 * ry) / det
-        ay = (a11 * ry - a12 * rx) / det
-    add, bdd = swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, pushed, pp)
+    (``state_derivative``, ``swing_accelerations``, ``external_swing_accelerations``), or
+    the forces through ``Crane2DPlant.derivative_forced``. ``drive`` is the same for every
+    crane of a batch, so a loop over cranes of it branches once, outside."""
+    sa, ca = sincos(a)
+    sb, cb = sincos(b)
+    # The force drive: the payload's acceleration at zero pivot acceleration
+    # (payload_acceleration with l' = l'' = 0: l times u's second derivative), then the 2x2
+    # system. Computed for every drive and picked, so the loop over cranes has no branch.
+    add0, bdd0 = swing(0.0, 0.0, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)
+    px = l * (
+        -ca * cb * add0 + sa * sb * bdd0 + sa * cb * (ad * ad) + 2.0 * ca * sb * ad * bd + sa * cb * (bd * bd)
+    )
+    py = l * (-cb * bdd0 + sb * (bd * bd))
+    wx = sa * cb
+    wy = sb
+    rx = cmd_x - friction * xd - m * px + fx
+    ry = cmd_y - friction * yd - m * py + fy
+    a11 = mx + m * wx * wx
+    a22 = my + m * wy * wy
+    a12 = m * wx * wy
+    det = a11 * a22 - a12 * a12
+    force_x = (rx * a22 - a12 * ry) / det
+    force_y = (a11 * ry - a12 * rx) / det
+    # ServoDrive.acceleration
+    servo_x = (cmd_x - xd) / tau
+    servo_y = (cmd_y - yd) / tau
+    ax = cmd_x if drive == ACCELERATION else (servo_x if drive == VELOCITY else force_x)
+    ay = cmd_y if drive == ACCELERATION else (servo_y if drive == VELOCITY else force_y)
+    add, bdd = swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)
     return xd, ax, yd, ay, ad, add, bd, bdd
 
 
@@ -192,10 +200,10 @@ def command(u: float, qd: float, hold: bool, pp: np.ndarray) -> float:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def amplitude_of(a: float, ad: float, b: float, bd: float, pp: np.ndarray) -> float:
-    """The swing amplitude (``crane2d.swing_amplitude`` through ``swing_energy_rate``)."""
-    cb = math.cos(b)
-    height = 1.0 - math.cos(a) * cb
+def amplitude_of(ca: float, ad: float, cb: float, bd: float, pp: np.ndarray) -> float:
+    """The swing amplitude (``crane2d.swing_amplitude`` through ``swing_energy_rate``) from
+    the angles' cosines ``ca``, ``cb`` and their rates."""
+    height = 1.0 - ca * cb
     speed2 = (cb * cb) * (ad * ad) + bd * bd
     half = 0.5 * height + pp[L] * speed2 / (4.0 * pp[G])
     return 2.0 * math.asin(math.sqrt(min(half, 1.0)))
@@ -242,129 +250,161 @@ def finish_row(i, x, xd, yy, yd, a, ad, b, bd, cos_ab, amplitude, l, target, cou
         obs[i, 9] = time_fraction(i, counts, task)
 
 
+#: Batches of at least this many cranes are integrated stage by stage over all cranes
+#: (:func:`_rk4_stages`, which vectorizes); smaller ones crane by crane (:func:`_rk4_one`).
+#: Both do each crane's arithmetic in the same order, so a crane's result does not depend on
+#: the batch it is stepped in.
+STAGE_LOOPS = 16
+#: Rows of the per-crane parameter block of :func:`_rk4_stages`.
+N_PARAMS = 8
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _stage(s, c, f, drive, p):
+    """:func:`derivative` of state ``s`` (8 values), commands ``c`` and force ``f`` on the
+    parameters ``p`` (g, l, damping, m, mass_x, mass_y, friction, tau)."""
+    return derivative(
+        s[1], s[3], s[4], s[5], s[6], s[7], c[0], c[1], f[0], f[1], f[2], drive,
+        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _rk4_one(s, c, f, drive, p, sub, h):
+    """One crane's RK4 over the period, ``s`` (8,) in place."""
+    half = 0.5 * h
+    w = h / 6.0
+    t = np.empty(8)
+    for _ in range(sub):
+        k1 = _stage(s, c, f, drive, p)
+        for j in range(8):
+            t[j] = s[j] + half * k1[j]
+        k2 = _stage(t, c, f, drive, p)
+        for j in range(8):
+            t[j] = s[j] + half * k2[j]
+        k3 = _stage(t, c, f, drive, p)
+        for j in range(8):
+            t[j] = s[j] + h * k3[j]
+        k4 = _stage(t, c, f, drive, p)
+        for j in range(8):
+            s[j] = s[j] + w * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _derive(k, j, i, xd, yd, a, ad, b, bd, c, f, drive, p) -> None:
+    """Stage ``j``'s accelerations of crane ``i`` into ``k[j, :, i]`` (x'', y'', alpha'',
+    beta''): four stores, so the loop over cranes around it vectorizes."""
+    d = derivative(
+        xd, yd, a, ad, b, bd, c[0, i], c[1, i], f[0, i], f[1, i], f[2, i], drive,
+        p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], p[7, i],
+    )  # fmt: skip
+    k[j, 0, i], k[j, 1, i], k[j, 2, i], k[j, 3, i] = d[1], d[3], d[5], d[7]
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _rk4_stages(s, c, f, drive, p, sub, h):
+    """Every crane's RK4 over the period in place (``s`` (8, n), ``c`` (2, n), ``f`` (3, n),
+    ``p`` (N_PARAMS, n)), each stage a loop over cranes (branch-free inside, so LLVM
+    vectorizes it across cranes). Only the stages' accelerations are kept; a stage's
+    velocities are recomputed from them (``v + h_j a_{j-1}``, the same operations as
+    :func:`_rk4_one`'s, so the same values)."""
+    n = s.shape[1]
+    half = 0.5 * h
+    k = np.empty((4, 4, n))
+    for _ in range(sub):
+        for i in range(n):
+            _derive(k, 0, i, s[1, i], s[3, i], s[4, i], s[5, i], s[6, i], s[7, i], c, f, drive, p)
+        for i in range(n):
+            _, xd = second_input(s, k, 0, i, half)
+            _, yd = second_input(s, k, 1, i, half)
+            a, ad = second_input(s, k, 2, i, half)
+            b, bd = second_input(s, k, 3, i, half)
+            _derive(k, 1, i, xd, yd, a, ad, b, bd, c, f, drive, p)
+        for j in range(2, 4):
+            step_h = h if j == 3 else half
+            for i in range(n):
+                _, xd = later_input(s, k, j, 0, i, half, step_h)
+                _, yd = later_input(s, k, j, 1, i, half, step_h)
+                a, ad = later_input(s, k, j, 2, i, half, step_h)
+                b, bd = later_input(s, k, j, 3, i, half, step_h)
+                _derive(k, j, i, xd, yd, a, ad, b, bd, c, f, drive, p)
+        for i in range(n):
+            combine(s, k, i, 4, half, h)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _finish(i, s, pp, y, target, counts, episode, task, out, obs, bad) -> bool:
+    """Crane ``i``'s divergence and model-range check (not finite, or
+    ``Crane2DPlant.out_of_model``: an amplitude of 90 deg or more, or
+    ``|beta| >= BETA_LIMIT``), then (where it passes) its new state ``s`` (8 values),
+    bookkeeping and observation; whether it passed (if not, its new state is in ``bad``)."""
+    finite = True
+    for q in range(8):
+        finite &= abs(s[q]) < math.inf
+    a, ad, b, bd = s[4], s[5], s[6], s[7]
+    ca, cb = sincos(a)[1], sincos(b)[1]
+    amplitude = amplitude_of(ca, ad, cb, bd, pp) if finite else 0.0
+    if not (finite and amplitude < math.pi / 2 and abs(b) < pp[BETA_MAX]):
+        for q in range(8):
+            bad[q] = s[q]
+        return False
+    for q in range(8):
+        y[i, q] = s[q]
+    finish_row(
+        i, s[0], s[1], s[2], s[3], a, ad, b, bd, ca * cb, amplitude, pp[L],
+        target, counts, episode, task, out, obs,
+    )  # fmt: skip
+    return True
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _inputs(i, u, y, force, counts, episode, dt, pp, p, c, f) -> None:
+    """Crane ``i``'s parameters ``p``, held commands ``c`` and force ``f`` for the period."""
+    p[0], p[1], p[2], p[3] = pp[G], pp[L], pp[BETA], pp[MASS]
+    p[4], p[5], p[6], p[7] = pp[MX], pp[MY], pp[FRICTION], pp[TAU]
+    hold = holding(i, counts, episode, dt)
+    c[0] = command(clip_action(u[i, 0]), y[i, 1], hold, pp)
+    c[1] = command(clip_action(u[i, 1]), y[i, 3], hold, pp)
+    f[0], f[1], f[2] = force[i, 0], force[i, 1], force[i, 2]
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane (``TransferCore.step_reference``): command, RK4,
-    divergence check (not finite, or ``Crane2DPlant.out_of_model``: an amplitude of 90 deg
-    or more, or ``|beta| >= BETA_LIMIT``), bookkeeping
-    (:func:`crane_gym.fast.transfer.book`) and observation. Returns
-    :data:`~crane_gym.fast.transfer.OK`, ``BAD_ACTION`` (a non-finite action; nothing
-    stepped) or the index of the first crane whose step diverged (its new state in
+    divergence check, bookkeeping (:func:`crane_gym.fast.transfer.book`) and observation.
+    Returns :data:`~crane_gym.fast.transfer.OK`, ``BAD_ACTION`` (a non-finite action;
+    nothing stepped) or the index of the first crane whose step diverged (its new state in
     ``bad``; cranes before it have stepped)."""
     n = y.shape[0]
     for i in range(n):
         if not ((abs(u[i, 0]) < math.inf) & (abs(u[i, 1]) < math.inf)):
             return BAD_ACTION
-    # The reference adds the force's terms for every crane when any crane has a force.
-    pushed = False
-    for i in range(n):
-        pushed |= forced(force, i)
     dt = params[0, DT]
     sub = int(params[0, SUBSTEPS])
     h = dt / sub
-    half = 0.5 * h
-    w = h / 6.0
+    drive = params[0, DRIVE]
+    if n < STAGE_LOOPS:
+        s, p, c, f = np.empty(8), np.empty(N_PARAMS), np.empty(2), np.empty(3)
+        for i in range(n):
+            pp = row_params(params, i)
+            _inputs(i, u, y, force, counts, episode, dt, pp, p, c, f)
+            for q in range(8):
+                s[q] = y[i, q]
+            _rk4_one(s, c, f, drive, p, sub, h)
+            if not _finish(i, s, pp, y, target, counts, episode, task, out, obs, bad):
+                return i
+        return OK
+    # A batch: the state after the period, and each crane's inputs to it, as arrays.
+    s, p, c, f = np.empty((8, n)), np.empty((N_PARAMS, n)), np.empty((2, n)), np.empty((3, n))
     for i in range(n):
         pp = row_params(params, i)
-        l = pp[L]
-        x, xd, yy, yd = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
-        a, ad, b, bd = y[i, 4], y[i, 5], y[i, 6], y[i, 7]
-        fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]
-        hold = holding(i, counts, episode, dt)
-        cx = command(clip_action(u[i, 0]), xd, hold, pp)
-        cy = command(clip_action(u[i, 1]), yd, hold, pp)
-        for _ in range(sub):
-            k1 = derivative(xd, yd, a, ad, b, bd, cx, cy, fx, fy, fz, pushed, pp)
-            k2 = derivative(
-                xd + half * k1[1],
-                yd + half * k1[3],
-                a + half * k1[4],
-                ad + half * k1[5],
-                b + half * k1[6],
-                bd + half * k1[7],
-                cx,
-                cy,
-                fx,
-                fy,
-                fz,
-                pushed,
-                pp,
-            )
-            k3 = derivative(
-                xd + half * k2[1],
-                yd + half * k2[3],
-                a + half * k2[4],
-                ad + half * k2[5],
-                b + half * k2[6],
-                bd + half * k2[7],
-                cx,
-                cy,
-                fx,
-                fy,
-                fz,
-                pushed,
-                pp,
-            )
-            k4 = derivative(
-                xd + h * k3[1],
-                yd + h * k3[3],
-                a + h * k3[4],
-                ad + h * k3[5],
-                b + h * k3[6],
-                bd + h * k3[7],
-                cx,
-                cy,
-                fx,
-                fy,
-                fz,
-                pushed,
-                pp,
-            )
-            x = x + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
-            xd = xd + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
-            yy = yy + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
-            yd = yd + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
-            a = a + w * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
-            ad = ad + w * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])
-            b = b + w * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6])
-            bd = bd + w * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7])
-        finite = (
-            (abs(x) < math.inf)
-            & (abs(xd) < math.inf)
-            & (abs(yy) < math.inf)
-            & (abs(yd) < math.inf)
-            & (abs(a) < math.inf)
-            & (abs(ad) < math.inf)
-            & (abs(b) < math.inf)
-            & (abs(bd) < math.inf)
-        )
-        amplitude = amplitude_of(a, ad, b, bd, pp) if finite else 0.0
-        if not (finite and amplitude < math.pi / 2 and abs(b) < pp[BETA_MAX]):
-            bad[0], bad[1], bad[2], bad[3] = x, xd, yy, yd
-            bad[4], bad[5], bad[6], bad[7] = a, ad, b, bd
+        _inputs(i, u, y, force, counts, episode, dt, pp, p[:, i], c[:, i], f[:, i])
+        for q in range(8):
+            s[q, i] = y[i, q]
+    _rk4_stages(s, c, f, drive, p, sub, h)
+    for i in range(n):
+        if not _finish(i, s[:, i], row_params(params, i), y, target, counts, episode, task, out, obs, bad):
             return i
-        y[i, 0], y[i, 1], y[i, 2], y[i, 3] = x, xd, yy, yd
-        y[i, 4], y[i, 5], y[i, 6], y[i, 7] = a, ad, b, bd
-        finish_row(
-            i,
-            x,
-            xd,
-            yy,
-            yd,
-            a,
-            ad,
-            b,
-            bd,
-            math.cos(a) * math.cos(b),
-            amplitude,
-            l,
-            target,
-            counts,
-            episode,
-            task,
-            out,
-            obs,
-        )
     return OK
 
 

@@ -11,8 +11,11 @@ The reference is :mod:`crane_gym.models.hoisting` (``state_derivative``, ``dampi
 :class:`~crane_gym.models.drives.ForceDrive` through ``HoistPlant.derivative_forced``, the hoist's
 :class:`~crane_gym.models.drives.HoistDrive` within :func:`~crane_gym.models.drives.hoist_speed_window`),
 stepped by :class:`~crane_gym.envs.transfer_core.TransferCore` (the drives differ, so through
-``Plant.derivative_driven``); this is the same arithmetic in the same order, one crane at a
-time in registers, so it is bit-identical to it (``tests/test_fast_path.py``).
+``Plant.derivative_driven``); this is the same arithmetic in the same order but for the
+sine and cosine of the motion (:data:`SINCOS`), so it agrees with it to rounding
+(``tests/test_fast_path.py``: states within 1e-10, every flag the same). A batch is
+integrated stage by stage over all its cranes (:func:`_rk4_stages`, which LLVM vectorizes);
+a crane's result is the same in a batch of any size.
 
 The helpers here (:func:`trolley_command`, :func:`hoist_command`, :func:`drive_acceleration`,
 :func:`damping`) and the parameter layout :data:`PARAM_FIELDS` are shared with the two-axis
@@ -29,18 +32,24 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast.rk4 import combine, later_input, second_input
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
     OK,
     book,
     clip_action,
-    forced,
     row_params,
     time_fraction,
 )
+from crane_gym.fast.trig import sincos
 from crane_gym.models import crane2d
 from crane_gym.models.drives import AccelerationDrive, ForceDrive, HoistDrive, ServoDrive
+
+#: The sine and cosine of the one-axis crane's motion: the branch-free polynomial of
+#: :mod:`crane_gym.fast.trig` (within 1 ulp of the C library's). The two-axis crane's kernel
+#: (:mod:`crane_gym.fast.hoist2d`) keeps the C library's.
+SINCOS = "polynomial"
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``trolley_drive`` and ``hoist_drive`` (the force
 #: drive on the one-axis crane's trolley only).
@@ -191,25 +200,31 @@ def derivative(
     ch: float,
     fx: float,
     fz: float,
-    pushed: bool,
-    pp: np.ndarray,
+    trolley: float,
+    hoist: float,
+    g: float,
+    pivot_damping: float,
+    m: float,
+    trolley_mass: float,
+    friction: float,
+    tau: float,
+    hoist_tau: float,
 ) -> tuple[float, float, float, float, float, float]:
     """``d/dt [x, x', theta, theta', l, l']`` under the held trolley and hoist commands
     ``cx``, ``ch`` (``Plant.derivative_driven`` into ``HoistPlant.derivative``, or
-    ``HoistPlant.derivative_forced`` with a force-driven trolley)."""
-    ah = drive_acceleration(pp[HOIST_DRIVE], ch, ld, pp[HTAU])
-    s, c = math.sin(th), math.cos(th)
-    if pp[TROLLEY_DRIVE] == FORCE:  # HoistPlant.derivative_forced
-        m, g = pp[MASS], pp[G]
-        num = cx - pp[FRICTION] * xd + m * s * (ah - l * thd**2 - g * c) - m * l * damping(l, pp) * thd * c
-        if pushed:
-            num = num + s * (fx * s + fz * c)
-        a = num / (pp[TROLLEY_MASS] + m * s**2)
-    else:
-        a = drive_acceleration(pp[TROLLEY_DRIVE], cx, xd, pp[TAU])
-    thdd = (a * c - pp[G] * s - 2.0 * ld * thd) / l - damping(l, pp) * thd
-    if pushed:
-        thdd += (-fx * c + fz * s) / (pp[MASS] * l)
+    ``HoistPlant.derivative_forced`` with a force-driven trolley), without a branch: the
+    trolley's acceleration of every drive is computed and the crane's picked (``trolley``
+    and ``hoist``, the drive codes, are the same for every crane of a batch), and the
+    external force's terms are added as they are (zeros without a force)."""
+    ah = ch if hoist == ACCELERATION else (ch - ld) / hoist_tau
+    s, c = sincos(th)
+    beta = pivot_damping / (m * (l * l))  # hoisting.damping_rate
+    num = cx - friction * xd + m * s * (ah - l * thd**2 - g * c) - m * l * beta * thd * c
+    num = num + s * (fx * s + fz * c)
+    by_force = num / (trolley_mass + m * s**2)  # HoistPlant.derivative_forced
+    a = cx if trolley == ACCELERATION else ((cx - xd) / tau if trolley == VELOCITY else by_force)
+    thdd = (a * c - g * s - 2.0 * ld * thd) / l - beta * thd
+    thdd += (-fx * c + fz * s) / (m * l)
     return xd, a, thd, thdd, ld, ah
 
 
@@ -237,6 +252,138 @@ def observe(y, target, counts, episode, params, task, obs) -> None:
             obs[i, 7] = time_fraction(i, counts, task)
 
 
+#: Batches of at least this many cranes are integrated stage by stage over all cranes
+#: (:func:`_rk4_stages`, which vectorizes); smaller ones crane by crane (:func:`_rk4_one`).
+#: Both do each crane's arithmetic in the same order, so a crane's result does not depend on
+#: the batch it is stepped in.
+STAGE_LOOPS = 16
+#: Rows of the per-crane parameter block: g, pivot damping, m, trolley mass, friction, the
+#: trolley's and the hoist's time constants.
+N_PARAMS = 7
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _derive(k, j, i, xd, th, thd, l, ld, c, f, trolley, hoist, p) -> None:
+    """Stage ``j``'s accelerations of crane ``i`` into ``k[j, :, i]`` (x'', theta'', l'')."""
+    d = derivative(
+        xd, th, thd, l, ld, c[0, i], c[1, i], f[0, i], f[1, i], trolley, hoist,
+        p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i],
+    )  # fmt: skip
+    k[j, 0, i], k[j, 1, i], k[j, 2, i] = d[1], d[3], d[5]
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _rk4_stages(s, c, f, trolley, hoist, p, sub, h):
+    """Every crane's RK4 over the period in place (``s`` (6, n), ``c`` (2, n) the trolley's and
+    hoist's commands, ``f`` (2, n) the force's x and z, ``p`` (N_PARAMS, n)), each stage a
+    loop over cranes (:mod:`crane_gym.fast.rk4`; branch-free inside, so LLVM vectorizes it)."""
+    n = s.shape[1]
+    half = 0.5 * h
+    k = np.empty((4, 3, n))
+    for _ in range(sub):
+        for i in range(n):
+            _derive(k, 0, i, s[1, i], s[2, i], s[3, i], s[4, i], s[5, i], c, f, trolley, hoist, p)
+        for i in range(n):
+            _, xd = second_input(s, k, 0, i, half)
+            th, thd = second_input(s, k, 1, i, half)
+            l, ld = second_input(s, k, 2, i, half)
+            _derive(k, 1, i, xd, th, thd, l, ld, c, f, trolley, hoist, p)
+        for j in range(2, 4):
+            step_h = h if j == 3 else half
+            for i in range(n):
+                _, xd = later_input(s, k, j, 0, i, half, step_h)
+                th, thd = later_input(s, k, j, 1, i, half, step_h)
+                l, ld = later_input(s, k, j, 2, i, half, step_h)
+                _derive(k, j, i, xd, th, thd, l, ld, c, f, trolley, hoist, p)
+        for i in range(n):
+            combine(s, k, i, 3, half, h)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _rk4_one(s, cx, ch, fx, fz, trolley, hoist, p, sub, h):
+    """One crane's RK4 over the period, ``s`` (6,) in place, ``p`` its N_PARAMS values."""
+    half = 0.5 * h
+    w = h / 6.0
+    x, xd, th, thd, l, ld = s[0], s[1], s[2], s[3], s[4], s[5]
+    g, cd, m, M, fr, tau, htau = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    for _ in range(sub):
+        a0, a1, a2, a3, a4, a5 = derivative(
+            xd, th, thd, l, ld, cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau
+        )
+        b0, b1, b2, b3, b4, b5 = derivative(
+            xd + half * a1, th + half * a2, thd + half * a3, l + half * a4, ld + half * a5,
+            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau,
+        )  # fmt: skip
+        c0, c1, c2, c3, c4, c5 = derivative(
+            xd + half * b1, th + half * b2, thd + half * b3, l + half * b4, ld + half * b5,
+            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau,
+        )  # fmt: skip
+        d0, d1, d2, d3, d4, d5 = derivative(
+            xd + h * c1, th + h * c2, thd + h * c3, l + h * c4, ld + h * c5,
+            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau,
+        )  # fmt: skip
+        x = x + w * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
+        xd = xd + w * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+        th = th + w * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+        thd = thd + w * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
+        l = l + w * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
+        ld = ld + w * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
+    s[0], s[1], s[2], s[3], s[4], s[5] = x, xd, th, thd, l, ld
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _inputs(i, u, y, pp, p, c) -> None:
+    """Crane ``i``'s parameters ``p`` and held commands ``c`` (trolley, hoist)."""
+    p[0], p[1], p[2], p[3] = pp[G], pp[DAMPING], pp[MASS], pp[TROLLEY_MASS]
+    p[4], p[5], p[6] = pp[FRICTION], pp[TAU], pp[HTAU]
+    c[0] = trolley_command(clip_action(u[i, 0]), y[i, 1], pp)
+    c[1] = hoist_command(clip_action(u[i, 1]), y[i, 4], y[i, 5], pp)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _finish(i, x, xd, th, thd, l, ld, pp, y, target, counts, episode, task, out, obs, bad) -> bool:
+    """Crane ``i``'s divergence and model-range check (``HoistPlant.out_of_model``), then
+    (where it passes) its new state, bookkeeping and observation; whether it passed (if not,
+    its new state is in ``bad``)."""
+    finite = (
+        (abs(x) < math.inf)
+        & (abs(xd) < math.inf)
+        & (abs(th) < math.inf)
+        & (abs(thd) < math.inf)
+        & (abs(l) < math.inf)
+        & (abs(ld) < math.inf)
+    )
+    amplitude = amplitude_of(th, thd, l, pp[G]) if finite else 0.0
+    if not finite or amplitude >= math.pi / 2 or l < pp[LENGTH_LO] or l > pp[LENGTH_HI]:
+        bad[0], bad[1], bad[2], bad[3], bad[4], bad[5] = x, xd, th, thd, l, ld
+        return False
+    y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5] = x, xd, th, thd, l, ld
+    ex = x - target[i, 0]
+    el = l - target[i, 1]
+    book(
+        i,
+        math.sqrt(ex * ex + el * el),
+        math.sqrt(xd * xd + ld * ld),
+        abs(th),
+        amplitude,
+        l,
+        counts,
+        episode,
+        task,
+        out,
+    )
+    obs[i, 0] = ex
+    obs[i, 1] = xd
+    obs[i, 2] = th
+    obs[i, 3] = thd
+    obs[i, 4] = l
+    obs[i, 5] = ld
+    obs[i, 6] = el
+    if task[OBSERVE_TIME] != 0.0:
+        obs[i, 7] = time_fraction(i, counts, task)
+    return True
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> int:
     """One control period of every crane: commands, RK4, divergence check
@@ -252,89 +399,49 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
     dt = params[0, DT]
     sub = int(params[0, SUBSTEPS])
     h = dt / sub
-    half = 0.5 * h
-    w = h / 6.0
+    trolley, hoist = params[0, TROLLEY_DRIVE], params[0, HOIST_DRIVE]
+    if n < STAGE_LOOPS:
+        s, p, c = np.empty(6), np.empty(N_PARAMS), np.empty(2)
+        for i in range(n):
+            pp = row_params(params, i)
+            _inputs(i, u, y, pp, p, c)
+            for q in range(6):
+                s[q] = y[i, q]
+            _rk4_one(s, c[0], c[1], force[i, 0], force[i, 2], trolley, hoist, p, sub, h)
+            if not _finish(
+                i, s[0], s[1], s[2], s[3], s[4], s[5], pp, y, target, counts, episode, task, out, obs, bad
+            ):
+                return i
+        return OK
+    # A batch: the state after the period, and each crane's inputs to it, as arrays.
+    s, p, c, f = np.empty((6, n)), np.empty((N_PARAMS, n)), np.empty((2, n)), np.empty((2, n))
+    for i in range(n):
+        _inputs(i, u, y, row_params(params, i), p[:, i], c[:, i])
+        f[0, i], f[1, i] = force[i, 0], force[i, 2]
+        for q in range(6):
+            s[q, i] = y[i, q]
+    _rk4_stages(s, c, f, trolley, hoist, p, sub, h)
     for i in range(n):
         pp = row_params(params, i)
-        g = pp[G]
-        x, xd, th, thd, l, ld = y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5]
-        fx, fz = force[i, 0], force[i, 2]
-        pushed = forced(force, i)
-        cx = trolley_command(clip_action(u[i, 0]), xd, pp)
-        ch = hoist_command(clip_action(u[i, 1]), l, ld, pp)
-        for _ in range(sub):
-            a0, a1, a2, a3, a4, a5 = derivative(xd, th, thd, l, ld, cx, ch, fx, fz, pushed, pp)
-            b0, b1, b2, b3, b4, b5 = derivative(
-                xd + half * a1,
-                th + half * a2,
-                thd + half * a3,
-                l + half * a4,
-                ld + half * a5,
-                cx,
-                ch,
-                fx,
-                fz,
-                pushed,
-                pp,
-            )
-            c0, c1, c2, c3, c4, c5 = derivative(
-                xd + half * b1,
-                th + half * b2,
-                thd + half * b3,
-                l + half * b4,
-                ld + half * b5,
-                cx,
-                ch,
-                fx,
-                fz,
-                pushed,
-                pp,
-            )
-            d0, d1, d2, d3, d4, d5 = derivative(
-                xd + h * c1, th + h * c2, thd + h * c3, l + h * c4, ld + h * c5, cx, ch, fx, fz, pushed, pp
-            )
-            x = x + w * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
-            xd = xd + w * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-            th = th + w * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
-            thd = thd + w * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
-            l = l + w * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
-            ld = ld + w * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
-        finite = (
-            (abs(x) < math.inf)
-            & (abs(xd) < math.inf)
-            & (abs(th) < math.inf)
-            & (abs(thd) < math.inf)
-            & (abs(l) < math.inf)
-            & (abs(ld) < math.inf)
-        )
-        amplitude = amplitude_of(th, thd, l, g) if finite else 0.0
-        if not finite or amplitude >= math.pi / 2 or l < pp[LENGTH_LO] or l > pp[LENGTH_HI]:
-            bad[0], bad[1], bad[2], bad[3], bad[4], bad[5] = x, xd, th, thd, l, ld
-            return i
-        y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5] = x, xd, th, thd, l, ld
-        ex = x - target[i, 0]
-        el = l - target[i, 1]
-        book(
+        if not _finish(
             i,
-            math.sqrt(ex * ex + el * el),
-            math.sqrt(xd * xd + ld * ld),
-            abs(th),
-            amplitude,
-            l,
+            s[0, i],
+            s[1, i],
+            s[2, i],
+            s[3, i],
+            s[4, i],
+            s[5, i],
+            pp,
+            y,
+            target,
             counts,
             episode,
             task,
             out,
-        )
-        obs[i, 0] = ex
-        obs[i, 1] = xd
-        obs[i, 2] = th
-        obs[i, 3] = thd
-        obs[i, 4] = l
-        obs[i, 5] = ld
-        obs[i, 6] = el
-        if task[OBSERVE_TIME] != 0.0:
-            obs[i, 7] = time_fraction(i, counts, task)
+            obs,
+            bad,
+        ):
+            return i
     return OK
 
 

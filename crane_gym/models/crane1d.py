@@ -263,6 +263,7 @@ class Crane1DPlant(Plant):
     """
 
     kind = "1d"
+    velocity_layout = "pendulum"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
     trolley_observations = (("position_error", "trolley_x_dot", "theta", "theta_dot"),)

@@ -285,6 +285,7 @@ class Crane2DPlant(PointPayloadForces, Plant):
     """
 
     kind = "2d"
+    velocity_layout = "spherical"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
     trolley_observations = (

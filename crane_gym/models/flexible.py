@@ -127,6 +127,7 @@ class FlexiblePlant(Crane1DPlant):
     payload_body = "sling"
     # Its payload's velocity comes from its own MuJoCo model, built from the parameters.
     velocity_by_rope_length = False
+    velocity_layout = "given"
 
     def __init__(self, params: Any, rope: FlexibleRope) -> None:
         super().__init__(params)

@@ -227,6 +227,7 @@ class HoistPlant(PointPayloadForces, Plant):
     """
 
     kind = "hoist"
+    velocity_layout = "hoist"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
     trolley_observations = (("position_error", "trolley_x_dot", "theta", "theta_dot"),)
@@ -443,6 +444,8 @@ class Hoist2DPlant(HoistPlant):
     """The hoisting crane with trolley, girder and hoist (``CraneGym/HoistCrane-v0`` with
     ``axes=2``): the spherical pendulum of :mod:`crane_gym.models.crane2d` on a rope of
     changing length (:func:`hoist2d_state_derivative`)."""
+
+    velocity_layout = "hoist2d"
 
     state_names = HOIST2D_STATE_NAMES
     observation_names = HOIST2D_OBSERVATION_NAMES

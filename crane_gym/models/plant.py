@@ -297,6 +297,12 @@ class Plant:
     #: alone (so cranes with drawn parameters take it as one array of their lengths).
     velocity_by_rope_length: ClassVar[bool] = True
 
+    #: How the compiled conditions (:mod:`crane_gym.fast.conditions`) take the payload's
+    #: velocity from a state row: one of its ``VELOCITY_KINDS`` (a pendulum on a trolley, the
+    #: same hoisting, the two-angle pendulum, the same hoisting), or ``"given"``: through
+    #: :meth:`payload_velocity` in numpy.
+    velocity_layout: ClassVar[str] = "given"
+
     #: Name of the MuJoCo body the external force acts on.
     payload_body: ClassVar[str] = "payload"
 
