@@ -637,3 +637,17 @@ def test_the_compiled_drag_reads_the_payload_velocity_of_the_plant(env_id, kwarg
     drag = 0.5 * AIR_DENSITY * wind.drag_area * np.linalg.norm(relative, axis=1, keepdims=True) * relative
     np.testing.assert_allclose(core.external_force, drag, rtol=1e-14, atol=1e-14)
     assert np.any(core.external_force != 0.0)
+
+
+def test_a_drawn_plant_has_the_parameters_the_checked_constructor_gives():
+    """The drawn parameter sets skip the checks (their box's corners passed them): each equals
+    the one the checked ``replace`` builds from the same draws, field for field."""
+    env = gym.make_vec("CraneGym/HoistCraneRobust-v0", 6, vectorization_mode="vector_entry_point")
+    env.reset(seed=2)
+    layer = env.unwrapped.core.conditions
+    nominal = layer.nominal.params
+    for i, plant in enumerate(layer.plants):
+        drawn = {name: float(values[i]) for name, values in layer.draws.items()}
+        assert len(drawn) >= 2
+        assert plant.params == nominal.replace(**drawn)
+        assert plant.params != nominal

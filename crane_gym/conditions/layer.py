@@ -307,11 +307,15 @@ class ConditionsLayer:
 
     def _params_at(self, values: dict[str, float]) -> Any:
         """The nominal parameters with the drawn ``values``, which lie in the box whose
-        corners were validated when the conditions were built (:attr:`corners`). Every
-        parameter check is a bound on one field or an order between two, so it holds inside
-        the box where it holds at the corners: the copy skips the checks (they cost more
-        than the rest of a reset)."""
-        params = copy.copy(self.nominal.params)
+        corners were validated when the conditions were built (:attr:`corners`). Every check
+        of a real-valued parameter is linear in the parameters (a bound on one, an order
+        between two, the path's shortest string), so it holds inside the box where it holds
+        at the corners: the copy skips the checks, which cost more than the rest of a reset.
+        An integer field drawn goes through them."""
+        nominal = self.nominal.params
+        if not all(isinstance(getattr(nominal, name), float) for name in values):
+            return nominal.replace(**values)  # an integer field (a sign, a count): checked
+        params = copy.copy(nominal)
         for name, value in values.items():
             object.__setattr__(params, name, value)
         return params
