@@ -642,12 +642,15 @@ def test_the_compiled_drag_reads_the_payload_velocity_of_the_plant(env_id, kwarg
 def test_a_drawn_plant_has_the_parameters_the_checked_constructor_gives():
     """The drawn parameter sets skip the checks (their box's corners passed them): each equals
     the one the checked ``replace`` builds from the same draws, field for field."""
-    env = gym.make_vec("CraneGym/HoistCraneRobust-v0", 6, vectorization_mode="vector_entry_point")
+    spec = {
+        "randomize": {"payload_mass": (30.0, 90.0), "rope_length": (1.0, 2.5), "pivot_damping": (0.0, 2.0)}
+    }
+    env = gym.make_vec("CraneGym/Crane2D-v0", 6, vectorization_mode="vector_entry_point", conditions=spec)
     env.reset(seed=2)
     layer = env.unwrapped.core.conditions
     nominal = layer.nominal.params
     for i, plant in enumerate(layer.plants):
         drawn = {name: float(values[i]) for name, values in layer.draws.items()}
-        assert len(drawn) >= 2
+        assert len(drawn) == 3
         assert plant.params == nominal.replace(**drawn)
         assert plant.params != nominal
