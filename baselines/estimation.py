@@ -123,14 +123,15 @@ class KalmanPredictor(Wrapped):
 
     def _variance(self, name: str) -> float:
         s = self.sensor
-        if name in ANGLES:
+        kind = self.base.plant.sensor_kind(name)
+        if kind in ANGLES:
             q, half = math.radians(s.angle_quantization), math.radians(s.angle_deadband) / 2
             return math.radians(s.angle_noise) ** 2 + q * q / 12 + half * half / 3 + EXACT
-        if name in RATES:
+        if kind in RATES:
             return math.radians(s.rate_noise) ** 2 + EXACT
-        if name in POSITIONS:
+        if kind in POSITIONS:
             return s.position_noise**2 + EXACT
-        if name in SPEEDS:
+        if kind in SPEEDS:
             return s.speed_noise**2 + EXACT
         return EXACT
 
@@ -152,7 +153,8 @@ class KalmanPredictor(Wrapped):
         q = np.zeros(n)
         for k, name in enumerate(self.base.plant.state_names):
             if name.endswith("_dot"):
-                q[k] = (SWING_NOISE if name[:-4] in ANGLES else TROLLEY_NOISE) * self.dt
+                swing = self.base.plant.observation_sensors.get(name[:-4]) in ANGLES
+                q[k] = (SWING_NOISE if swing else TROLLEY_NOISE) * self.dt
         Q, R = np.diag(q**2), np.diag(self.variance)
         P = solve_discrete_are(Ad.T, C.T, Q + EXACT * np.eye(n), R)
         self.Ad, self.Bd, self.C = Ad, Bd * self.scale, C

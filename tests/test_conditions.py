@@ -654,3 +654,28 @@ def test_a_drawn_plant_has_the_parameters_the_checked_constructor_gives():
         assert len(drawn) == 3
         assert plant.params == nominal.replace(**drawn)
         assert plant.params != nominal
+
+
+def test_every_crane_declares_the_sensor_of_each_observation_entry():
+    """Each plant says which kind of sensor measures each of its observation entries (what the
+    sensor noise acts on); a plant that leaves one out is refused by name, not left noiseless."""
+    from crane_gym.models.crane1d import Crane1DPlant
+    from crane_gym.models.plant import SENSOR_KINDS
+
+    for env_id, kwargs in [
+        ("CraneGym/Crane1D-v0", {}),
+        ("CraneGym/Crane2D-v0", {}),
+        ("CraneGym/Crane2D-v0", {"preset": "paper002"}),
+        ("CraneGym/HoistCrane-v0", {}),
+        ("CraneGym/HoistCrane-v0", {"axes": 2}),
+        ("CraneGym/PathPendulum-v0", {}),
+        ("CraneGym/Crane1DFlexible-v0", {}),
+    ]:
+        core = gym.make(env_id, **kwargs).unwrapped.core
+        assert all(core.plant.sensor_kind(name) in SENSOR_KINDS for name in core.observation_names)
+
+    class Renamed(Crane1DPlant):
+        observation_names = ("position_error", "trolley_x_dot", "sway", "theta_dot", "rope_length")
+
+    with pytest.raises(ValueError, match=r"Renamed.observation_sensors does not say .* 'sway'"):
+        Renamed.sensor_kind("sway")

@@ -32,12 +32,13 @@ from scipy.special import ndtr
 from crane_gym.conditions.spec import AIR_DENSITY, Conditions
 from crane_gym.fast import conditions as compiled
 
-#: Names of the observation's entries by the kind of sensor that measures them.
-ANGLES = ("theta", "alpha", "beta")
-RATES = ("theta_dot", "alpha_dot", "beta_dot")
-POSITIONS = ("position_error", "error_x", "error_y", "length_error", "path_error")
-SPEEDS = ("trolley_x_dot", "trolley_y_dot", "rope_length_dot", "path_speed")
-#: Entries that carry the rope length's measurement, and so its error.
+#: The sensor kinds (:data:`crane_gym.models.plant.SENSOR_KINDS`, declared per observation
+#: entry by each plant's ``observation_sensors``) each part of the sensor acts on.
+ANGLES = ("angle",)
+RATES = ("rate",)
+POSITIONS = ("position", "length_error")
+SPEEDS = ("speed",)
+#: Kinds that carry the rope length's measurement, and so its error.
 LENGTH_READINGS = ("rope_length", "length_error")
 
 
@@ -59,8 +60,9 @@ def aliases(plant: Any) -> dict[str, tuple[str, ...]]:
     }
 
 
-def _columns(names: tuple[str, ...], kinds: tuple[str, ...]) -> NDArray[np.intp]:
-    return np.array([k for k, n in enumerate(names) if n in kinds], dtype=np.intp)
+def _columns(sensors: tuple[str, ...], kinds: tuple[str, ...]) -> NDArray[np.intp]:
+    """The observation's columns whose sensor kind is one of ``kinds``."""
+    return np.array([k for k, kind in enumerate(sensors) if kind in kinds], dtype=np.intp)
 
 
 class ConditionsLayer:
@@ -193,25 +195,28 @@ class ConditionsLayer:
     def _setup_sensor(self, core: Any) -> None:
         full = core.observation_names
         self.full_names = full
+        # Which sensor measures each entry, as the plant declares it (an undeclared entry is
+        # an error, not an entry without noise).
+        kinds = tuple(core.plant.sensor_kind(name) for name in full)
         sensor = self.spec.sensor
         noise = []
         if sensor is not None:
-            for kinds, sigma in (
+            for group, sigma in (
                 (ANGLES, math.radians(sensor.angle_noise)),
                 (RATES, math.radians(sensor.rate_noise)),
                 (POSITIONS, sensor.position_noise),
                 (SPEEDS, sensor.speed_noise),
             ):
                 if sigma > 0:
-                    noise += [(c, sigma) for c in _columns(full, kinds).tolist()]
+                    noise += [(c, sigma) for c in _columns(kinds, group).tolist()]
         self.noise_cols = np.array([c for c, _ in noise], dtype=np.intp)
         #: How far beyond the true state's bounds a reading may lie (five standard
         #: deviations of its noise and error, a quantization step, half the jump); the observation
         #: space is widened by it and readings saturate at its edge.
         self.margin = np.zeros(len(full))
         self.noise_sigma = np.array([s for _, s in noise])
-        self.angle_cols = _columns(full, ANGLES)
-        self.length_cols = _columns(full, LENGTH_READINGS)
+        self.angle_cols = _columns(kinds, ANGLES)
+        self.length_cols = _columns(kinds, LENGTH_READINGS)
         self.band = math.radians(sensor.angle_deadband) if sensor else 0.0
         self.quantum = math.radians(sensor.angle_quantization) if sensor else 0.0
         self.jump = math.radians(sensor.angle_jump) if sensor else 0.0

@@ -267,6 +267,13 @@ class Crane1DPlant(Plant):
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
     trolley_observations = (("position_error", "trolley_x_dot", "theta", "theta_dot"),)
+    observation_sensors = {
+        "position_error": "position",
+        "trolley_x_dot": "speed",
+        "theta": "angle",
+        "theta_dot": "rate",
+        "rope_length": "rope_length",
+    }
     axes = ("x",)
     drive_names = ("acceleration", "velocity", "force")
 

@@ -292,6 +292,13 @@ class Crane2DPlant(PointPayloadForces, Plant):
         ("error_x", "trolley_x_dot", "alpha", "alpha_dot"),
         ("error_y", "trolley_y_dot", "beta", "beta_dot"),
     )
+    observation_sensors = {
+        **{error: "position" for error in ("error_x", "error_y")},
+        **{speed: "speed" for speed in ("trolley_x_dot", "trolley_y_dot")},
+        **{angle: "angle" for angle in ("alpha", "beta")},
+        **{rate: "rate" for rate in ("alpha_dot", "beta_dot")},
+        "rope_length": "rope_length",
+    }
     axes = ("x", "y")
     drive_names = ("acceleration", "velocity", "force")
     model_range = "swing amplitude below 90 deg and |beta| below 80 deg"

@@ -231,6 +231,11 @@ class HoistPlant(PointPayloadForces, Plant):
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
     trolley_observations = (("position_error", "trolley_x_dot", "theta", "theta_dot"),)
+    observation_sensors = {
+        **crane1d.Crane1DPlant.observation_sensors,
+        "rope_length_dot": "speed",
+        "length_error": "length_error",
+    }
     axes = ("x", "l")
     drive_names = ("acceleration", "velocity", "force")
     model_range = "swing amplitude below 90 deg and the rope length within its range"
@@ -446,6 +451,11 @@ class Hoist2DPlant(HoistPlant):
     changing length (:func:`hoist2d_state_derivative`)."""
 
     velocity_layout = "hoist2d"
+    observation_sensors = {
+        **crane2d.Crane2DPlant.observation_sensors,
+        "rope_length_dot": "speed",
+        "length_error": "length_error",
+    }
 
     state_names = HOIST2D_STATE_NAMES
     observation_names = HOIST2D_OBSERVATION_NAMES

@@ -361,6 +361,17 @@ class PathPlant(Plant):
     kind = "path"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
+    observation_sensors = {
+        "path_error": "position",
+        "path_speed": "speed",
+        "alpha": "angle",
+        "alpha_dot": "rate",
+        "beta": "angle",
+        "beta_dot": "rate",
+        "rope_length": "rope_length",
+        "rope_length_dot": "speed",
+        "time_left": "exact",
+    }
     axes = ("path",)
     drive_names = ("acceleration",)
     model_range = "swing amplitude below 90 deg and |beta| below 80 deg"

@@ -45,6 +45,13 @@ def substeps_for(dt: float, omega: float, rate: float = 0.0) -> int:
     )
 
 
+#: The kinds of sensor an observation entry can come from (:attr:`Plant.observation_sensors`):
+#: a swing angle (noise, jump, dead band, quantization), a swing rate, a position (or its
+#: error), a speed, the rope length's reading (its calibration error), the hoist's position
+#: error (both), and an exact value (no sensor error).
+SENSOR_KINDS = ("angle", "rate", "position", "speed", "rope_length", "length_error", "exact")
+
+
 class Plant:
     """One crane's equations and geometry; subclasses are the cranes.
 
@@ -64,6 +71,9 @@ class Plant:
         For each trolley axis, the names of its observed position error, speed, swing angle
         and swing rate (what an axis-by-axis controller reads); empty for a crane without a
         trolley.
+    observation_sensors : dict of str to str
+        The kind of sensor (one of :data:`SENSOR_KINDS`) that measures each entry of the
+        observation: what the conditions' sensor model and the Kalman filter's noise act on.
     """
 
     kind: ClassVar[str]
@@ -73,6 +83,21 @@ class Plant:
     drive_names: ClassVar[tuple[str, ...]]
     model_range: ClassVar[str] = "swing amplitude below 90 deg"
     trolley_observations: ClassVar[tuple[tuple[str, str, str, str], ...]] = ()
+    observation_sensors: ClassVar[dict[str, str]] = {}
+
+    @classmethod
+    def sensor_kind(cls, name: str) -> str:
+        """The kind of sensor that measures the observation entry ``name``
+        (:attr:`observation_sensors`; the time left of a task is ``"exact"``)."""
+        if name == "time_left":
+            return "exact"
+        kind = cls.observation_sensors.get(name)
+        if kind is None:
+            raise ValueError(
+                f"{cls.__name__}.observation_sensors does not say which sensor measures its observation "
+                f"{name!r}; declare one of {', '.join(SENSOR_KINDS)}"
+            )
+        return kind
 
     def __init__(self, params: Any) -> None:
         self.params = params
