@@ -251,3 +251,22 @@ def test_a_crane_steps_the_same_in_a_batch_of_any_size(env_id, kwargs):
             if te or tr:
                 live.discard(i)
     assert live, "every episode ended: nothing compared at the end"
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_the_info_fields_are_one_list(fast):
+    """The single env, the vector env and the numpy reference give the info fields of
+    ``crane_gym.fast.transfer.INFO_FIELDS``, in its order (the compiled output's rows are
+    named by the same list)."""
+    from crane_gym.fast.transfer import INFO_FIELDS, OUT_FIELDS
+
+    assert set(INFO_FIELDS) <= set(OUT_FIELDS)
+    env = gym.make("CraneGym/HoistCrane-v0", fast=fast)
+    env.reset(seed=0)
+    info = env.step(np.zeros(2, np.float32))[4]
+    assert tuple(info) == INFO_FIELDS
+    assert isinstance(info["settled"], bool) and isinstance(info["termination"], str)
+    vec = gym.make_vec("CraneGym/HoistCrane-v0", 3, vectorization_mode="vector_entry_point", fast=fast)
+    vec.reset(seed=0)
+    info = vec.step(np.zeros((3, 2), np.float32))[4]
+    assert set(INFO_FIELDS) <= set(info)

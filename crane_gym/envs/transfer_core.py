@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from crane_gym.checks import as_integer, as_real
 from crane_gym.errors import SimulationDivergedError
 from crane_gym.fast import BAD_ACTION, OK, FastStep, kernel_module
-from crane_gym.fast.transfer import OUT_FIELDS
+from crane_gym.fast.transfer import FLAG_FIELDS, INFO_FIELDS, OUT_FIELDS
 from crane_gym.models.drives import Drive, same_drive
 from crane_gym.models.integrators import rk4
 from crane_gym.models.plant import Plant, substeps_for
@@ -37,6 +37,8 @@ from crane_gym.tasks import DEFAULT_SWING_LIMIT, TransferTask
 TERMINATIONS = ("swing_limit", "travel_limit", "settled")
 TERMINATION_DTYPE = f"<U{max(map(len, TERMINATIONS))}"
 _TERMINATION_NAMES = ("", *TERMINATIONS)
+#: Each info field with its row of the compiled step's output.
+_INFO_ROWS = tuple((name, OUT_FIELDS.index(name)) for name in INFO_FIELDS)
 _TERMINATION_ARRAY = np.array(_TERMINATION_NAMES, dtype=TERMINATION_DTYPE)
 
 
@@ -609,12 +611,15 @@ class TransferCore:
         if cond is not None:
             cond.after_step(fast.obs)
         out = fast.out
-        terminated, truncated = out[1] != 0.0, out[2] != 0.0
-        info = {name: out[k].copy() for k, name in enumerate(OUT_FIELDS) if k > 3}
-        for name in ("settled", "is_success"):
-            info[name] = info[name] != 0.0
-        info["termination"] = _TERMINATION_ARRAY[out[3].astype(np.intp)]
-        return out[0].copy(), terminated, truncated, info
+        info = {}
+        for name, row in _INFO_ROWS:
+            if name == "termination":
+                info[name] = _TERMINATION_ARRAY[out[row].astype(np.intp)]
+            elif name in FLAG_FIELDS:
+                info[name] = out[row] != 0.0
+            else:
+                info[name] = out[row].copy()
+        return out[0].copy(), out[1] != 0.0, out[2] != 0.0, info
 
     def step_one(self, u: NDArray[np.float64]) -> tuple[NDArray, float, bool, bool, dict[str, Any]]:
         """:meth:`step` of a one-crane core (``u`` of shape (1, axes)) as the single env
@@ -634,19 +639,10 @@ class TransferCore:
         if cond is not None:
             cond.after_step(fast.obs)
         v = fast.out[:, 0].tolist()
-        info = {
-            "time": v[4],
-            "position_error": v[5],
-            "trolley_speed": v[6],
-            "swing_angle": v[7],
-            "swing_amplitude": v[8],
-            "settled": v[9] != 0.0,
-            "reward_time": v[10],
-            "reward_progress": v[11],
-            "reward_terminal": v[12],
-            "termination": _TERMINATION_NAMES[int(v[3])],
-            "is_success": v[13] != 0.0,
-        }
+        info = {name: v[row] for name, row in _INFO_ROWS}
+        for name in FLAG_FIELDS:
+            info[name] = info[name] != 0.0
+        info["termination"] = _TERMINATION_NAMES[int(info["termination"])]
         obs = fast.obs[0] if cond is None else cond.measured[0]
         return obs.copy(), v[0], v[1] != 0.0, v[2] != 0.0, info
 
@@ -702,7 +698,7 @@ class TransferCore:
         termination = np.full(self.n, "", dtype=TERMINATION_DTYPE)
         if terminated.any():
             termination = np.select([swing, travel, settled], TERMINATIONS, termination)
-        info = {
+        values = {
             **sig,
             "settled": self.settled_steps >= 0,
             "reward_time": np.full(self.n, -self.dt),
@@ -711,4 +707,4 @@ class TransferCore:
             "termination": termination,
             "is_success": settled & ~limit,
         }
-        return reward, terminated, truncated, info
+        return reward, terminated, truncated, {name: values[name] for name in INFO_FIELDS}

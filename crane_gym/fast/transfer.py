@@ -87,6 +87,26 @@ OUT_FIELDS = (
     IS_SUCCESS,
 ) = range(len(OUT_FIELDS))
 
+#: A step's info fields, in the order its info dict holds them: every one a row of
+#: :data:`OUT_FIELDS` (``termination`` as its index, the :data:`FLAG_FIELDS` as 0/1), and the
+#: same keys as the numpy reference's info. The single env, the vector env and the reference
+#: build their dicts from this list.
+INFO_FIELDS = (
+    "time",
+    "position_error",
+    "trolley_speed",
+    "swing_angle",
+    "swing_amplitude",
+    "settled",
+    "reward_time",
+    "reward_progress",
+    "reward_terminal",
+    "termination",
+    "is_success",
+)
+#: The info fields that are booleans.
+FLAG_FIELDS = ("settled", "is_success")
+
 #: Return codes of a compiled step besides a crane's index (the first that diverged).
 OK = -1
 BAD_ACTION = -2
