@@ -42,6 +42,28 @@ _INFO_ROWS = tuple((name, OUT_FIELDS.index(name)) for name in INFO_FIELDS)
 _TERMINATION_ARRAY = np.array(_TERMINATION_NAMES, dtype=TERMINATION_DTYPE)
 
 
+def _one_crane_info() -> Any:
+    """The function that turns one crane's column of the compiled output (a list) into the
+    single env's info dict of plain values: a dict display written out from
+    :data:`~crane_gym.fast.transfer.INFO_FIELDS` once, at import (a comprehension over the
+    fields costs the single env's step twice as much time)."""
+    items = []
+    for name, row in _INFO_ROWS:
+        if name == "termination":
+            value = f"names[int(v[{row}])]"
+        elif name in FLAG_FIELDS:
+            value = f"v[{row}] != 0.0"
+        else:
+            value = f"v[{row}]"
+        items.append(f"{name!r}: {value}")
+    scope: dict[str, Any] = {"names": _TERMINATION_NAMES}
+    exec("def one_crane_info(v):\n    return {" + ", ".join(items) + "}\n", scope)  # noqa: S102
+    return scope["one_crane_info"]
+
+
+_info_of_one = _one_crane_info()
+
+
 def check_period(dt: Any, substeps: Any) -> tuple[float, int]:
     """The control period [s] and the physics sub-steps per period, validated."""
     real = as_real(dt)
@@ -639,10 +661,7 @@ class TransferCore:
         if cond is not None:
             cond.after_step(fast.obs)
         v = fast.out[:, 0].tolist()
-        info = {name: v[row] for name, row in _INFO_ROWS}
-        for name in FLAG_FIELDS:
-            info[name] = info[name] != 0.0
-        info["termination"] = _TERMINATION_NAMES[int(info["termination"])]
+        info = _info_of_one(v)
         obs = fast.obs[0] if cond is None else cond.measured[0]
         return obs.copy(), v[0], v[1] != 0.0, v[2] != 0.0, info
 

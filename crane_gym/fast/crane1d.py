@@ -15,6 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast import pendulum
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
@@ -104,13 +105,9 @@ def derivative(
     without a force), so a loop over cranes of it vectorizes."""
     s, c = sincos(th)
     velocity = (cmd - xd) / tau
-    num = cmd - friction * xd + m * s * (0.0 - l * thd**2 - g * c) - m * l * b * thd * c
-    num = num + s * (fx * s + fz * c)
-    by_force = num / (M + m * s**2)
+    by_force = pendulum.trolley_by_force(cmd, xd, s, c, thd, l, 0.0, b, g, m, M, friction, fx, fz)
     a = cmd if drive == ACCELERATION else (velocity if drive == VELOCITY else by_force)
-    thdd = (a * c - g * s) / l - b * thd
-    thdd += (-fx * c + fz * s) / (m * l)
-    return xd, a, thd, thdd
+    return xd, a, thd, pendulum.swing(a, s, c, thd, l, 0.0, b, g, m, fx, fz)
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -128,6 +128,49 @@ def swing(
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def by_force(
+    xd: float,
+    yd: float,
+    sa: float,
+    ca: float,
+    sb: float,
+    cb: float,
+    ad: float,
+    bd: float,
+    cmd_x: float,
+    cmd_y: float,
+    fx: float,
+    fy: float,
+    fz: float,
+    g: float,
+    l: float,
+    damping: float,
+    m: float,
+    mx: float,
+    my: float,
+    friction: float,
+) -> tuple[float, float]:
+    """The pivot's accelerations under the drive forces ``cmd_x``, ``cmd_y`` [N]
+    (``Crane2DPlant.derivative_forced``): the payload's acceleration at zero pivot
+    acceleration (``payload_acceleration`` with l' = l'' = 0: l times u's second derivative),
+    then the 2x2 system."""
+    add0, bdd0 = swing(0.0, 0.0, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)
+    px = l * (
+        -ca * cb * add0 + sa * sb * bdd0 + sa * cb * (ad * ad) + 2.0 * ca * sb * ad * bd + sa * cb * (bd * bd)
+    )
+    py = l * (-cb * bdd0 + sb * (bd * bd))
+    wx = sa * cb
+    wy = sb
+    rx = cmd_x - friction * xd - m * px + fx
+    ry = cmd_y - friction * yd - m * py + fy
+    a11 = mx + m * wx * wx
+    a22 = my + m * wy * wy
+    a12 = m * wx * wy
+    det = a11 * a22 - a12 * a12
+    return (rx * a22 - a12 * ry) / det, (a11 * ry - a12 * rx) / det
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def derivative(
     xd: float,
     yd: float,
@@ -149,37 +192,33 @@ def derivative(
     my: float,
     friction: float,
     tau: float,
+    one: bool,
 ) -> tuple[float, float, float, float, float, float, float, float]:
     """``d/dt [x, x', y, y', alpha, alpha', beta, beta']`` under the held commands:
     ``Drive.acceleration`` of each axis into ``Crane2DPlant.derivative``
     (``state_derivative``, ``swing_accelerations``, ``external_swing_accelerations``), or
-    the forces through ``Crane2DPlant.derivative_forced``. ``drive`` is the same for every
-    crane of a batch, so a loop over cranes of it branches once, outside."""
+    the forces through ``Crane2DPlant.derivative_forced`` (:func:`by_force`). Crane by crane
+    (``one``) only the crane's drive is computed; in a loop over cranes every drive's is
+    computed and the crane's picked, so the loop has no branch (``drive`` is the same for
+    every crane of a batch). Both give the same values."""
     sa, ca = sincos(a)
     sb, cb = sincos(b)
-    # The force drive: the payload's acceleration at zero pivot acceleration
-    # (payload_acceleration with l' = l'' = 0: l times u's second derivative), then the 2x2
-    # system. Computed for every drive and picked, so the loop over cranes has no branch.
-    add0, bdd0 = swing(0.0, 0.0, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)
-    px = l * (
-        -ca * cb * add0 + sa * sb * bdd0 + sa * cb * (ad * ad) + 2.0 * ca * sb * ad * bd + sa * cb * (bd * bd)
-    )
-    py = l * (-cb * bdd0 + sb * (bd * bd))
-    wx = sa * cb
-    wy = sb
-    rx = cmd_x - friction * xd - m * px + fx
-    ry = cmd_y - friction * yd - m * py + fy
-    a11 = mx + m * wx * wx
-    a22 = my + m * wy * wy
-    a12 = m * wx * wy
-    det = a11 * a22 - a12 * a12
-    force_x = (rx * a22 - a12 * ry) / det
-    force_y = (a11 * ry - a12 * rx) / det
-    # ServoDrive.acceleration
-    servo_x = (cmd_x - xd) / tau
-    servo_y = (cmd_y - yd) / tau
-    ax = cmd_x if drive == ACCELERATION else (servo_x if drive == VELOCITY else force_x)
-    ay = cmd_y if drive == ACCELERATION else (servo_y if drive == VELOCITY else force_y)
+    if one:
+        if drive == FORCE:
+            ax, ay = by_force(
+                xd, yd, sa, ca, sb, cb, ad, bd, cmd_x, cmd_y, fx, fy, fz, g, l, damping, m, mx, my, friction
+            )
+        elif drive == VELOCITY:  # ServoDrive.acceleration
+            ax, ay = (cmd_x - xd) / tau, (cmd_y - yd) / tau
+        else:
+            ax, ay = cmd_x, cmd_y
+    else:
+        force_x, force_y = by_force(
+            xd, yd, sa, ca, sb, cb, ad, bd, cmd_x, cmd_y, fx, fy, fz, g, l, damping, m, mx, my, friction
+        )
+        servo_x, servo_y = (cmd_x - xd) / tau, (cmd_y - yd) / tau
+        ax = cmd_x if drive == ACCELERATION else (servo_x if drive == VELOCITY else force_x)
+        ay = cmd_y if drive == ACCELERATION else (servo_y if drive == VELOCITY else force_y)
     add, bdd = swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)
     return xd, ax, yd, ay, ad, add, bd, bdd
 
@@ -260,34 +299,34 @@ N_PARAMS = 8
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _stage(s, c, f, drive, p):
-    """:func:`derivative` of state ``s`` (8 values), commands ``c`` and force ``f`` on the
-    parameters ``p`` (g, l, damping, m, mass_x, mass_y, friction, tau)."""
-    return derivative(
-        s[1], s[3], s[4], s[5], s[6], s[7], c[0], c[1], f[0], f[1], f[2], drive,
-        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
-    )  # fmt: skip
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _rk4_one(s, c, f, drive, p, sub, h):
-    """One crane's RK4 over the period, ``s`` (8,) in place."""
+def _rk4_one(x, xd, yy, yd, a, ad, b, bd, cx, cy, fx, fy, fz, drive, pp, sub, h):
+    """One crane's RK4 over the period, in registers; its new state."""
     half = 0.5 * h
     w = h / 6.0
-    t = np.empty(8)
+    g, l, dmp, m, mx, my, fr, tau = pp[G], pp[L], pp[BETA], pp[MASS], pp[MX], pp[MY], pp[FRICTION], pp[TAU]
     for _ in range(sub):
-        k1 = _stage(s, c, f, drive, p)
-        for j in range(8):
-            t[j] = s[j] + half * k1[j]
-        k2 = _stage(t, c, f, drive, p)
-        for j in range(8):
-            t[j] = s[j] + half * k2[j]
-        k3 = _stage(t, c, f, drive, p)
-        for j in range(8):
-            t[j] = s[j] + h * k3[j]
-        k4 = _stage(t, c, f, drive, p)
-        for j in range(8):
-            s[j] = s[j] + w * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        k1 = derivative(xd, yd, a, ad, b, bd, cx, cy, fx, fy, fz, drive, g, l, dmp, m, mx, my, fr, tau, True)
+        k2 = derivative(
+            xd + half * k1[1], yd + half * k1[3], a + half * k1[4], ad + half * k1[5], b + half * k1[6],
+            bd + half * k1[7], cx, cy, fx, fy, fz, drive, g, l, dmp, m, mx, my, fr, tau, True,
+        )  # fmt: skip
+        k3 = derivative(
+            xd + half * k2[1], yd + half * k2[3], a + half * k2[4], ad + half * k2[5], b + half * k2[6],
+            bd + half * k2[7], cx, cy, fx, fy, fz, drive, g, l, dmp, m, mx, my, fr, tau, True,
+        )  # fmt: skip
+        k4 = derivative(
+            xd + h * k3[1], yd + h * k3[3], a + h * k3[4], ad + h * k3[5], b + h * k3[6],
+            bd + h * k3[7], cx, cy, fx, fy, fz, drive, g, l, dmp, m, mx, my, fr, tau, True,
+        )  # fmt: skip
+        x = x + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        xd = xd + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        yy = yy + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+        yd = yd + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+        a = a + w * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
+        ad = ad + w * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])
+        b = b + w * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6])
+        bd = bd + w * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7])
+    return x, xd, yy, yd, a, ad, b, bd
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -296,7 +335,7 @@ def _derive(k, j, i, xd, yd, a, ad, b, bd, c, f, drive, p) -> None:
     beta''): four stores, so the loop over cranes around it vectorizes."""
     d = derivative(
         xd, yd, a, ad, b, bd, c[0, i], c[1, i], f[0, i], f[1, i], f[2, i], drive,
-        p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], p[7, i],
+        p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], p[7, i], False,
     )  # fmt: skip
     k[j, 0, i], k[j, 1, i], k[j, 2, i], k[j, 3, i] = d[1], d[3], d[5], d[7]
 
@@ -384,14 +423,16 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
     h = dt / sub
     drive = params[0, DRIVE]
     if n < STAGE_LOOPS:
-        s, p, c, f = np.empty(8), np.empty(N_PARAMS), np.empty(2), np.empty(3)
         for i in range(n):
             pp = row_params(params, i)
-            _inputs(i, u, y, force, counts, episode, dt, pp, p, c, f)
-            for q in range(8):
-                s[q] = y[i, q]
-            _rk4_one(s, c, f, drive, p, sub, h)
-            if not _finish(i, s, pp, y, target, counts, episode, task, out, obs, bad):
+            hold = holding(i, counts, episode, dt)
+            cx = command(clip_action(u[i, 0]), y[i, 1], hold, pp)
+            cy = command(clip_action(u[i, 1]), y[i, 3], hold, pp)
+            new = _rk4_one(
+                y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5], y[i, 6], y[i, 7],
+                cx, cy, force[i, 0], force[i, 1], force[i, 2], drive, pp, sub, h,
+            )  # fmt: skip
+            if not _finish(i, new, pp, y, target, counts, episode, task, out, obs, bad):
                 return i
         return OK
     # A batch: the state after the period, and each crane's inputs to it, as arrays.

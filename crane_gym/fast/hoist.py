@@ -32,6 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast import pendulum
 from crane_gym.fast.rk4 import combine, later_input, second_input
 from crane_gym.fast.transfer import (
     BAD_ACTION,
@@ -209,23 +210,33 @@ def derivative(
     friction: float,
     tau: float,
     hoist_tau: float,
+    one: bool,
 ) -> tuple[float, float, float, float, float, float]:
     """``d/dt [x, x', theta, theta', l, l']`` under the held trolley and hoist commands
     ``cx``, ``ch`` (``Plant.derivative_driven`` into ``HoistPlant.derivative``, or
-    ``HoistPlant.derivative_forced`` with a force-driven trolley), without a branch: the
-    trolley's acceleration of every drive is computed and the crane's picked (``trolley``
-    and ``hoist``, the drive codes, are the same for every crane of a batch), and the
-    external force's terms are added as they are (zeros without a force)."""
+    ``HoistPlant.derivative_forced`` with a force-driven trolley); the external force's
+    terms are added as they are (zeros without a force). Crane by crane (``one``) only the
+    crane's trolley drive is computed; in a loop over cranes every drive's acceleration is
+    computed and the crane's picked, so the loop has no branch (``trolley`` and ``hoist``,
+    the drive codes, are the same for every crane of a batch). Both give the same values."""
     ah = ch if hoist == ACCELERATION else (ch - ld) / hoist_tau
     s, c = sincos(th)
     beta = pivot_damping / (m * (l * l))  # hoisting.damping_rate
-    num = cx - friction * xd + m * s * (ah - l * thd**2 - g * c) - m * l * beta * thd * c
-    num = num + s * (fx * s + fz * c)
-    by_force = num / (trolley_mass + m * s**2)  # HoistPlant.derivative_forced
-    a = cx if trolley == ACCELERATION else ((cx - xd) / tau if trolley == VELOCITY else by_force)
-    thdd = (a * c - g * s - 2.0 * ld * thd) / l - beta * thd
-    thdd += (-fx * c + fz * s) / (m * l)
-    return xd, a, thd, thdd, ld, ah
+    if one:
+        if trolley == FORCE:
+            a = pendulum.trolley_by_force(
+                cx, xd, s, c, thd, l, ah, beta, g, m, trolley_mass, friction, fx, fz
+            )
+        elif trolley == VELOCITY:
+            a = (cx - xd) / tau
+        else:
+            a = cx
+    else:
+        by_force = pendulum.trolley_by_force(
+            cx, xd, s, c, thd, l, ah, beta, g, m, trolley_mass, friction, fx, fz
+        )
+        a = cx if trolley == ACCELERATION else ((cx - xd) / tau if trolley == VELOCITY else by_force)
+    return xd, a, thd, pendulum.swing(a, s, c, thd, l, ld, beta, g, m, fx, fz), ld, ah
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -267,7 +278,7 @@ def _derive(k, j, i, xd, th, thd, l, ld, c, f, trolley, hoist, p) -> None:
     """Stage ``j``'s accelerations of crane ``i`` into ``k[j, :, i]`` (x'', theta'', l'')."""
     d = derivative(
         xd, th, thd, l, ld, c[0, i], c[1, i], f[0, i], f[1, i], trolley, hoist,
-        p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i],
+        p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], False,
     )  # fmt: skip
     k[j, 0, i], k[j, 1, i], k[j, 2, i] = d[1], d[3], d[5]
 
@@ -300,27 +311,27 @@ def _rk4_stages(s, c, f, trolley, hoist, p, sub, h):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _rk4_one(s, cx, ch, fx, fz, trolley, hoist, p, sub, h):
-    """One crane's RK4 over the period, ``s`` (6,) in place, ``p`` its N_PARAMS values."""
+def _rk4_one(x, xd, th, thd, l, ld, cx, ch, fx, fz, trolley, hoist, pp, sub, h):
+    """One crane's RK4 over the period, in registers; its new state."""
     half = 0.5 * h
     w = h / 6.0
-    x, xd, th, thd, l, ld = s[0], s[1], s[2], s[3], s[4], s[5]
-    g, cd, m, M, fr, tau, htau = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    g, cd, m, M = pp[G], pp[DAMPING], pp[MASS], pp[TROLLEY_MASS]
+    fr, tau, htau = pp[FRICTION], pp[TAU], pp[HTAU]
     for _ in range(sub):
         a0, a1, a2, a3, a4, a5 = derivative(
-            xd, th, thd, l, ld, cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau
+            xd, th, thd, l, ld, cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau, True
         )
         b0, b1, b2, b3, b4, b5 = derivative(
             xd + half * a1, th + half * a2, thd + half * a3, l + half * a4, ld + half * a5,
-            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau,
+            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau, True,
         )  # fmt: skip
         c0, c1, c2, c3, c4, c5 = derivative(
             xd + half * b1, th + half * b2, thd + half * b3, l + half * b4, ld + half * b5,
-            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau,
+            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau, True,
         )  # fmt: skip
         d0, d1, d2, d3, d4, d5 = derivative(
             xd + h * c1, th + h * c2, thd + h * c3, l + h * c4, ld + h * c5,
-            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau,
+            cx, ch, fx, fz, trolley, hoist, g, cd, m, M, fr, tau, htau, True,
         )  # fmt: skip
         x = x + w * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
         xd = xd + w * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
@@ -328,7 +339,7 @@ def _rk4_one(s, cx, ch, fx, fz, trolley, hoist, p, sub, h):
         thd = thd + w * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
         l = l + w * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
         ld = ld + w * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
-    s[0], s[1], s[2], s[3], s[4], s[5] = x, xd, th, thd, l, ld
+    return x, xd, th, thd, l, ld
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -401,16 +412,15 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
     h = dt / sub
     trolley, hoist = params[0, TROLLEY_DRIVE], params[0, HOIST_DRIVE]
     if n < STAGE_LOOPS:
-        s, p, c = np.empty(6), np.empty(N_PARAMS), np.empty(2)
         for i in range(n):
             pp = row_params(params, i)
-            _inputs(i, u, y, pp, p, c)
-            for q in range(6):
-                s[q] = y[i, q]
-            _rk4_one(s, c[0], c[1], force[i, 0], force[i, 2], trolley, hoist, p, sub, h)
-            if not _finish(
-                i, s[0], s[1], s[2], s[3], s[4], s[5], pp, y, target, counts, episode, task, out, obs, bad
-            ):
+            cx = trolley_command(clip_action(u[i, 0]), y[i, 1], pp)
+            ch = hoist_command(clip_action(u[i, 1]), y[i, 4], y[i, 5], pp)
+            x, xd, th, thd, l, ld = _rk4_one(
+                y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5],
+                cx, ch, force[i, 0], force[i, 2], trolley, hoist, pp, sub, h,
+            )  # fmt: skip
+            if not _finish(i, x, xd, th, thd, l, ld, pp, y, target, counts, episode, task, out, obs, bad):
                 return i
         return OK
     # A batch: the state after the period, and each crane's inputs to it, as arrays.

@@ -26,6 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast.crane2d import swing
 from crane_gym.fast.hoist import (
     BETA_LIMIT,
     DT,
@@ -52,7 +53,6 @@ from crane_gym.fast.transfer import (
     OK,
     book,
     clip_action,
-    forced,
     row_params,
     time_fraction,
 )
@@ -76,7 +76,6 @@ def derivative(
     fx: float,
     fy: float,
     fz: float,
-    pushed: bool,
     pp: np.ndarray,
 ) -> tuple[float, float, float, float, float, float, float, float, float, float]:
     """``d/dt [x, x', y, y', alpha, alpha', beta, beta', l, l']`` under the held trolley,
@@ -90,13 +89,10 @@ def derivative(
     g = pp[G]
     sa, ca = math.sin(a), math.cos(a)
     sb, cb = math.sin(b), math.cos(b)
+    # The 2D crane's swing with the damping rate of a rope of changing length (the force's
+    # terms are zeros without a force).
     rate = 2.0 * ld / l + damping(l, pp)
-    add = (ax * ca - g * sa + 2.0 * l * sb * ad * bd) / (l * cb) - rate * ad
-    bdd = (ay * cb - ax * sa * sb - g * ca * sb - l * sb * cb * (ad * ad)) / l - rate * bd
-    if pushed:
-        ml = pp[MASS] * l
-        add += (-fx * ca + fz * sa) / (ml * cb)
-        bdd += (fx * sa * sb - fy * cb + fz * ca * sb) / ml
+    add, bdd = swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, rate, pp[MASS])
     return xd, ax, yd, ay, ad, add, bd, bdd, ld, ah
 
 
@@ -143,13 +139,12 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
         a, ad, b, bd = y[i, 4], y[i, 5], y[i, 6], y[i, 7]
         l, ld = y[i, 8], y[i, 9]
         fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]
-        pushed = forced(force, i)
         cx = trolley_command(clip_action(u[i, 0]), xd, pp)
         cy = trolley_command(clip_action(u[i, 1]), yd, pp)
         ch = hoist_command(clip_action(u[i, 2]), l, ld, pp)
         for _ in range(sub):
             k0, k1, k2, k3, k4, k5, k6, k7, k8, k9 = derivative(
-                xd, yd, a, ad, b, bd, l, ld, cx, cy, ch, fx, fy, fz, pushed, pp
+                xd, yd, a, ad, b, bd, l, ld, cx, cy, ch, fx, fy, fz, pp
             )
             m0, m1, m2, m3, m4, m5, m6, m7, m8, m9 = derivative(
                 xd + half * k1,
@@ -166,7 +161,6 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 fx,
                 fy,
                 fz,
-                pushed,
                 pp,
             )
             n0, n1, n2, n3, n4, n5, n6, n7, n8, n9 = derivative(
@@ -184,7 +178,6 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 fx,
                 fy,
                 fz,
-                pushed,
                 pp,
             )
             p0, p1, p2, p3, p4, p5, p6, p7, p8, p9 = derivative(
@@ -202,7 +195,6 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 fx,
                 fy,
                 fz,
-                pushed,
                 pp,
             )
             x = x + w * (k0 + 2.0 * m0 + 2.0 * n0 + p0)

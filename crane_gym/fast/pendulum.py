@@ -1,0 +1,71 @@
+r"""The planar pendulum on a trolley, once for the compiled steps of the 1D crane
+(:mod:`crane_gym.fast.crane1d`, a rope of constant length) and the one-axis hoisting crane
+(:mod:`crane_gym.fast.hoist`), so that no equation of it is written twice.
+
+With the rope length :math:`l`, its rate :math:`\dot l` and acceleration :math:`\ddot l`, the
+pivot damping rate :math:`\beta = c / (m l^2)`, the payload mass :math:`m`, the trolley mass
+:math:`M`, the friction :math:`f` and the external force :math:`(F_x, F_z)` on the payload
+(:func:`crane_gym.models.crane1d.swing_acceleration`,
+:func:`~crane_gym.models.crane1d.external_swing_acceleration`,
+``Crane1DPlant.derivative_forced``, ``HoistPlant.derivative_forced``):
+
+.. math::
+
+    \ddot\theta = \frac{\ddot x \cos\theta - g \sin\theta - 2 \dot l \dot\theta}{l}
+    - \beta \dot\theta + \frac{-F_x \cos\theta + F_z \sin\theta}{m l},
+
+    \ddot x = \frac{u - f \dot x + m \sin\theta\,(\ddot l - l \dot\theta^2 - g \cos\theta)
+    - m l \beta \dot\theta \cos\theta + \sin\theta\,(F_x \sin\theta + F_z \cos\theta)}
+    {M + m \sin^2\theta}
+
+(the second under a drive force :math:`u`). At a constant rope length
+(:math:`\dot l = \ddot l = 0`) the terms in them are exact zeros, so the 1D crane's values are
+what its own equations give.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def swing(
+    accel: float,
+    s: float,
+    c: float,
+    thd: float,
+    l: float,
+    ld: float,
+    beta: float,
+    g: float,
+    m: float,
+    fx: float,
+    fz: float,
+) -> float:
+    """The swing's angular acceleration under the pivot's acceleration ``accel`` and the
+    external force (zeros without one), ``s, c`` the swing angle's sine and cosine."""
+    thdd = (accel * c - g * s - 2.0 * ld * thd) / l - beta * thd
+    return thdd + (-fx * c + fz * s) / (m * l)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def trolley_by_force(
+    u: float,
+    xd: float,
+    s: float,
+    c: float,
+    thd: float,
+    l: float,
+    ldd: float,
+    beta: float,
+    g: float,
+    m: float,
+    trolley_mass: float,
+    friction: float,
+    fx: float,
+    fz: float,
+) -> float:
+    """The trolley's acceleration under the drive force ``u`` [N] (``derivative_forced``)."""
+    num = u - friction * xd + m * s * (ldd - l * thd**2 - g * c) - m * l * beta * thd * c
+    num = num + s * (fx * s + fz * c)
+    return num / (trolley_mass + m * s**2)
