@@ -181,13 +181,17 @@ def compare(
     name: str, env_id: str, kwargs: dict[str, Any], arrays: dict[str, np.ndarray]
 ) -> dict[str, float]:
     """Replay a case on the recorded actions; the largest absolute difference of each kind
-    of signal (``inf`` where the lengths or the fields differ)."""
+    of signal (``inf`` where the lengths or the fields differ). The payload's velocity among
+    the ``state_dict()`` entries is its own kind, ``payload_velocity``: it comes from
+    :mod:`crane_gym.fast.kinematics` (the polynomial sine and cosine) on every crane."""
     actions = {seed: arrays[f"{name}/{seed}/actions"] for seed in SEEDS}
     fresh = _flatten(name, run_case(env_id, kwargs, actions))
     mine = {k: v for k, v in arrays.items() if k.startswith(f"{name}/")}
     worst: dict[str, float] = {}
     for key in sorted(set(mine) | set(fresh)):
-        kind = key.split("/")[2]
+        kind, field = key.split("/")[2], key.split("/")[-1]
+        if kind == "state" and field.startswith("payload_") and field.endswith("_dot"):
+            kind = "payload_velocity"
         a, b = mine.get(key), fresh.get(key)
         if a is None or b is None or a.shape != b.shape:
             diff = np.inf

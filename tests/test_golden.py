@@ -3,7 +3,9 @@
 observations, rewards, flags and every numeric info field. A case whose compiled step has
 since taken the branch-free sine and cosine (its kernel module's ``SINCOS``, within 1 ulp
 of the C library's the recording used) replays with its states, rewards and info within
-1e-10 and its observations, actions and every ending exactly."""
+1e-10 and its observations, actions and every ending exactly. The payload's velocity among the
+``state_dict()`` entries comes from the same polynomial on every crane
+(:mod:`crane_gym.fast.kinematics`) and replays within 1e-10."""
 
 from __future__ import annotations
 
@@ -34,6 +36,9 @@ def test_replay_is_bit_identical(name, env_id, kwargs):
     env = gym.make(env_id, **kwargs)
     fast = env.unwrapped.core.fast
     env.close()
+    # The payload's velocity in state_dict() takes the branch-free sine and cosine everywhere.
+    assert worst.get("payload_velocity", 0.0) <= 1e-10, worst
+    worst.pop("payload_velocity", None)
     if fast is not None and getattr(fast.module, "SINCOS", "libm") == "polynomial":
         assert all(worst[k] <= 1e-10 for k in ("state", "reward", "info")), worst
         assert all(worst[k] == 0.0 for k in worst if k not in ("state", "reward", "info")), worst

@@ -10,8 +10,8 @@ observation (noise, rope-length error, jump, dead band with hysteresis, quantiza
 observation's bounds, delay) and publishes what the policy sees.
 
 Every operation is the numpy layer's, in its order, on the same draws, so the random
-stream is the one the layer always drew. The payload's velocity takes its sine and cosine
-from :func:`crane_gym.fast.trig.sincos` (within 1 ulp of numpy's).
+stream is the one the layer always drew. The payload's velocity is
+:mod:`crane_gym.fast.kinematics`', the models' own.
 
 Layouts: ``settings`` holds the entries of :data:`SETTINGS`; ``pushes`` (n, BLOCK, 3) holds,
 per period, the normal's probability of the push draw and the push's direction (planar:
@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from crane_gym.fast.trig import sincos
+from crane_gym.fast.kinematics import pendulum_velocity, spherical_velocity
 
 #: The scalar settings :func:`before` reads, in order.
 SETTINGS = (
@@ -80,42 +80,6 @@ VELOCITY_KINDS = ("given", "pendulum", "hoist", "spherical", "hoist2d")
 DONE = 0
 BAD_ACTION = 1
 NEED_BLOCK = 2
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def pendulum_velocity(
-    x_dot: float, theta: float, theta_dot: float, length: float, length_dot: float
-) -> tuple[float, float]:
-    """The payload's ``(x', z')`` [m/s] of a pendulum on a trolley
-    (:func:`crane_gym.models.crane1d.payload_velocity`)."""
-    s, c = sincos(theta)
-    return x_dot - length_dot * s - length * c * theta_dot, -length_dot * c + length * s * theta_dot
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def spherical_velocity(
-    x_dot: float,
-    y_dot: float,
-    alpha: float,
-    alpha_dot: float,
-    beta: float,
-    beta_dot: float,
-    length: float,
-    length_dot: float,
-) -> tuple[float, float, float]:
-    """The payload's velocity [m/s] of the two-angle pendulum on trolley and girder
-    (:func:`crane_gym.models.crane2d.payload_kinematics`)."""
-    sa, ca = sincos(alpha)
-    sb, cb = sincos(beta)
-    ux, uy, uz = -sa * cb, -sb, -ca * cb
-    dx = -ca * cb * alpha_dot + sa * sb * beta_dot
-    dy = -cb * beta_dot
-    dz = sa * cb * alpha_dot + ca * sb * beta_dot
-    return (
-        x_dot + length_dot * ux + length * dx,
-        y_dot + length_dot * uy + length * dy,
-        0.0 + length_dot * uz + length * dz,
-    )
 
 
 @njit(cache=True, error_model="numpy")

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crane_gym.fast import kinematics
 from crane_gym.models import mjcf
 from crane_gym.models.drives import Drive, trolley_drive
 from crane_gym.models.parameters import CraneParams
@@ -201,13 +202,11 @@ def payload_position(state: ArrayLike, rope_length: ArrayLike) -> tuple[NDArray,
 def payload_velocity(
     state: ArrayLike, rope_length: ArrayLike, rope_length_dot: ArrayLike = 0.0
 ) -> tuple[NDArray, NDArray]:
-    """Payload ``(x_dot, z_dot)`` [m/s]."""
+    """Payload ``(x_dot, z_dot)`` [m/s] (:func:`crane_gym.fast.kinematics.pendulum_velocity`,
+    the compiled conditions' own, as ufuncs)."""
     state = np.asarray(state, dtype=float)
-    theta, theta_dot = state[..., THETA], state[..., THETA_DOT]
-    s, c = np.sin(theta), np.cos(theta)
-    x_dot = state[..., X_DOT] - rope_length_dot * s - rope_length * c * theta_dot
-    z_dot = -rope_length_dot * c + rope_length * s * theta_dot
-    return x_dot, z_dot
+    args = (state[..., X_DOT], state[..., THETA], state[..., THETA_DOT], rope_length, rope_length_dot)
+    return kinematics.pendulum_vx(*args), kinematics.pendulum_vz(*args)
 
 
 def total_energy(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crane_gym.fast import kinematics
 from crane_gym.models import mjcf
 from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive, trolley_drive
@@ -127,15 +128,13 @@ def payload_kinematics(state: ArrayLike, rope_length: ArrayLike, rope_length_dot
     """Payload position and velocity, each shape (..., 3) [m, m/s], ``z`` up from the pivot."""
     s = np.asarray(state, dtype=float)
     a, ad, b, bd = s[..., ALPHA], s[..., ALPHA_DOT], s[..., BETA], s[..., BETA_DOT]
-    sa, ca = np.sin(a), np.cos(a)
-    sb, cb = np.sin(b), np.cos(b)
-    u = rope_direction(a, b)
-    du = np.stack((-ca * cb * ad + sa * sb * bd, -cb * bd, sa * cb * ad + ca * sb * bd), axis=-1)
     pivot = np.stack((s[..., X], s[..., Y], np.zeros_like(a)), axis=-1)
-    pivot_v = np.stack((s[..., X_DOT], s[..., Y_DOT], np.zeros_like(a)), axis=-1)
-    l = np.asarray(rope_length)[..., None]
-    ld = np.asarray(rope_length_dot)[..., None]
-    return pivot + l * u, pivot_v + ld * u + l * du
+    # The velocity: crane_gym.fast.kinematics.spherical_velocity (the compiled conditions'
+    # own), as ufuncs.
+    args = (s[..., X_DOT], s[..., Y_DOT], a, ad, b, bd, rope_length, rope_length_dot)
+    parts = (kinematics.spherical_vx, kinematics.spherical_vy, kinematics.spherical_vz)
+    velocity = np.stack([part(*args) for part in parts], axis=-1)
+    return pivot + np.asarray(rope_length)[..., None] * rope_direction(a, b), velocity
 
 
 def payload_acceleration(
