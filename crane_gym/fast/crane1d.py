@@ -210,17 +210,20 @@ def _rk4_stages(x, xd, th, thd, cmd, fx, fz, drive, p, sub, h):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _finish(i, x, xd, th, thd, g, l, y, target, counts, episode, task, out, obs, bad) -> bool:
-    """Crane ``i``'s divergence and model-range check, then (where it passes) its new
-    state, bookkeeping (:func:`crane_gym.fast.transfer.book`) and observation; whether it
-    passed (if not, its new state is in ``bad``)."""
+def _check(x, xd, th, thd, g, l) -> tuple[float, bool]:
+    """A crane's new state's swing amplitude and whether it passes the divergence and
+    model-range check (finite, amplitude below 90 deg)."""
     omega2 = g / l
     hh = math.sin(0.5 * th) ** 2 + thd**2 / (4.0 * omega2)
     amplitude = 2.0 * math.asin(math.sqrt(min(hh, 1.0)))
     finite = (abs(x) < math.inf) & (abs(xd) < math.inf) & (abs(th) < math.inf) & (abs(thd) < math.inf)
-    if not (finite and amplitude < math.pi / 2):
-        bad[0], bad[1], bad[2], bad[3] = x, xd, th, thd
-        return False
+    return amplitude, finite & (amplitude < math.pi / 2)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _book(i, x, xd, th, thd, amplitude, l, y, target, counts, episode, task, out, obs, observe_time) -> None:
+    """Crane ``i``'s new state, bookkeeping (:func:`crane_gym.fast.transfer.book`) and
+    observation, after its check passed."""
     y[i, 0], y[i, 1], y[i, 2], y[i, 3] = x, xd, th, thd
     error = x - target[i, 0]
     book(i, math.sqrt(error * error), math.sqrt(xd * xd), abs(th), amplitude, l, counts, episode, task, out)
@@ -229,9 +232,8 @@ def _finish(i, x, xd, th, thd, g, l, y, target, counts, episode, task, out, obs,
     obs[i, 2] = th
     obs[i, 3] = thd
     obs[i, 4] = l
-    if task[OBSERVE_TIME] != 0.0:
+    if observe_time:
         obs[i, 5] = time_fraction(i, counts, task)
-    return True
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -249,6 +251,7 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
     sub = int(params[0, SUBSTEPS])
     h = dt / sub
     drive = params[0, DRIVE]
+    observe_time = task[OBSERVE_TIME] != 0.0
     if n < STAGE_LOOPS:
         for i in range(n):
             pp = row_params(params, i)
@@ -257,8 +260,13 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 y[i, 0], y[i, 1], y[i, 2], y[i, 3], cmd, force[i, 0], force[i, 2], drive,
                 pp[G], pp[L], pp[BETA], pp[MASS], pp[TROLLEY_MASS], pp[FRICTION], pp[TAU], sub, h,
             )  # fmt: skip
-            if not _finish(i, x, xd, th, thd, pp[G], pp[L], y, target, counts, episode, task, out, obs, bad):
+            amplitude, ok = _check(x, xd, th, thd, pp[G], pp[L])
+            if not ok:
+                bad[0], bad[1], bad[2], bad[3] = x, xd, th, thd
                 return i
+            _book(
+                i, x, xd, th, thd, amplitude, pp[L], y, target, counts, episode, task, out, obs, observe_time
+            )
         return OK
     # A batch: the state after the period, and each crane's inputs to it, as arrays.
     x, xd, th, thd = y[:, 0].copy(), y[:, 1].copy(), y[:, 2].copy(), y[:, 3].copy()
@@ -271,11 +279,34 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
         fx[i], fz[i] = force[i, 0], force[i, 2]
         cmd[i] = command(clip_action(u[i, 0]), xd[i], holding(i, counts, episode, dt), pp)
     _rk4_stages(x, xd, th, thd, cmd, fx, fz, drive, p, sub, h)
+    # Two passes: every crane's check (no early exit in the loop), then the bookkeeping of the
+    # cranes before the first that failed (a loop with an exit in it costs twice as much).
+    amplitude = np.empty(n)
+    first = n
     for i in range(n):
-        if not _finish(
-            i, x[i], xd[i], th[i], thd[i], p[0, i], p[1, i], y, target, counts, episode, task, out, obs, bad
-        ):
-            return i
+        amplitude[i], ok = _check(x[i], xd[i], th[i], thd[i], p[0, i], p[1, i])
+        first = min(first, n if ok else i)
+    for i in range(first):
+        _book(
+            i,
+            x[i],
+            xd[i],
+            th[i],
+            thd[i],
+            amplitude[i],
+            p[1, i],
+            y,
+            target,
+            counts,
+            episode,
+            task,
+            out,
+            obs,
+            observe_time,
+        )
+    if first < n:
+        bad[0], bad[1], bad[2], bad[3] = x[first], xd[first], th[first], thd[first]
+        return first
     return OK
 
 

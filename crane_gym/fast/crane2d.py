@@ -372,28 +372,27 @@ def _rk4_stages(s, c, f, drive, p, sub, h):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _finish(i, s, pp, y, target, counts, episode, task, out, obs, bad) -> bool:
-    """Crane ``i``'s divergence and model-range check (not finite, or
-    ``Crane2DPlant.out_of_model``: an amplitude of 90 deg or more, or
-    ``|beta| >= BETA_LIMIT``), then (where it passes) its new state ``s`` (8 values),
-    bookkeeping and observation; whether it passed (if not, its new state is in ``bad``)."""
+def _check(s, pp) -> tuple[float, float, bool]:
+    """A crane's new state ``s`` (8 values): its swing amplitude, ``cos(alpha) cos(beta)``
+    and whether it passes the divergence and model-range check (finite, and
+    ``Crane2DPlant.out_of_model``: an amplitude below 90 deg, ``|beta| < BETA_LIMIT``)."""
     finite = True
     for q in range(8):
         finite &= abs(s[q]) < math.inf
-    a, ad, b, bd = s[4], s[5], s[6], s[7]
-    ca, cb = sincos(a)[1], sincos(b)[1]
-    amplitude = amplitude_of(ca, ad, cb, bd, pp) if finite else 0.0
-    if not (finite and amplitude < math.pi / 2 and abs(b) < pp[BETA_MAX]):
-        for q in range(8):
-            bad[q] = s[q]
-        return False
+    ca, cb = sincos(s[4])[1], sincos(s[6])[1]
+    amplitude = amplitude_of(ca, s[5], cb, s[7], pp) if finite else 0.0
+    return amplitude, ca * cb, finite and amplitude < math.pi / 2 and abs(s[6]) < pp[BETA_MAX]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _book(i, s, amplitude, cos_ab, l, y, target, counts, episode, task, out, obs) -> None:
+    """Crane ``i``'s new state, bookkeeping and observation, after its check passed."""
     for q in range(8):
         y[i, q] = s[q]
     finish_row(
-        i, s[0], s[1], s[2], s[3], a, ad, b, bd, ca * cb, amplitude, pp[L],
+        i, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], cos_ab, amplitude, l,
         target, counts, episode, task, out, obs,
     )  # fmt: skip
-    return True
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -432,8 +431,12 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5], y[i, 6], y[i, 7],
                 cx, cy, force[i, 0], force[i, 1], force[i, 2], drive, pp, sub, h,
             )  # fmt: skip
-            if not _finish(i, new, pp, y, target, counts, episode, task, out, obs, bad):
+            amplitude, cos_ab, ok = _check(new, pp)
+            if not ok:
+                for q in range(8):
+                    bad[q] = new[q]
                 return i
+            _book(i, new, amplitude, cos_ab, pp[L], y, target, counts, episode, task, out, obs)
         return OK
     # A batch: the state after the period, and each crane's inputs to it, as arrays.
     s, p, c, f = np.empty((8, n)), np.empty((N_PARAMS, n)), np.empty((2, n)), np.empty((3, n))
@@ -443,9 +446,19 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
         for q in range(8):
             s[q, i] = y[i, q]
     _rk4_stages(s, c, f, drive, p, sub, h)
+    # Two passes: every crane's check (no early exit in the loop), then the bookkeeping of the
+    # cranes before the first that failed (a loop with an exit in it costs more).
+    amplitude, cos_ab = np.empty(n), np.empty(n)
+    first = n
     for i in range(n):
-        if not _finish(i, s[:, i], row_params(params, i), y, target, counts, episode, task, out, obs, bad):
-            return i
+        amplitude[i], cos_ab[i], ok = _check(s[:, i], row_params(params, i))
+        first = min(first, n if ok else i)
+    for i in range(first):
+        _book(i, s[:, i], amplitude[i], cos_ab[i], p[1, i], y, target, counts, episode, task, out, obs)
+    if first < n:
+        for q in range(8):
+            bad[q] = s[q, first]
+        return first
     return OK
 
 

@@ -352,10 +352,9 @@ def _inputs(i, u, y, pp, p, c) -> None:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _finish(i, x, xd, th, thd, l, ld, pp, y, target, counts, episode, task, out, obs, bad) -> bool:
-    """Crane ``i``'s divergence and model-range check (``HoistPlant.out_of_model``), then
-    (where it passes) its new state, bookkeeping and observation; whether it passed (if not,
-    its new state is in ``bad``)."""
+def _check(x, xd, th, thd, l, ld, pp) -> tuple[float, bool]:
+    """A crane's new state's swing amplitude and whether it passes the divergence and
+    model-range check (finite, and ``HoistPlant.out_of_model``)."""
     finite = (
         (abs(x) < math.inf)
         & (abs(xd) < math.inf)
@@ -365,9 +364,12 @@ def _finish(i, x, xd, th, thd, l, ld, pp, y, target, counts, episode, task, out,
         & (abs(ld) < math.inf)
     )
     amplitude = amplitude_of(th, thd, l, pp[G]) if finite else 0.0
-    if not finite or amplitude >= math.pi / 2 or l < pp[LENGTH_LO] or l > pp[LENGTH_HI]:
-        bad[0], bad[1], bad[2], bad[3], bad[4], bad[5] = x, xd, th, thd, l, ld
-        return False
+    return amplitude, finite and amplitude < math.pi / 2 and l >= pp[LENGTH_LO] and l <= pp[LENGTH_HI]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _book(i, x, xd, th, thd, l, ld, amplitude, y, target, counts, episode, task, out, obs) -> None:
+    """Crane ``i``'s new state, bookkeeping and observation, after its check passed."""
     y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5] = x, xd, th, thd, l, ld
     ex = x - target[i, 0]
     el = l - target[i, 1]
@@ -392,7 +394,6 @@ def _finish(i, x, xd, th, thd, l, ld, pp, y, target, counts, episode, task, out,
     obs[i, 6] = el
     if task[OBSERVE_TIME] != 0.0:
         obs[i, 7] = time_fraction(i, counts, task)
-    return True
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -420,8 +421,11 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5],
                 cx, ch, force[i, 0], force[i, 2], trolley, hoist, pp, sub, h,
             )  # fmt: skip
-            if not _finish(i, x, xd, th, thd, l, ld, pp, y, target, counts, episode, task, out, obs, bad):
+            amplitude, ok = _check(x, xd, th, thd, l, ld, pp)
+            if not ok:
+                bad[0], bad[1], bad[2], bad[3], bad[4], bad[5] = x, xd, th, thd, l, ld
                 return i
+            _book(i, x, xd, th, thd, l, ld, amplitude, y, target, counts, episode, task, out, obs)
         return OK
     # A batch: the state after the period, and each crane's inputs to it, as arrays.
     s, p, c, f = np.empty((6, n)), np.empty((N_PARAMS, n)), np.empty((2, n)), np.empty((2, n))
@@ -431,9 +435,15 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
         for q in range(6):
             s[q, i] = y[i, q]
     _rk4_stages(s, c, f, trolley, hoist, p, sub, h)
+    # Two passes: every crane's check (no early exit in the loop), then the bookkeeping of the
+    # cranes before the first that failed (a loop with an exit in it costs more).
+    amplitude = np.empty(n)
+    first = n
     for i in range(n):
-        pp = row_params(params, i)
-        if not _finish(
+        amplitude[i], ok = _check(s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i], row_params(params, i))
+        first = min(first, n if ok else i)
+    for i in range(first):
+        _book(
             i,
             s[0, i],
             s[1, i],
@@ -441,7 +451,7 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
             s[3, i],
             s[4, i],
             s[5, i],
-            pp,
+            amplitude[i],
             y,
             target,
             counts,
@@ -449,9 +459,11 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
             task,
             out,
             obs,
-            bad,
-        ):
-            return i
+        )
+    if first < n:
+        for q in range(6):
+            bad[q] = s[q, first]
+        return first
     return OK
 
 
