@@ -1,11 +1,16 @@
 """Behaviour kept: every crane x drive x backend x condition replays its golden trajectories
-(``benchmarks/golden.py``, recorded on fixed seeds and stored actions) bit for bit: states,
-observations, rewards, flags and every numeric info field. A case whose compiled step has
+(``benchmarks/golden.py``, recorded on fixed seeds and stored actions): observations, actions
+and every ending bit for bit. A case whose compiled step has
 since taken the branch-free sine and cosine (its kernel module's ``SINCOS``, within 1 ulp
 of the C library's the recording used) replays with its states, rewards and info within
 1e-10 and its observations, actions and every ending exactly. The payload's velocity among the
 ``state_dict()`` entries comes from the same polynomial on every crane
-(:mod:`crane_gym.fast.kinematics`) and replays within 1e-10."""
+(:mod:`crane_gym.fast.kinematics`) and replays within 1e-10. The swing amplitude and angle are
+the C library's ``asin`` and ``acos`` on every path now (the kernels' functions, which the
+models call as ufuncs: :mod:`crane_gym.fast.pendulum`, :mod:`crane_gym.fast.spherical`), within
+an ulp of numpy's that the MuJoCo and numpy-reference recordings used: there the rewards, the
+info and the ``state_dict()`` entries derived from them replay within 1e-12, everything else
+bit for bit."""
 
 from __future__ import annotations
 
@@ -43,4 +48,5 @@ def test_replay_is_bit_identical(name, env_id, kwargs):
         assert all(worst[k] <= 1e-10 for k in ("state", "reward", "info")), worst
         assert all(worst[k] == 0.0 for k in worst if k not in ("state", "reward", "info")), worst
     else:
-        assert all(v == 0.0 for v in worst.values()), worst
+        assert all(worst[k] <= 1e-12 for k in ("state", "reward", "info")), worst
+        assert all(worst[k] == 0.0 for k in worst if k not in ("state", "reward", "info")), worst

@@ -21,22 +21,13 @@ import numpy as np
 from crane_gym.fast import transfer
 from crane_gym.fast.transfer import BAD_ACTION, OK, OUT_FIELDS, TASK_FIELDS
 
-#: The kernel module of each plant class (:mod:`crane_gym.models`), by module name.
-KERNEL_MODULES = {
-    "Crane1DPlant": "crane1d",
-    "Crane2DPlant": "crane2d",
-    "GantryPlant": "gantry",
-    "HoistPlant": "hoist",
-    "Hoist2DPlant": "hoist2d",
-    "PathPlant": "path",
-}
-
 
 def kernel_module(core: Any) -> ModuleType | None:
     """The module of compiled kernels for a core's plant and drives, or ``None`` where
-    there is none (the core then steps the numpy reference). The table is keyed by the
-    plant's own class (a subclass does not inherit its parent's kernels)."""
-    name = KERNEL_MODULES.get(type(core.plant).__name__)
+    there is none (the core then steps the numpy reference): the plant's class declares it
+    (:attr:`~crane_gym.models.plant.Plant.kernel`, read from the class itself, so a subclass
+    does not inherit its parent's kernels)."""
+    name = type(core.plant).__dict__.get("kernel")
     if name is None:
         return None
     try:

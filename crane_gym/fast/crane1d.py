@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from crane_gym.fast import pendulum
+from crane_gym.fast.drive import ACCELERATION, CODES, VELOCITY, drive_acceleration, trolley_command
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
@@ -34,8 +35,7 @@ from crane_gym.fast.trig import sincos
 SINCOS = "polynomial"
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``drive``.
-ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
-DRIVE_CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY, "force": FORCE}
+DRIVE_CODES = {name: CODES[name] for name in ("acceleration", "velocity", "force")}
 
 #: The parameters the kernel reads, in order.
 PARAM_FIELDS = (
@@ -89,7 +89,7 @@ def derivative(
     cmd: float,
     fx: float,
     fz: float,
-    drive: float,
+    code: float,
     g: float,
     l: float,
     b: float,
@@ -100,29 +100,20 @@ def derivative(
 ) -> tuple[float, float, float, float]:
     """``d/dt [x, x', theta, theta']`` under the held command (``Crane1DPlant.derivative``
     or ``derivative_forced`` with the drive's acceleration), without a branch: every
-    drive's acceleration is computed and the crane's picked (``drive`` is the same for
+    drive's acceleration is computed and the crane's picked (``code``, the drive's, is the same for
     every crane of a batch), and the external force's terms are added as they are (zeros
     without a force), so a loop over cranes of it vectorizes."""
     s, c = sincos(th)
-    velocity = (cmd - xd) / tau
+    velocity = drive_acceleration(VELOCITY, cmd, xd, tau)
     by_force = pendulum.trolley_by_force(cmd, xd, s, c, thd, l, 0.0, b, g, m, M, friction, fx, fz)
-    a = cmd if drive == ACCELERATION else (velocity if drive == VELOCITY else by_force)
+    a = cmd if code == ACCELERATION else (velocity if code == VELOCITY else by_force)
     return xd, a, thd, pendulum.swing(a, s, c, thd, l, 0.0, b, g, m, fx, fz)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def command(u: float, xd: float, hold: bool, pp: np.ndarray) -> float:
     """The drive's held command (``Drive.command``, or ``Drive.brake`` while holding)."""
-    drive, dt = pp[DRIVE], pp[DT]
-    if drive == ACCELERATION:
-        if hold:
-            return min(max(-xd / dt, -pp[AMAX]), pp[AMAX])
-        lo = (-pp[VMAX] - xd) / dt
-        hi = (pp[VMAX] - xd) / dt
-        return min(max(u * pp[AMAX], min(lo, 0.0)), max(hi, 0.0))
-    if drive == VELOCITY:
-        return 0.0 if hold else u * pp[VMAX]
-    return u * pp[FMAX]
+    return trolley_command(pp[DRIVE], u, xd, hold, pp[DT], pp[AMAX], pp[VMAX], pp[FMAX])
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -213,9 +204,7 @@ def _rk4_stages(x, xd, th, thd, cmd, fx, fz, drive, p, sub, h):
 def _check(x, xd, th, thd, g, l) -> tuple[float, bool]:
     """A crane's new state's swing amplitude and whether it passes the divergence and
     model-range check (finite, amplitude below 90 deg)."""
-    omega2 = g / l
-    hh = math.sin(0.5 * th) ** 2 + thd**2 / (4.0 * omega2)
-    amplitude = 2.0 * math.asin(math.sqrt(min(hh, 1.0)))
+    amplitude = pendulum.amplitude(th, thd, l, g)
     finite = (abs(x) < math.inf) & (abs(xd) < math.inf) & (abs(th) < math.inf) & (abs(thd) < math.inf)
     return amplitude, finite & (amplitude < math.pi / 2)
 

@@ -26,7 +26,10 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast import spherical
+from crane_gym.fast.drive import ACCELERATION, CODES, FORCE, VELOCITY, drive_acceleration, trolley_command
 from crane_gym.fast.rk4 import combine, later_input, second_input
+from crane_gym.fast.spherical import by_force, swing
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
@@ -46,8 +49,7 @@ from crane_gym.models.drives import same_drive
 SINCOS = "polynomial"
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``drive``.
-ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
-DRIVE_CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY, "force": FORCE}
+DRIVE_CODES = {name: CODES[name] for name in ("acceleration", "velocity", "force")}
 
 #: The parameters the kernel reads, in order.
 PARAM_FIELDS = (
@@ -99,78 +101,6 @@ def params_vector(core) -> np.ndarray:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def swing(
-    ax: float,
-    ay: float,
-    sa: float,
-    ca: float,
-    sb: float,
-    cb: float,
-    ad: float,
-    bd: float,
-    fx: float,
-    fy: float,
-    fz: float,
-    g: float,
-    l: float,
-    damping: float,
-    m: float,
-) -> tuple[float, float]:
-    """``(alpha'', beta'')`` for pivot accelerations ``ax``, ``ay`` (``swing_accelerations``
-    at a constant rope length, plus ``external_swing_accelerations``: zeros without a
-    force, so no branch)."""
-    add = (ax * ca - g * sa + 2.0 * l * sb * ad * bd) / (l * cb) - damping * ad
-    bdd = (ay * cb - ax * sa * sb - g * ca * sb - l * sb * cb * (ad * ad)) / l - damping * bd
-    ml = m * l
-    add += (-fx * ca + fz * sa) / (ml * cb)
-    bdd += (fx * sa * sb - fy * cb + fz * ca * sb) / ml
-    return add, bdd
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def by_force(
-    xd: float,
-    yd: float,
-    sa: float,
-    ca: float,
-    sb: float,
-    cb: float,
-    ad: float,
-    bd: float,
-    cmd_x: float,
-    cmd_y: float,
-    fx: float,
-    fy: float,
-    fz: float,
-    g: float,
-    l: float,
-    damping: float,
-    m: float,
-    mx: float,
-    my: float,
-    friction: float,
-) -> tuple[float, float]:
-    """The pivot's accelerations under the drive forces ``cmd_x``, ``cmd_y`` [N]
-    (``Crane2DPlant.derivative_forced``): the payload's acceleration at zero pivot
-    acceleration (``payload_acceleration`` with l' = l'' = 0: l times u's second derivative),
-    then the 2x2 system."""
-    add0, bdd0 = swing(0.0, 0.0, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)
-    px = l * (
-        -ca * cb * add0 + sa * sb * bdd0 + sa * cb * (ad * ad) + 2.0 * ca * sb * ad * bd + sa * cb * (bd * bd)
-    )
-    py = l * (-cb * bdd0 + sb * (bd * bd))
-    wx = sa * cb
-    wy = sb
-    rx = cmd_x - friction * xd - m * px + fx
-    ry = cmd_y - friction * yd - m * py + fy
-    a11 = mx + m * wx * wx
-    a22 = my + m * wy * wy
-    a12 = m * wx * wy
-    det = a11 * a22 - a12 * a12
-    return (rx * a22 - a12 * ry) / det, (a11 * ry - a12 * rx) / det
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def derivative(
     xd: float,
     yd: float,
@@ -209,14 +139,20 @@ def derivative(
                 xd, yd, sa, ca, sb, cb, ad, bd, cmd_x, cmd_y, fx, fy, fz, g, l, damping, m, mx, my, friction
             )
         elif drive == VELOCITY:  # ServoDrive.acceleration
-            ax, ay = (cmd_x - xd) / tau, (cmd_y - yd) / tau
+            ax, ay = (
+                drive_acceleration(VELOCITY, cmd_x, xd, tau),
+                drive_acceleration(VELOCITY, cmd_y, yd, tau),
+            )
         else:
             ax, ay = cmd_x, cmd_y
     else:
         force_x, force_y = by_force(
             xd, yd, sa, ca, sb, cb, ad, bd, cmd_x, cmd_y, fx, fy, fz, g, l, damping, m, mx, my, friction
         )
-        servo_x, servo_y = (cmd_x - xd) / tau, (cmd_y - yd) / tau
+        servo_x, servo_y = (
+            drive_acceleration(VELOCITY, cmd_x, xd, tau),
+            drive_acceleration(VELOCITY, cmd_y, yd, tau),
+        )
         ax = cmd_x if drive == ACCELERATION else (servo_x if drive == VELOCITY else force_x)
         ay = cmd_y if drive == ACCELERATION else (servo_y if drive == VELOCITY else force_y)
     add, bdd = swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)
@@ -226,26 +162,7 @@ def derivative(
 @njit(cache=True, inline="always", error_model="numpy")
 def command(u: float, qd: float, hold: bool, pp: np.ndarray) -> float:
     """One axis's held command (``Drive.command``, or ``Drive.brake`` while holding)."""
-    dt = pp[DT]
-    if pp[DRIVE] == ACCELERATION:
-        if hold:
-            return min(max(-qd / dt, -pp[AMAX]), pp[AMAX])
-        lo = (-pp[VMAX] - qd) / dt
-        hi = (pp[VMAX] - qd) / dt
-        return min(max(u * pp[AMAX], min(lo, 0.0)), max(hi, 0.0))
-    if pp[DRIVE] == FORCE:
-        return u * pp[FMAX]
-    return 0.0 if hold else u * pp[VMAX]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def amplitude_of(ca: float, ad: float, cb: float, bd: float, pp: np.ndarray) -> float:
-    """The swing amplitude (``crane2d.swing_amplitude`` through ``swing_energy_rate``) from
-    the angles' cosines ``ca``, ``cb`` and their rates."""
-    height = 1.0 - ca * cb
-    speed2 = (cb * cb) * (ad * ad) + bd * bd
-    half = 0.5 * height + pp[L] * speed2 / (4.0 * pp[G])
-    return 2.0 * math.asin(math.sqrt(min(half, 1.0)))
+    return trolley_command(pp[DRIVE], u, qd, hold, pp[DT], pp[AMAX], pp[VMAX], pp[FMAX])
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -273,7 +190,7 @@ def finish_row(i, x, xd, yy, yd, a, ad, b, bd, cos_ab, amplitude, l, target, cou
     new state and ``cos_ab = cos(alpha) cos(beta)``; shared with the gantry's kernel."""
     ex = x - target[i, 0]
     ey = yy - target[i, 1]
-    angle = math.acos(min(max(cos_ab, -1.0), 1.0))
+    angle = spherical.angle(cos_ab, 1.0)
     speed = math.sqrt(xd * xd + yd * yd)
     book(i, math.sqrt(ex * ex + ey * ey), speed, angle, amplitude, l, counts, episode, task, out)
     obs[i, 0] = ex
@@ -380,7 +297,7 @@ def _check(s, pp) -> tuple[float, float, bool]:
     for q in range(8):
         finite &= abs(s[q]) < math.inf
     ca, cb = sincos(s[4])[1], sincos(s[6])[1]
-    amplitude = amplitude_of(ca, s[5], cb, s[7], pp) if finite else 0.0
+    amplitude = spherical.amplitude(ca, s[5], cb, s[7], pp[L], pp[G]) if finite else 0.0
     return amplitude, ca * cb, finite and amplitude < math.pi / 2 and abs(s[6]) < pp[BETA_MAX]
 
 

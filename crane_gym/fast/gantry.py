@@ -1,24 +1,28 @@
 r"""Paper 002's gantry's compiled step (:class:`~crane_gym.models.gantry.GantryPlant`), each drive.
 
-The reference is :mod:`crane_gym.models.gantry` (``_terms``, ``_stiff``, ``_torque``,
-``generalized_external_force``), :mod:`crane_gym.models.crane2d` (the swing amplitude and
-angle, ``out_of_model``, ``observe``) and :mod:`crane_gym.models.drives` stepped by
-:class:`~crane_gym.envs.transfer_core.TransferCore`: the ``"torque"`` drives through
-``GantryPlant.derivative_forced`` (the carts free, the 2x2 Schur system of the swing
-accelerations), the ``"acceleration"`` and ``"velocity"`` drives (one drive on both axes)
-through ``GantryPlant.derivative`` with the drive's acceleration. This is the same
-arithmetic in the same order, one crane at a time in registers, so it is bit-identical to
-it (``tests/test_fast_path.py``).
+The gantry's equations of motion are written here once (:func:`derivative`);
+:mod:`crane_gym.models.gantry` evaluates them through :func:`derivatives`, and
+``tests/test_paper002_physics.py`` checks them against the paper's spherical-angle equations,
+energy and a ``solve_ivp`` reference. The step is the reference's
+(:class:`~crane_gym.envs.transfer_core.TransferCore` with the drives of
+:mod:`crane_gym.models.drives` and the swing signals of :mod:`crane_gym.models.crane2d`): the
+``"torque"`` drives through ``GantryPlant.derivative_forced``, the ``"acceleration"`` and
+``"velocity"`` drives (one drive on both axes) through ``GantryPlant.derivative`` with the
+drive's acceleration, one crane at a time in registers, bit-identical to it
+(``tests/test_fast_path.py``).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 from numba import njit
 
+from crane_gym.fast import spherical
 from crane_gym.fast.crane2d import finish_row
+from crane_gym.fast.drive import ACCELERATION, FORCE, VELOCITY, drive_acceleration, trolley_command
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
@@ -32,7 +36,7 @@ from crane_gym.fast.transfer import (
 from crane_gym.models.crane2d import BETA_LIMIT
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``drive``.
-ACCELERATION, VELOCITY, TORQUE = 0.0, 1.0, 2.0
+TORQUE = FORCE
 DRIVE_CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY, "torque": TORQUE}
 
 #: The parameters the kernel reads, in order: the plant's (the derived ones computed as
@@ -89,18 +93,17 @@ PARAM_FIELDS = (
 ) = range(len(PARAM_FIELDS))
 
 
-def params_vector(core) -> np.ndarray:
-    """:data:`PARAM_FIELDS` of a core's plant, drives and period (the derived constants as
-    ``gantry._terms`` (``ml``, ``mgl``, ``J``, ``K``) and ``gantry._stiff`` / ``_torque``
-    (``J``, ``M_x``, ``M_y``) compute them)."""
-    p = core.params
+@functools.lru_cache(maxsize=64)
+def params_row(p, drive: str, dt: float = 0.0, substeps: int = 1) -> np.ndarray:
+    """:data:`PARAM_FIELDS` of a gantry's parameters ``p``, its drive's name and the period
+    (the derived constants: ``ml``, ``mgl``, the swing rows' inertias ``J``, ``K``)."""
     m, l, g = p.payload_mass, p.rope_length, p.gravity
     inertia_terms = m * l * l + p.inertia_transverse
-    return np.array(
+    row = np.array(
         [
             g,
             l,
-            core.plant.swing_length,
+            p.pendulum_length,
             m * l,
             m * g * l,
             inertia_terms,
@@ -118,11 +121,18 @@ def params_vector(core) -> np.ndarray:
             p.max_speed,
             p.max_accel,
             p.servo_time_constant,
-            DRIVE_CODES[core.drives[0].name],
-            core.dt,
-            core.substeps,
+            DRIVE_CODES[drive],
+            dt,
+            substeps,
         ]
     )
+    row.flags.writeable = False
+    return row
+
+
+def params_vector(core) -> np.ndarray:
+    """:data:`PARAM_FIELDS` of a core's plant, drives and period."""
+    return params_row(core.params, core.drives[0].name, core.dt, core.substeps).copy()
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -143,9 +153,12 @@ def derivative(
     pp: np.ndarray,
 ) -> tuple[float, float, float, float, float]:
     """``(x'', y'', alpha'', beta'', phi')`` under the held commands ``cx``, ``cy``
-    (``gantry._terms`` with ``gantry._torque`` for the torque drives, ``gantry._stiff``
-    with the drive's acceleration otherwise; ``gantry.generalized_external_force`` when
-    ``pushed``)."""
+    (paper 002's eqs. 10-12 re-derived in this package's coordinates: the mass matrix and
+    generalized forces of the carts, the swing and the torsion; under the torque drives the
+    carts are free and the cart rows are eliminated, the Schur complement leaving a 2x2
+    positive-definite system in the swing accelerations; under the kinematic drives the carts'
+    accelerations are the drive's; the external force on the payload adds its generalized
+    forces (``gantry.generalized_external_force``) when ``pushed``)."""
     sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
     ml, mgl, kk, c = pp[ML], pp[MGL], pp[K], pp[C]
     cb2 = cb * cb
@@ -182,8 +195,8 @@ def derivative(
     if drive == ACCELERATION:
         ax, ay = cx, cy
     else:  # ServoDrive.acceleration
-        ax = (cx - xd) / pp[TAU]
-        ay = (cy - yd) / pp[TAU]
+        ax = drive_acceleration(VELOCITY, cx, xd, pp[TAU])
+        ay = drive_acceleration(VELOCITY, cy, yd, pp[TAU])
     if pushed:
         l = pp[L]
         f_a = f_a + l * cb * (-fx * ca + fz * sa)
@@ -193,20 +206,26 @@ def derivative(
     return ax, ay, add, bdd, phid
 
 
+@njit(cache=True, error_model="numpy", nogil=True)
+def derivatives(state, cmd, force, pushed, pp, out) -> None:
+    """The state derivatives ``out`` (n, 9) of the gantries ``state`` (n, 9) under the held
+    commands ``cmd`` (n, 2): :func:`derivative` for the models' ``derivative_stiff`` (``pp``'s
+    drive the acceleration drive) and ``derivative_torque`` (the torque drive)."""
+    for i in range(state.shape[0]):
+        s = state[i]
+        xdd, ydd, add, bdd, phid = derivative(
+            s[1], s[3], s[4], s[5], s[6], s[7], s[8], cmd[i, 0], cmd[i, 1],
+            force[i, 0], force[i, 1], force[i, 2], pushed, pp,
+        )  # fmt: skip
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = s[1], xdd, s[3], ydd
+        out[i, 4], out[i, 5], out[i, 6], out[i, 7], out[i, 8] = s[5], add, s[7], bdd, phid
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def command(u: float, qd: float, hold: bool, tmax: float, pp: np.ndarray) -> float:
     """One axis's held command (``Drive.command``, or ``Drive.brake`` while holding;
     ``tmax`` the axis's ``TorqueDrive.max_torque``, which has no brake)."""
-    drive, dt = pp[DRIVE], pp[DT]
-    if drive == ACCELERATION:
-        if hold:
-            return min(max(-qd / dt, -pp[AMAX]), pp[AMAX])
-        lo = (-pp[VMAX] - qd) / dt
-        hi = (pp[VMAX] - qd) / dt
-        return min(max(u * pp[AMAX], min(lo, 0.0)), max(hi, 0.0))
-    if drive == VELOCITY:
-        return 0.0 if hold else u * pp[VMAX]
-    return u * tmax
+    return trolley_command(pp[DRIVE], u, qd, hold, pp[DT], pp[AMAX], pp[VMAX], tmax)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -246,7 +265,7 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
     w = h / 6.0
     for i in range(n):
         pp = row_params(params, i)
-        l, ls, g4 = pp[L], pp[SWING_LENGTH], 4.0 * pp[G]
+        l, ls = pp[L], pp[SWING_LENGTH]
         x, xd, yy, yd = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
         a, ad, b, bd, phi = y[i, 4], y[i, 5], y[i, 6], y[i, 7], y[i, 8]
         fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]
@@ -286,10 +305,7 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
             phi = phi + w * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
         # crane2d.swing_amplitude on the swing length, crane2d.swing_angle.
         ca, cb = math.cos(a), math.cos(b)
-        height = 1.0 - ca * cb
-        speed2 = cb * cb * (ad * ad) + bd * bd
-        hh = 0.5 * height + ls * speed2 / g4
-        amplitude = 2.0 * math.asin(math.sqrt(min(hh, 1.0)))
+        amplitude = spherical.amplitude(ca, ad, cb, bd, ls, pp[G])
         finite = (
             (abs(x) < math.inf)
             & (abs(xd) < math.inf)

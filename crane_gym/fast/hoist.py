@@ -17,9 +17,9 @@ sine and cosine of the motion (:data:`SINCOS`), so it agrees with it to rounding
 integrated stage by stage over all its cranes (:func:`_rk4_stages`, which LLVM vectorizes);
 a crane's result is the same in a batch of any size.
 
-The helpers here (:func:`trolley_command`, :func:`hoist_command`, :func:`drive_acceleration`,
-:func:`damping`) and the parameter layout :data:`PARAM_FIELDS` are shared with the two-axis
-crane's kernels (:mod:`crane_gym.fast.hoist2d`).
+The helpers here (:func:`trolley_command`, :func:`hoist_command`, :func:`damping`) and the
+parameter layout :data:`PARAM_FIELDS` are shared with the two-axis crane's kernels
+(:mod:`crane_gym.fast.hoist2d`).
 
 The hoisting tasks draw no ``move_time``, so the drives never brake and hold (the reference's
 :class:`~crane_gym.models.drives.HoistDrive` has no ``brake``): the kernels follow the action.
@@ -32,7 +32,9 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast import drive as drives
 from crane_gym.fast import pendulum
+from crane_gym.fast.drive import ACCELERATION, FORCE, VELOCITY, drive_acceleration
 from crane_gym.fast.rk4 import combine, later_input, second_input
 from crane_gym.fast.transfer import (
     BAD_ACTION,
@@ -54,7 +56,6 @@ SINCOS = "polynomial"
 
 #: Drive codes of :data:`PARAM_FIELDS`' ``trolley_drive`` and ``hoist_drive`` (the force
 #: drive on the one-axis crane's trolley only).
-ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
 DRIVE_CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY}
 
 #: The parameters the kernels read, in order: the plant's, the trolley (and girder) drive's,
@@ -149,39 +150,15 @@ def params_vector(core) -> np.ndarray:
 
 @njit(cache=True, inline="always", error_model="numpy")
 def trolley_command(u: float, qd: float, pp: np.ndarray) -> float:
-    """A trolley (or girder) drive's held command (``AccelerationDrive.command`` or
-    ``ServoDrive.command``)."""
-    if pp[TROLLEY_DRIVE] == ACCELERATION:
-        dt = pp[DT]
-        lo = (-pp[VMAX] - qd) / dt
-        hi = (pp[VMAX] - qd) / dt
-        return min(max(u * pp[AMAX], min(lo, 0.0)), max(hi, 0.0))
-    if pp[TROLLEY_DRIVE] == FORCE:
-        return u * pp[FMAX]
-    return u * pp[VMAX]
+    """A trolley (or girder) drive's held command (``AccelerationDrive.command``,
+    ``ServoDrive.command`` or ``ForceDrive.command``; the hoisting tasks never brake)."""
+    return drives.trolley_command(pp[TROLLEY_DRIVE], u, qd, False, pp[DT], pp[AMAX], pp[VMAX], pp[FMAX])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def hoist_command(u: float, q: float, qd: float, pp: np.ndarray) -> float:
-    """The hoist's held command at rope length ``q`` and rate ``qd`` (``HoistDrive.command``
-    within ``hoist_speed_window``)."""
-    amax, vmax = pp[HAMAX], pp[HVMAX]
-    up = min(vmax, math.sqrt(2.0 * amax * max(pp[HLMAX] - q, 0.0)))
-    down = min(vmax, math.sqrt(2.0 * amax * max(q - pp[HLMIN], 0.0)))
-    lo = -down
-    if pp[HOIST_DRIVE] == ACCELERATION:
-        dt = pp[DT]
-        return min(max(u * amax, (lo - qd) / dt), (up - qd) / dt)
-    return min(max(u * vmax, lo), up)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def drive_acceleration(code: float, cmd: float, qd: float, tau: float) -> float:
-    """A kinematic drive's acceleration under its held command (``Drive.acceleration``:
-    the command, or the servo's ``(command - q') / tau``)."""
-    if code == ACCELERATION:
-        return cmd
-    return (cmd - qd) / tau
+    """The hoist's held command at rope length ``q`` and rate ``qd`` (``HoistDrive.command``)."""
+    return drives.hoist_command(pp[HOIST_DRIVE], u, q, qd, pp[DT], pp[HAMAX], pp[HVMAX], pp[HLMIN], pp[HLMAX])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -219,7 +196,7 @@ def derivative(
     crane's trolley drive is computed; in a loop over cranes every drive's acceleration is
     computed and the crane's picked, so the loop has no branch (``trolley`` and ``hoist``,
     the drive codes, are the same for every crane of a batch). Both give the same values."""
-    ah = ch if hoist == ACCELERATION else (ch - ld) / hoist_tau
+    ah = drive_acceleration(hoist, ch, ld, hoist_tau)
     s, c = sincos(th)
     beta = pivot_damping / (m * (l * l))  # hoisting.damping_rate
     if one:
@@ -228,24 +205,16 @@ def derivative(
                 cx, xd, s, c, thd, l, ah, beta, g, m, trolley_mass, friction, fx, fz
             )
         elif trolley == VELOCITY:
-            a = (cx - xd) / tau
+            a = drive_acceleration(VELOCITY, cx, xd, tau)
         else:
             a = cx
     else:
         by_force = pendulum.trolley_by_force(
             cx, xd, s, c, thd, l, ah, beta, g, m, trolley_mass, friction, fx, fz
         )
-        a = cx if trolley == ACCELERATION else ((cx - xd) / tau if trolley == VELOCITY else by_force)
+        servo = drive_acceleration(VELOCITY, cx, xd, tau)
+        a = cx if trolley == ACCELERATION else (servo if trolley == VELOCITY else by_force)
     return xd, a, thd, pendulum.swing(a, s, c, thd, l, ld, beta, g, m, fx, fz), ld, ah
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def amplitude_of(th: float, thd: float, l: float, g: float) -> float:
-    """The swing amplitude (``crane1d.swing_amplitude``)."""
-    omega2 = g / l
-    sh = math.sin(0.5 * th)
-    half = sh * sh + thd * thd / (4.0 * omega2)
-    return 2.0 * math.asin(math.sqrt(min(half, 1.0)))
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -363,7 +332,7 @@ def _check(x, xd, th, thd, l, ld, pp) -> tuple[float, bool]:
         & (abs(l) < math.inf)
         & (abs(ld) < math.inf)
     )
-    amplitude = amplitude_of(th, thd, l, pp[G]) if finite else 0.0
+    amplitude = pendulum.amplitude(th, thd, l, pp[G]) if finite else 0.0
     return amplitude, finite and amplitude < math.pi / 2 and l >= pp[LENGTH_LO] and l <= pp[LENGTH_HI]
 
 

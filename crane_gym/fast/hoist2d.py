@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from crane_gym.fast.crane2d import swing
+from crane_gym.fast import spherical
 from crane_gym.fast.hoist import (
     BETA_LIMIT,
     DT,
@@ -47,6 +47,7 @@ from crane_gym.fast.hoist import (
     supports,
     trolley_command,
 )
+from crane_gym.fast.spherical import swing
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
@@ -220,11 +221,8 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
             & (abs(ld) < math.inf)
         )
         # hoist2d_swing_amplitude (crane2d.swing_energy_rate, crane2d.swing_amplitude).
-        cab = math.cos(a) * math.cos(b)
-        cb = math.cos(b)
-        height = 1.0 - cab
-        speed2 = (cb * cb) * (ad * ad) + bd * bd
-        amplitude = 2.0 * math.asin(math.sqrt(min(0.5 * height + l * speed2 / (4.0 * g), 1.0)))
+        ca, cb = math.cos(a), math.cos(b)
+        amplitude = spherical.amplitude(ca, ad, cb, bd, l, g)
         if (
             not finite
             or amplitude >= math.pi / 2
@@ -244,7 +242,7 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
             i,
             math.sqrt((ex * ex + ey * ey) + el * el),
             math.sqrt((xd * xd + yd * yd) + ld * ld),
-            math.acos(min(max(cab, -1.0), 1.0)),
+            spherical.angle(ca, cb),
             amplitude,
             l,
             counts,

@@ -18,13 +18,14 @@ import math
 import numpy as np
 from numba import njit
 
+from crane_gym.fast import spherical
+from crane_gym.fast.drive import ACCELERATION, trolley_command
 from crane_gym.fast.transfer import (
     BAD_ACTION,
     OBSERVE_TIME,
     OK,
     book,
     clip_action,
-    forced,
     holding,
     row_params,
     time_fraction,
@@ -90,13 +91,11 @@ def derivative(
     fx: float,
     fy: float,
     fz: float,
-    pushed: bool,
     pp: np.ndarray,
 ) -> tuple[float, float, float, float, float, float]:
     """``d/dt [zeta, zeta', alpha, alpha', beta, beta']`` under the held path acceleration
-    ``zdd`` (``PathPlant.derivative``: ``path.state_derivative`` with
-    ``crane2d.swing_accelerations``, plus ``crane2d.external_swing_accelerations`` when
-    ``pushed``)."""
+    ``zdd`` (``PathPlant.derivative``: ``path.state_derivative`` with the swing of
+    :func:`crane_gym.fast.spherical.swing`, the external force's terms zeros without one)."""
     R_, g = pp[R], pp[G]
     sz, cz = math.sin(z), math.cos(z)
     zd2 = zd * zd
@@ -105,12 +104,8 @@ def derivative(
     l, ld = string_length(sz, cz, zd, pp)
     sa, ca = math.sin(a), math.cos(a)
     sb, cb = math.sin(b), math.cos(b)
-    add = (ax * ca - g * sa + 2.0 * l * sb * ad * bd) / (l * cb) - (2.0 * ld / l + 0.0) * ad
-    bdd = (ay * cb - ax * sa * sb - g * ca * sb - l * sb * cb * (ad * ad)) / l - (2.0 * ld / l + 0.0) * bd
-    if pushed:
-        ml = pp[MASS] * l
-        add += (-fx * ca + fz * sa) / (ml * cb)
-        bdd += (fx * sa * sb - fy * cb + fz * ca * sb) / ml
+    # The swing on a string of changing length: its damping rate is 2 l' / l.
+    add, bdd = spherical.swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, 2.0 * ld / l, pp[MASS])
     return zd, zdd, ad, add, bd, bdd
 
 
@@ -118,22 +113,7 @@ def derivative(
 def command(u: float, qd: float, hold: bool, pp: np.ndarray) -> float:
     """The head's held tangential acceleration for the arc-length rate ``qd``
     (``AccelerationDrive.command``, or ``AccelerationDrive.brake`` while holding)."""
-    dt = pp[DT]
-    if hold:
-        return min(max(-qd / dt, -pp[AMAX]), pp[AMAX])
-    lo = (-pp[VMAX] - qd) / dt
-    hi = (pp[VMAX] - qd) / dt
-    return min(max(u * pp[AMAX], min(lo, 0.0)), max(hi, 0.0))
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def swing_amplitude(a: float, ad: float, b: float, bd: float, l: float, g: float) -> float:
-    """Swing amplitude at the string length ``l`` (``crane2d.swing_amplitude``)."""
-    cb = math.cos(b)
-    height = 1.0 - math.cos(a) * cb
-    speed2 = cb * cb * (ad * ad) + bd * bd
-    half = 0.5 * height + l * speed2 / (4.0 * g)
-    return 2.0 * math.asin(math.sqrt(min(half, 1.0)))
+    return trolley_command(ACCELERATION, u, qd, hold, pp[DT], pp[AMAX], pp[VMAX], 0.0)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -187,11 +167,10 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
         R_, g = pp[R], pp[G]
         z, zd, a, ad, b, bd = y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5]
         fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]
-        pushed = forced(force, i)
         cmd = command(clip_action(u[i, 0]), R_ * zd, holding(i, counts, episode, dt), pp)
         zdd = cmd / R_
         for _ in range(sub):
-            k0, k1, k2, k3, k4, k5 = derivative(z, zd, a, ad, b, bd, zdd, fx, fy, fz, pushed, pp)
+            k0, k1, k2, k3, k4, k5 = derivative(z, zd, a, ad, b, bd, zdd, fx, fy, fz, pp)
             m0, m1, m2, m3, m4, m5 = derivative(
                 z + half * k0,
                 zd + half * k1,
@@ -203,7 +182,6 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 fx,
                 fy,
                 fz,
-                pushed,
                 pp,
             )
             n0, n1, n2, n3, n4, n5 = derivative(
@@ -217,7 +195,6 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 fx,
                 fy,
                 fz,
-                pushed,
                 pp,
             )
             p0, p1, p2, p3, p4, p5 = derivative(
@@ -231,7 +208,6 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
                 fx,
                 fy,
                 fz,
-                pushed,
                 pp,
             )
             z = z + w * (k0 + 2.0 * m0 + 2.0 * n0 + p0)
@@ -252,14 +228,14 @@ def step(y, target, u, force, counts, episode, params, task, out, obs, bad) -> i
         l = pp[L0]
         if finite:
             l, _ = string_length(math.sin(z), math.cos(z), zd, pp)
-            amplitude = swing_amplitude(a, ad, b, bd, l, g)
+            amplitude = spherical.amplitude(math.cos(a), ad, math.cos(b), bd, l, g)
         if not (finite and amplitude < math.pi / 2 and abs(b) < pp[BETA_LIMIT]):
             bad[0], bad[1], bad[2], bad[3], bad[4], bad[5] = z, zd, a, ad, b, bd
             return i
         y[i, 0], y[i, 1], y[i, 2], y[i, 3], y[i, 4], y[i, 5] = z, zd, a, ad, b, bd
         error = R_ * (z - target[i, 0])
         speed = R_ * zd
-        angle = math.acos(min(max(math.cos(a) * math.cos(b), -1.0), 1.0))
+        angle = spherical.angle(math.cos(a), math.cos(b))
         book(
             i,
             math.sqrt(error * error),

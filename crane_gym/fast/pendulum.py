@@ -18,14 +18,17 @@ pivot damping rate :math:`\beta = c / (m l^2)`, the payload mass :math:`m`, the 
     - m l \beta \dot\theta \cos\theta + \sin\theta\,(F_x \sin\theta + F_z \cos\theta)}
     {M + m \sin^2\theta}
 
-(the second under a drive force :math:`u`). At a constant rope length
+(the second under a drive force :math:`u`). The models call the same functions as numpy
+ufuncs (:func:`swing_np`, :func:`trolley_by_force_np`). At a constant rope length
 (:math:`\dot l = \ddot l = 0`) the terms in them are exact zeros, so the 1D crane's values are
 what its own equations give.
 """
 
 from __future__ import annotations
 
-from numba import njit
+import math
+
+from numba import njit, vectorize
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -69,3 +72,29 @@ def trolley_by_force(
     num = u - friction * xd + m * s * (ldd - l * thd**2 - g * c) - m * l * beta * thd * c
     num = num + s * (fx * s + fz * c)
     return num / (trolley_mass + m * s**2)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def amplitude(th: float, thd: float, l: float, g: float) -> float:
+    r"""The swing amplitude [rad]: the angle :math:`A` at which the swing's energy would be all
+    potential, :math:`\sin^2(A/2) = \sin^2(\theta/2) + \dot\theta^2 / (4 \omega^2)`,
+    :math:`\omega^2 = g / l` (:func:`crane_gym.models.crane1d.swing_amplitude`)."""
+    omega2 = g / l
+    sh = math.sin(0.5 * th)
+    half = sh * sh + thd * thd / (4.0 * omega2)
+    return 2.0 * math.asin(math.sqrt(min(half, 1.0)))
+
+
+@vectorize(["float64(float64, float64, float64, float64)"], cache=True)
+def amplitude_np(th, thd, l, g):  # noqa: D103 (the ufunc of amplitude)
+    return amplitude(th, thd, l, g)
+
+
+@vectorize(["float64(" + ", ".join(["float64"] * 11) + ")"], cache=True)
+def swing_np(accel, s, c, thd, l, ld, beta, g, m, fx, fz):  # noqa: D103 (the ufunc of swing)
+    return swing(accel, s, c, thd, l, ld, beta, g, m, fx, fz)
+
+
+@vectorize(["float64(" + ", ".join(["float64"] * 14) + ")"], cache=True)
+def trolley_by_force_np(u, xd, s, c, thd, l, ldd, beta, g, m, trolley_mass, friction, fx, fz):  # noqa: D103
+    return trolley_by_force(u, xd, s, c, thd, l, ldd, beta, g, m, trolley_mass, friction, fx, fz)

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.fast import kinematics
+from crane_gym.fast import kinematics, pendulum
 from crane_gym.models import mjcf
 from crane_gym.models.drives import Drive, trolley_drive
 from crane_gym.models.parameters import CraneParams
@@ -69,9 +69,10 @@ def swing_acceleration(
     ndarray
         :math:`\ddot\theta` [rad/s^2], broadcast shape of the inputs.
     """
-    return (
-        trolley_accel * np.cos(theta) - gravity * np.sin(theta) - 2.0 * rope_length_dot * theta_dot
-    ) / rope_length - damping_rate * theta_dot
+    # crane_gym.fast.pendulum.swing (the compiled steps' own) as a ufunc, without a force.
+    theta = np.asarray(theta, dtype=float)
+    args = (np.sin(theta), np.cos(theta), theta_dot, rope_length, rope_length_dot, damping_rate, gravity)
+    return pendulum.swing_np(trolley_accel, *args, 1.0, 0.0, 0.0)
 
 
 def trolley_acceleration_under_force(
@@ -104,19 +105,16 @@ def trolley_acceleration_under_force(
     (:func:`external_swing_acceleration`).
     """
     state = np.asarray(state, dtype=float)
-    l = params.rope_length if rope_length is None else np.asarray(rope_length)
-    theta, theta_dot = state[..., THETA], state[..., THETA_DOT]
-    s, c = np.sin(theta), np.cos(theta)
-    m, M = params.payload_mass, params.trolley_mass
-    num = (
-        np.asarray(force)
-        - params.trolley_friction * state[..., X_DOT]
-        + m * s * (rope_length_ddot - l * theta_dot**2 - params.gravity * c)
-        - m * l * (params.damping_rate if damping_rate is None else damping_rate) * theta_dot * c
-    )
-    if external_force is not None:
-        num = num + s * (external_force[..., 0] * s + external_force[..., 2] * c)
-    return num / (M + m * s**2)
+    p = params
+    l = p.rope_length if rope_length is None else np.asarray(rope_length)
+    theta = state[..., THETA]
+    fx, fz = (0.0, 0.0) if external_force is None else (external_force[..., 0], external_force[..., 2])
+    # crane_gym.fast.pendulum.trolley_by_force (the compiled steps' own) as a ufunc.
+    return pendulum.trolley_by_force_np(
+        force, state[..., X_DOT], np.sin(theta), np.cos(theta), state[..., THETA_DOT], l, rope_length_ddot,
+        p.damping_rate if damping_rate is None else damping_rate,
+        p.gravity, p.payload_mass, p.trolley_mass, p.trolley_friction, fx, fz,
+    )  # fmt: skip
 
 
 def payload_acceleration(
@@ -146,9 +144,10 @@ def external_swing_acceleration(
     its generalized force :math:`Q_\theta = F \cdot \partial p / \partial\theta
     = l (-F_x \cos\theta + F_z \sin\theta)` over :math:`m l^2`. A steady horizontal force
     holds the payload at :math:`\tan\theta = -F_x / (m g)`."""
-    return (-external_force[..., 0] * np.cos(theta) + external_force[..., 2] * np.sin(theta)) / (
-        mass * np.asarray(rope_length)
-    )
+    # The force's term of crane_gym.fast.pendulum.swing: its motion terms vanish at rest.
+    theta = np.asarray(theta, dtype=float)
+    args = (np.sin(theta), np.cos(theta), 0.0, rope_length, 0.0, 0.0, 0.0, mass)
+    return pendulum.swing_np(0.0, *args, external_force[..., 0], external_force[..., 2])
 
 
 def force_for_trolley_acceleration(
@@ -242,10 +241,7 @@ def swing_amplitude(
     with half-angle sines for accuracy near zero. Energies beyond the inverted position
     give :math:`\pi`.
     """
-    theta = np.asarray(theta, dtype=float)
-    omega2 = gravity / np.asarray(rope_length, dtype=float)
-    half = np.sin(0.5 * theta) ** 2 + np.asarray(theta_dot) ** 2 / (4.0 * omega2)
-    return 2.0 * np.arcsin(np.sqrt(np.minimum(half, 1.0)))
+    return pendulum.amplitude_np(theta, theta_dot, rope_length, gravity)
 
 
 SQRT2 = float(np.sqrt(2.0))
@@ -261,7 +257,10 @@ class Crane1DPlant(Plant):
     rope length.
     """
 
+    kernel = "crane1d"
+
     kind = "1d"
+    takes_payload_forces = True
     velocity_layout = "pendulum"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crane_gym.fast import kinematics
+from crane_gym.fast import kinematics, spherical
 from crane_gym.models import mjcf
 from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.drives import Drive, trolley_drive
@@ -70,17 +70,15 @@ def swing_accelerations(
     gravity: float,
     damping_rate: ArrayLike = 0.0,
 ) -> tuple[NDArray, NDArray]:
-    """``(alpha_ddot, beta_ddot)`` [rad/s^2] from the module's equations."""
-    sa, ca = np.sin(alpha), np.cos(alpha)
-    sb, cb = np.sin(beta), np.cos(beta)
-    l, ld = rope_length, rope_length_dot
-    alpha_ddot = (accel_x * ca - gravity * sa + 2.0 * l * sb * alpha_dot * beta_dot) / (l * cb) - (
-        2.0 * ld / l + damping_rate
-    ) * alpha_dot
-    beta_ddot = (accel_y * cb - accel_x * sa * sb - gravity * ca * sb - l * sb * cb * alpha_dot**2) / l - (
-        2.0 * ld / l + damping_rate
-    ) * beta_dot
-    return alpha_ddot, beta_ddot
+    """``(alpha_ddot, beta_ddot)`` [rad/s^2] from the module's equations (those of
+    :mod:`crane_gym.fast.spherical`, which the compiled steps inline, as ufuncs; the
+    rope's rate enters as the damping rate ``2 l' / l``)."""
+    l = rope_length
+    args = (
+        accel_x, accel_y, np.sin(alpha), np.cos(alpha), np.sin(beta), np.cos(beta), alpha_dot, beta_dot,
+        0.0, 0.0, 0.0, gravity, l, 2.0 * rope_length_dot / l + damping_rate, 1.0,
+    )  # fmt: skip
+    return spherical.swing_alpha(*args), spherical.swing_beta(*args)
 
 
 def state_derivative(
@@ -230,14 +228,12 @@ def swing_amplitude(
     """Angle from the vertical at which the swing energy would be all potential [rad]: the
     spherical pendulum's version of :func:`crane_gym.models.crane1d.swing_amplitude` (equal
     to it when ``beta = 0``)."""
-    height, speed2 = swing_energy_rate(alpha, alpha_dot, beta, beta_dot)
-    half = 0.5 * height + np.asarray(rope_length) * speed2 / (4.0 * gravity)
-    return 2.0 * np.arcsin(np.sqrt(np.minimum(half, 1.0)))
+    return spherical.amplitude_np(np.cos(alpha), alpha_dot, np.cos(beta), beta_dot, rope_length, gravity)
 
 
 def swing_angle(alpha: ArrayLike, beta: ArrayLike) -> NDArray[np.float64]:
     """Angle between the rope and the downward vertical [rad]."""
-    return np.arccos(np.clip(np.cos(alpha) * np.cos(beta), -1.0, 1.0))
+    return spherical.angle_np(np.cos(alpha), np.cos(beta))
 
 
 def external_swing_accelerations(
@@ -247,11 +243,12 @@ def external_swing_accelerations(
     forces :math:`Q_\alpha = l \cos\beta (-F_x \cos\alpha + F_z \sin\alpha)` and
     :math:`Q_\beta = l (F_x \sin\alpha \sin\beta - F_y \cos\beta + F_z \cos\alpha \sin\beta)`
     over the swing's inertias :math:`m l^2 \cos^2\beta` and :math:`m l^2`."""
-    sa, ca = np.sin(alpha), np.cos(alpha)
-    sb, cb = np.sin(beta), np.cos(beta)
-    fx, fy, fz = external_force[..., 0], external_force[..., 1], external_force[..., 2]
-    ml = mass * np.asarray(rope_length)
-    return (-fx * ca + fz * sa) / (ml * cb), (fx * sa * sb - fy * cb + fz * ca * sb) / ml
+    # The force's terms of crane_gym.fast.spherical.swing: its motion terms vanish at rest.
+    args = (
+        0.0, 0.0, np.sin(alpha), np.cos(alpha), np.sin(beta), np.cos(beta), 0.0, 0.0,
+        external_force[..., 0], external_force[..., 1], external_force[..., 2], 0.0, rope_length, 0.0, mass,
+    )  # fmt: skip
+    return spherical.swing_alpha(*args), spherical.swing_beta(*args)
 
 
 OBSERVATION_NAMES = (
@@ -283,7 +280,10 @@ class Crane2DPlant(PointPayloadForces, Plant):
     ``y``, and the payload's reaction comes from :mod:`crane_gym.models.forced`.
     """
 
+    kernel = "crane2d"
+
     kind = "2d"
+    takes_payload_forces = True
     velocity_layout = "spherical"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES

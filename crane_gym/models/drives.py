@@ -2,7 +2,9 @@ r"""The drives: how a normalized action ``u`` in [-1, 1] moves one driven coordi
 
 Every crane's trolley, girder, hoist and path head is moved by one :class:`Drive`; the env,
 the MuJoCo model and every controller use the same objects, so a drive's command scale,
-its inverse and its linearization are written here once.
+its inverse and its linearization are written here once (the commands' clips and the
+kinematic responses are :mod:`crane_gym.fast.drive`'s functions, which the compiled steps
+inline).
 
 =========================  ============================================================  =========
 drive                      held command and the coordinate's motion                      paper
@@ -37,6 +39,12 @@ from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from crane_gym.fast import drive
+
+#: The compiled drives' codes (:mod:`crane_gym.fast.drive`, whose scalar functions are the
+#: commands' and responses' equations, here as ufuncs).
+ACC, VEL = drive.ACCELERATION, drive.VELOCITY
 
 
 @dataclass(frozen=True)
@@ -114,9 +122,7 @@ class AccelerationDrive(Drive):
         return self.max_accel
 
     def command(self, u: NDArray, q: NDArray, q_dot: NDArray, dt: float) -> NDArray:
-        lo = (-self.max_speed - q_dot) / dt
-        hi = (self.max_speed - q_dot) / dt
-        return np.clip(u * self.max_accel, np.minimum(lo, 0.0), np.maximum(hi, 0.0))
+        return drive.trolley_command_np(ACC, u, q_dot, 0.0, dt, self.max_accel, self.max_speed, 0.0)
 
     def acceleration(self, q_dot: NDArray, command: NDArray) -> NDArray:
         return command
@@ -128,7 +134,7 @@ class AccelerationDrive(Drive):
         return np.asarray(accel) / self.max_accel
 
     def brake(self, q_dot: NDArray, dt: float) -> NDArray:
-        return np.clip(-q_dot / dt, -self.max_accel, self.max_accel)
+        return drive.trolley_command_np(ACC, 0.0, q_dot, 1.0, dt, self.max_accel, self.max_speed, 0.0)
 
     def speed_change(self, dt: float) -> float:
         return min(self.max_accel * dt, 2.0 * self.max_speed)
@@ -155,7 +161,7 @@ class ServoDrive(Drive):
         return u * self.max_speed
 
     def acceleration(self, q_dot: NDArray, command: NDArray) -> NDArray:
-        return (command - q_dot) / self.time_constant
+        return drive.acceleration_np(VEL, command, q_dot, self.time_constant)
 
     def linearization(self) -> tuple[float, float]:
         return -1.0 / self.time_constant, 1.0 / self.time_constant
@@ -186,10 +192,8 @@ def hoist_speed_window(
     can brake to a stop at ``max_accel``: :math:`|\dot l| \le \sqrt{2 a_{max} d}` with ``d``
     the distance to the end.
     """
-    l = np.asarray(length, dtype=float)
-    up = np.minimum(max_speed, np.sqrt(2.0 * max_accel * np.maximum(max_length - l, 0.0)))
-    down = np.minimum(max_speed, np.sqrt(2.0 * max_accel * np.maximum(l - min_length, 0.0)))
-    return -down, up
+    args = (np.asarray(length, dtype=float), max_speed, max_accel, min_length, max_length)
+    return drive.hoist_low_np(*args), drive.hoist_high_np(*args)
 
 
 @dataclass(frozen=True)
@@ -227,16 +231,11 @@ class HoistDrive(Drive):
         return hoist_speed_window(length, self.max_speed, self.max_accel, self.min_length, self.max_length)
 
     def command(self, u: NDArray, q: NDArray, q_dot: NDArray, dt: float) -> NDArray:
-        lo, hi = self.window(q)
-        if self.mode == "acceleration":
-            v = np.asarray(q_dot, dtype=float)
-            return np.clip(np.asarray(u) * self.max_accel, (lo - v) / dt, (hi - v) / dt)
-        return np.clip(np.asarray(u) * self.max_speed, lo, hi)
+        limits = (self.max_accel, self.max_speed, self.min_length, self.max_length)
+        return drive.hoist_command_np(drive.CODES[self.mode], u, q, q_dot, dt, *limits)
 
     def acceleration(self, q_dot: NDArray, command: NDArray) -> NDArray:
-        if self.mode == "acceleration":
-            return np.asarray(command, dtype=float)
-        return (np.asarray(command) - np.asarray(q_dot)) / self.time_constant
+        return drive.acceleration_np(drive.CODES[self.mode], command, q_dot, self.time_constant)
 
     def linearization(self) -> tuple[float, float]:
         if self.mode == "acceleration":

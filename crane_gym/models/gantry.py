@@ -254,61 +254,6 @@ def make_gantry_params(
     return with_overrides(GANTRY_PRESETS[preset], overrides)
 
 
-def _terms(a: Any, ad: Any, b: Any, bd: Any, phi: Any, p: GantryCraneParams, sin: Any, cos: Any) -> tuple:
-    """Mass-matrix entries and generalized forces (without the drives) of the module's
-    equations: ``(M_aa, M_xa, M_xb, M_yb, f_a, f_b, h_x, h_y, phi_dot)``. Plain arithmetic,
-    so it serves numpy arrays (``np.sin``) and, faster for one crane, floats (``math.sin``)."""
-    sa, ca, sb, cb = sin(a), cos(a), sin(b), cos(b)
-    m, l, g = p.payload_mass, p.rope_length, p.gravity
-    ml, mgl = m * l, m * g * l
-    J = m * l * l + p.inertia_transverse
-    K = J - p.inertia_axial
-    c = p.pivot_damping
-    cb2 = cb * cb
-    return (
-        J * cb2 + p.inertia_axial * sb * sb,
-        -ml * ca * cb,
-        ml * sa * sb,
-        -ml * cb,
-        # Everything on the swing rows but the cart accelerations, moved to the right.
-        2.0 * K * sb * cb * ad * bd - mgl * sa * cb + p.torsion_stiffness * phi * sb - c * cb2 * ad,
-        -sb * (K * cb * ad * ad + mgl * ca) - c * bd,
-        # Velocity terms of the cart rows, moved to the right.
-        -ml * (sa * cb * (ad * ad + bd * bd) + 2.0 * ca * sb * ad * bd),
-        -ml * sb * bd * bd,
-        -ad * sb,
-    )
-
-
-def _stiff(s: Any, ax: Any, ay: Any, p: GantryCraneParams, sin: Any, cos: Any, ext: Any = None) -> tuple:
-    M_aa, M_xa, M_xb, M_yb, f_a, f_b, _, _, phid = _terms(s[4], s[5], s[6], s[7], s[8], p, sin, cos)
-    if ext is not None:
-        f_a, f_b = f_a + ext[2], f_b + ext[3]
-    J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
-    add = (f_a - M_xa * ax) / M_aa
-    bdd = (f_b - M_xb * ax - M_yb * ay) / J
-    return (s[1], ax, s[3], ay, s[5], add, s[7], bdd, phid)
-
-
-def _torque(s: Any, tx: Any, ty: Any, p: GantryCraneParams, sin: Any, cos: Any, ext: Any = None) -> tuple:
-    M_aa, xa, xb, yb, f_a, f_b, h_x, h_y, phid = _terms(s[4], s[5], s[6], s[7], s[8], p, sin, cos)
-    if ext is not None:
-        h_x, h_y, f_a, f_b = h_x + ext[0], h_y + ext[1], f_a + ext[2], f_b + ext[3]
-    J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
-    Mx, My = p.mass_x, p.mass_y
-    hx = tx / p.drum_radius_x + h_x
-    hy = ty / p.drum_radius_y + h_y
-    a11 = M_aa - xa * xa / Mx
-    a12 = -xa * xb / Mx
-    a22 = J - xb * xb / Mx - yb * yb / My
-    r1 = f_a - xa * hx / Mx
-    r2 = f_b - xb * hx / Mx - yb * hy / My
-    det = a11 * a22 - a12 * a12
-    add = (a22 * r1 - a12 * r2) / det
-    bdd = (a11 * r2 - a12 * r1) / det
-    return (s[1], (hx - xa * add - xb * bdd) / Mx, s[3], (hy - yb * bdd) / My, s[5], add, s[7], bdd, phid)
-
-
 def generalized_external_force(state: ArrayLike, force: NDArray, p: GantryCraneParams) -> tuple:
     r"""Generalized forces ``(Q_x, Q_y, Q_alpha, Q_beta)`` of a force :math:`F` [N] on the
     payload's centre ``p = P + l e``: :math:`Q_x = F_x`, :math:`Q_y = F_y`,
@@ -323,20 +268,23 @@ def generalized_external_force(state: ArrayLike, force: NDArray, p: GantryCraneP
 
 
 def _evaluate(
-    rows: Any, state: ArrayLike, u1: ArrayLike, u2: ArrayLike, p: GantryCraneParams, force: NDArray | None
+    drive: str, state: ArrayLike, u1: ArrayLike, u2: ArrayLike, p: GantryCraneParams, force: NDArray | None
 ) -> NDArray:
+    """The equations of :func:`crane_gym.fast.gantry.derivative` (compiled, written once) for
+    states of shape (..., 9), commands broadcast against their leading axes."""
+    from crane_gym.fast import gantry as compiled  # imported here: the kernels import the models
+
     s = np.asarray(state, dtype=float)
-    ext = None if force is None else generalized_external_force(s, np.asarray(force, dtype=float), p)
-    if s.size == 9:
-        # One crane: floats and math are several times faster than numpy on size-1 arrays.
-        if ext is not None:
-            ext = tuple(float(np.asarray(q).reshape(-1)[0]) for q in ext)
-        out = rows(s.reshape(-1).tolist(), float(np.asarray(u1).reshape(-1)[0]),
-                   float(np.asarray(u2).reshape(-1)[0]), p, math.sin, math.cos, ext)  # fmt: skip
-        return np.array(out).reshape(s.shape)
-    cols = [s[..., i] for i in range(9)]
-    out = rows(cols, np.asarray(u1, dtype=float), np.asarray(u2, dtype=float), p, np.sin, np.cos, ext)
-    return np.stack(np.broadcast_arrays(*out), axis=-1)
+    lead = s.shape[:-1]
+    rows = np.ascontiguousarray(s.reshape(-1, 9))
+    cmd = np.stack([np.broadcast_to(np.asarray(u, dtype=float), lead).reshape(-1) for u in (u1, u2)], axis=-1)
+    if force is None:
+        f = np.zeros((rows.shape[0], 3))
+    else:
+        f = np.ascontiguousarray(np.broadcast_to(np.asarray(force, dtype=float), (*lead, 3)).reshape(-1, 3))
+    out = np.empty_like(rows)
+    compiled.derivatives(rows, cmd, f, force is not None, compiled.params_row(p, drive), out)
+    return out.reshape(s.shape)
 
 
 def derivative_stiff(
@@ -349,7 +297,7 @@ def derivative_stiff(
     """State derivative with the cart accelerations given (stiff drives) [SI]; ``state``
     shape (..., 9), the accelerations broadcast against its leading axes; ``force`` the
     external force on the payload (..., 3) [N] (:func:`generalized_external_force`)."""
-    return _evaluate(_stiff, state, accel_x, accel_y, p, force)
+    return _evaluate("acceleration", state, accel_x, accel_y, p, force)
 
 
 def derivative_torque(
@@ -364,7 +312,7 @@ def derivative_torque(
     The cart rows are eliminated (Schur complement of the mass matrix), leaving a 2x2
     positive-definite system in the swing accelerations.
     """
-    return _evaluate(_torque, state, torque_x, torque_y, p, force)
+    return _evaluate("torque", state, torque_x, torque_y, p, force)
 
 
 def energy(state: ArrayLike, p: GantryCraneParams) -> NDArray:
@@ -372,10 +320,13 @@ def energy(state: ArrayLike, p: GantryCraneParams) -> NDArray:
     conserved without drive torques and damping."""
     s = np.asarray(state, dtype=float)
     xd, yd, ad, bd = s[..., X_DOT], s[..., Y_DOT], s[..., ALPHA_DOT], s[..., BETA_DOT]
-    M_aa, M_xa, M_xb, M_yb, *_ = _terms(
-        s[..., ALPHA], ad, s[..., BETA], bd, s[..., TORSION], p, np.sin, np.cos
-    )
-    J = p.payload_mass * p.rope_length**2 + p.inertia_transverse
+    sa, ca, sb, cb = (f(s[..., q]) for q in (ALPHA, BETA) for f in (np.sin, np.cos))
+    m, l = p.payload_mass, p.rope_length
+    ml = m * l
+    J = m * l**2 + p.inertia_transverse
+    # The kinetic energy's mass matrix (that of the equations of motion).
+    M_aa = (m * l * l + p.inertia_transverse) * (cb * cb) + p.inertia_axial * sb * sb
+    M_xa, M_xb, M_yb = -ml * ca * cb, ml * sa * sb, -ml * cb
     kinetic = 0.5 * (p.mass_x * xd**2 + p.mass_y * yd**2 + M_aa * ad**2 + J * bd**2)
     kinetic = kinetic + M_xa * xd * ad + M_xb * xd * bd + M_yb * yd * bd
     height = -p.rope_length * np.cos(s[..., ALPHA]) * np.cos(s[..., BETA])
@@ -528,6 +479,8 @@ class GantryPlant(crane2d.Crane2DPlant):
     (:data:`STATE_NAMES`). Drives: ``"torque"`` (default; motor torques through the drums,
     the carts free), ``"acceleration"`` or ``"velocity"``.
     """
+
+    kernel = "gantry"
 
     state_names = STATE_NAMES
     drive_names = ("torque", "acceleration", "velocity")

@@ -226,7 +226,10 @@ class HoistPlant(PointPayloadForces, Plant):
     Subclass :class:`Hoist2DPlant` adds the girder.
     """
 
+    kernel = "hoist"
+
     kind = "hoist"
+    takes_payload_forces = True
     velocity_layout = "hoist"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES
@@ -449,6 +452,8 @@ class Hoist2DPlant(HoistPlant):
     """The hoisting crane with trolley, girder and hoist (``CraneGym/HoistCrane-v0`` with
     ``axes=2``): the spherical pendulum of :mod:`crane_gym.models.crane2d` on a rope of
     changing length (:func:`hoist2d_state_derivative`)."""
+
+    kernel = "hoist2d"
 
     velocity_layout = "hoist2d"
     observation_sensors = {

@@ -358,6 +358,8 @@ class PathPlant(Plant):
     pendulum's string length tied to the head's travel. The target is the path angle
     ``zeta_f`` [rad]; the error is the arc length to it."""
 
+    kernel = "path"
+
     kind = "path"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES

@@ -74,6 +74,13 @@ class Plant:
     observation_sensors : dict of str to str
         The kind of sensor (one of :data:`SENSOR_KINDS`) that measures each entry of the
         observation: what the conditions' sensor model and the Kalman filter's noise act on.
+    kernel : str or None
+        The module of :mod:`crane_gym.fast` holding its compiled step (``None``: the core
+        steps the numpy reference). Read from the class itself: a subclass with other
+        equations does not inherit its parent's.
+    takes_payload_forces : bool
+        Whether wind and pushes may act on it: its payload is a point the external force
+        acts on, at the velocity :meth:`payload_velocity` gives.
     """
 
     kind: ClassVar[str]
@@ -84,6 +91,8 @@ class Plant:
     model_range: ClassVar[str] = "swing amplitude below 90 deg"
     trolley_observations: ClassVar[tuple[tuple[str, str, str, str], ...]] = ()
     observation_sensors: ClassVar[dict[str, str]] = {}
+    kernel: ClassVar[str | None] = None
+    takes_payload_forces: ClassVar[bool] = False
 
     @classmethod
     def sensor_kind(cls, name: str) -> str:
