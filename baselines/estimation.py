@@ -39,7 +39,7 @@ from scipy.signal import cont2discrete
 
 from baselines.policy import Wrapped
 from crane_gym.conditions import DriveLag, Sensor
-from crane_gym.conditions.layer import ANGLES, POSITIONS, RATES, SPEEDS
+from crane_gym.conditions.parts import ANGLES, POSITIONS, RATES, SPEEDS
 from crane_gym.models.crane1d import Crane1DPlant
 from crane_gym.models.crane2d import Crane2DPlant
 from crane_gym.models.hoisting import Hoist2DPlant, HoistPlant

@@ -13,6 +13,7 @@ import pytest
 
 import crane_gym  # noqa: F401  (registers the envs)
 from crane_gym.conditions import AIR_DENSITY, parse_conditions
+from crane_gym.conditions.parts import Gusty
 from crane_gym.registration import ROBUST_IDS
 from tests.test_fast_path import _assert_same, _assert_same_state, _loose
 
@@ -251,7 +252,7 @@ def test_the_gust_process_has_the_configured_mean_spread_and_correlation_time():
     winds = []
     for _ in range(6000):
         env.step(still)
-        winds.append(speed + layer.gust.copy())
+        winds.append(speed + layer.part(Gusty).gust.copy())
     w = np.array(winds)  # (steps, cranes)
     g = w - speed
     assert np.mean(w) == pytest.approx(speed, rel=0.05)

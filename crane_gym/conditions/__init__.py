@@ -9,7 +9,9 @@ observation shows, the lag on the action. The state, the reward and the settling
 use the truth.
 
 - :mod:`crane_gym.conditions.spec`: what a spec holds, validated (:func:`parse_conditions`).
-- :mod:`crane_gym.conditions.layer`: what it does at each reset and step.
+- :mod:`crane_gym.conditions.parts`: one run-time object per condition, in the registry
+  :data:`~crane_gym.conditions.parts.PARTS`.
+- :mod:`crane_gym.conditions.layer`: what they do at each reset and step.
 - :mod:`crane_gym.conditions.robust`: the documented sets (``conditions="robust"``).
 """
 

@@ -1,85 +1,52 @@
-r"""The conditions of one batched core at run time (:class:`ConditionsLayer`): what they
-draw at each reset and each step, and where they plug into the step::
+r"""The conditions of one batched core at run time (:class:`ConditionsLayer`): the parts of
+:mod:`crane_gym.conditions.parts` (one object per condition), what they draw at each reset
+and each step, and where they plug into the step::
 
     action --drive lag (delay, rate limit)--> core's drives --plant + wind + pushes (external force)-->
     true state --> reward, settling      true observation --sensor (noise, dead band, quantization,
     delay, saturation) + observe=[names]--> observation
 
 Every draw comes from the crane's own generator (the single env's ``np_random``; a
-vector env's sub-env generator): one call per crane at each reset, and the steps' noise in
-blocks of :data:`BLOCK` periods per call (a new block at the first step of each episode),
-so a vector env and single envs seeded alike stay identical.
+vector env's sub-env generator): one call for the uniforms and one for the normals per
+crane at each reset, and the steps' noise in blocks of :data:`BLOCK` periods per call (a
+new block at the first step of each episode), so a vector env and single envs seeded alike
+stay identical.
 
 The draws and the resets are Python; each step's arithmetic (the drive's queue and rate
 limit, the gust, the drag at the payload's velocity, the pushes, the sensor's pipeline) is
-compiled (:mod:`crane_gym.fast.conditions`), two calls around the plant's kernel, with the
-same operations in the same order on the same draws as the numpy layer it replaced (the
-golden trajectories of the robust ids replay bit for bit).
+compiled (:mod:`crane_gym.fast.conditions`), two calls around the plant's kernel.
 """
 
 from __future__ import annotations
 
-import copy
-import itertools
-import math
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import ndtr
 
-from crane_gym.conditions.spec import AIR_DENSITY, Conditions
+from crane_gym.conditions.parts import BLOCK, PARTS, Gusty, Lag, Pushes, Randomized, Reading, aliases
+from crane_gym.conditions.spec import Conditions
 from crane_gym.fast import conditions as compiled
 
-#: The sensor kinds (:data:`crane_gym.models.plant.SENSOR_KINDS`, declared per observation
-#: entry by each plant's ``observation_sensors``) each part of the sensor acts on.
-ANGLES = ("angle",)
-RATES = ("rate",)
-POSITIONS = ("position", "length_error")
-SPEEDS = ("speed",)
-#: Kinds that carry the rope length's measurement, and so its error.
-LENGTH_READINGS = ("rope_length", "length_error")
-
-
-#: Periods of noise a crane draws from its generator in one call.
-BLOCK = 64
-#: Standard deviations of a sensor's noise the observation space leaves room for.
-MARGIN_SIGMAS = 5.0
-
-
-def aliases(plant: Any) -> dict[str, tuple[str, ...]]:
-    """Plain names ``observe`` accepts besides the observation's own, each standing for the
-    entries of every trolley axis: ``error``, ``trolley_speed``, ``swing_angle`` and
-    ``swing_rate``."""
-    axes = plant.trolley_observations
-    return {
-        alias: tuple(axis[k] for axis in axes)
-        for k, alias in enumerate(("error", "trolley_speed", "swing_angle", "swing_rate"))
-        if axes
-    }
-
-
-def _columns(sensors: tuple[str, ...], kinds: tuple[str, ...]) -> NDArray[np.intp]:
-    """The observation's columns whose sensor kind is one of ``kinds``."""
-    return np.array([k for k, kind in enumerate(sensors) if kind in kinds], dtype=np.intp)
+__all__ = ["BLOCK", "ConditionsLayer", "aliases"]
 
 
 class ConditionsLayer:
     """The conditions of ``core`` (a :class:`~crane_gym.envs.transfer_core.TransferCore`):
-    per-crane truth parameters, wind gusts, pushes, the drive's action queue and the
-    sensor's state. Built by :meth:`TransferCore.set_conditions`.
+    the parts of :data:`~crane_gym.conditions.parts.PARTS`, each crane's generator and
+    noise block, and the compiled step's settings. Built by :meth:`TransferCore.set_conditions`.
 
     Attributes
     ----------
     spec : Conditions
-    plants : list of Plant or None
-        Each crane's true plant (randomized per episode), ``None`` without ``randomize``.
-    corners : list of Plant
-        The plant at every corner of the randomized ranges (the nominal plant alone
-        without ``randomize``): what the core's substeps, checks and bounds must cover.
-    draws : dict of str to ndarray
-        Each randomized parameter's value per crane (the truth of the present episode).
+    parts : list of Part
+        One per condition, in the order of their draws.
+    plants, corners, draws
+        :class:`~crane_gym.conditions.parts.Randomized`'s: each crane's true plant (``None``
+        without ``randomize``), the plants at the corners of the ranges, the drawn values.
+    names, select, margin
+        :class:`~crane_gym.conditions.parts.Reading`'s: the observation's entries, their
+        columns of the full layout (``None``: all), the readings' margin.
     """
 
     def __init__(self, spec: Conditions, core: Any) -> None:
@@ -88,50 +55,89 @@ class ConditionsLayer:
         self.n = n
         self.nominal = core.plant
         self.rngs: list[np.random.Generator | None] = [None] * n
-        self.plants: list[Any] | None = [core.plant] * n if spec.randomize else None
-        names = list(spec.randomize)
-        params = core.plant.params
-        for name in names:
-            if not hasattr(params, name):
-                raise ValueError(
-                    f"conditions randomize names {name!r}, which {type(params).__name__} does not have"
-                )
-        self.draws = {name: np.full(n, float(getattr(params, name))) for name in names}
-        corners = []
-        for combo in itertools.product(*(spec.randomize[k] for k in names)):
-            try:
-                corners.append(core.plant.with_params(params.replace(**dict(zip(names, combo)))))
-            except ValueError as exc:
-                raise ValueError(f"conditions randomize range {spec.randomize}: {exc}") from None
-        self.corners = corners or [core.plant]
-        wind = spec.wind
-        if (wind is not None or spec.push is not None) and core.plant.kind not in ("1d", "2d", "hoist"):
-            raise ValueError(
-                f"wind and pushes are modelled on the trolley cranes (1D, 2D, hoisting), not on "
-                f"{type(core.plant).__name__}: leave out conditions 'wind' and 'push'"
-            )
-        if wind is not None or spec.push is not None:
-            try:
-                core.plant.payload_velocity(core.state[:1])
-            except NotImplementedError:
-                raise ValueError(
-                    f"wind and pushes need the payload's velocity, which {type(core.plant).__name__} "
-                    f"does not give"
-                ) from None
+        if spec.wind is not None or spec.push is not None:
+            self._check_forces(core.plant, core.state)
+        self.parts = [part(spec, core) for part in PARTS]
+        first = 0
+        for part in self.parts:
+            part.first = first
+            first += part.step_normals
+        self._randomized, self._lag, self._gusty, self._pushes, self._reading = (
+            self.part(kind) for kind in (Randomized, Lag, Gusty, Pushes, Reading)
+        )
+        #: Whether the crane moves in a plane (the wind's and the pushes' ``y`` parts vanish).
         self.planar = "y" not in core.plant.axes
-        self.gust = np.zeros(n)
-        self.gust_decay = math.exp(-core.dt / wind.gust_time) if wind is not None else 0.0
-        # Normals drawn per crane per step: the gust, two for a push, one per noisy entry.
-        self._step_draws = (1 if wind is not None and wind.gust > 0 else 0) + (2 if spec.push else 0)
-        self.action_dim = core.action_dim
-        drive = spec.drive
-        depth = (drive.delay if drive else 0) + 1
-        self.actions = np.zeros((depth, n, core.action_dim))
-        self.applied = np.zeros((n, core.action_dim))
+        drawn, reading = self._randomized, self._reading
+        self.plants, self.corners, self.draws = drawn.plants, drawn.corners, drawn.draws
+        self.names, self.select, self.margin = reading.names, reading.select, reading.margin
         self._active = np.ones(n, dtype=bool)
         self._idle = np.zeros(0, dtype=np.intp)
-        self._setup_sensor(core)
-        self._setup_compiled(core)
+        self._block = np.zeros((n, BLOCK, first))
+        self._used = np.full(n, BLOCK)
+        self._z = np.zeros((n, first))
+        self._u = np.zeros((n, core.action_dim))
+        self._velocity = np.zeros((n, 3))
+        self._settings = self._compiled_settings(core)
+
+    def part(self, kind: type) -> Any:
+        """The part of class ``kind`` (:mod:`crane_gym.conditions.parts`)."""
+        return next(part for part in self.parts if isinstance(part, kind))
+
+    @staticmethod
+    def _check_forces(plant: Any, state: NDArray) -> None:
+        """Wind and pushes act on a payload whose velocity the plant gives."""
+        if not plant.takes_payload_forces:
+            raise ValueError(
+                f"wind and pushes are modelled on the trolley cranes (1D, 2D, hoisting), not on "
+                f"{type(plant).__name__}: leave out conditions 'wind' and 'push'"
+            )
+        try:
+            plant.payload_velocity(state[:1])
+        except NotImplementedError:
+            raise ValueError(
+                f"wind and pushes need the payload's velocity, which {type(plant).__name__} does not give"
+            ) from None
+
+    def _compiled_settings(self, core: Any) -> NDArray:
+        """:data:`crane_gym.fast.conditions.SETTINGS`: the parts', and how the external
+        force reads the payload's velocity."""
+        values = dict.fromkeys(compiled.SETTINGS, 0.0)
+        for part in self.parts:
+            values.update(part.settings(core))
+        kind = self.nominal.velocity_layout
+        if self.plants is not None and not self.nominal.velocity_by_rope_length:
+            kind = "given"
+        forces = any(part.forces and part.spec is not None for part in self.parts)
+        self._velocity_kind = kind
+        self._given_velocity = kind == "given" and self._gusty.spec is not None
+        values.update(
+            planar=float(self.planar),
+            velocity=float(compiled.VELOCITY_KINDS.index(kind)),
+            forces=float(forces),
+        )
+        length = getattr(self.nominal.params, "rope_length", np.nan)
+        self._lengths = self.draws.get("rope_length", np.full(self.n, float(length)))
+        return np.array([values[k] for k in compiled.SETTINGS])
+
+    @property
+    def high(self) -> NDArray:
+        """The readings' bounds (the full layout): the core sets them once the layer is its
+        own (its corners and the sensor's margin)."""
+        return self._reading.high
+
+    @high.setter
+    def high(self, value: NDArray) -> None:
+        self._reading.high = np.asarray(value, dtype=float)
+
+    @property
+    def measured(self) -> NDArray[np.float32]:
+        """The observations as the sensor shows them, (n, len(names)), float32."""
+        return self._reading.measured
+
+    @property
+    def applied(self) -> NDArray:
+        """The actions the drives got last (n, action_dim)."""
+        return self._lag.applied
 
     @property
     def idle(self) -> NDArray[np.intp]:
@@ -145,197 +151,35 @@ class ConditionsLayer:
         self._active[:] = True
         self._active[self._idle] = False
 
-    # -- the compiled step's settings (crane_gym.fast.conditions) ---------------------------------
-    def _setup_compiled(self, core: Any) -> None:
-        spec, n = self.spec, self.n
-        wind, push, drive = spec.wind, spec.push, spec.drive
-        pushes = push is not None and push.rate > 0 and push.impulse > 0
-        self._pushing = pushes
-        values = dict.fromkeys(compiled.SETTINGS, 0.0)
-        if drive is not None:
-            values.update(has_drive=1.0, delay=float(drive.delay), rate_step=drive.rate_limit * core.dt)
-        if wind is not None:
-            a = self.gust_decay
-            values.update(
-                wind=1.0,
-                gust_on=float(wind.gust > 0),
-                gust_decay=a,
-                gust_scale=wind.gust * math.sqrt(1.0 - a * a),
-                wind_speed=wind.speed,
-                wind_cos=math.cos(wind.direction),
-                wind_sin=0.0 if self.planar else math.sin(wind.direction),
-                drag=0.5 * AIR_DENSITY * wind.drag_area,
-            )
-        if pushes:
-            values.update(
-                push=1.0, push_chance=1.0 - math.exp(-push.rate * core.dt), push_force=push.impulse / core.dt
-            )
-        kind = self.nominal.velocity_layout
-        if self.plants is not None and not self.nominal.velocity_by_rope_length:
-            kind = "given"
-        self._velocity_kind = kind
-        self._given_velocity = kind == "given" and wind is not None
-        values.update(
-            planar=float(self.planar),
-            velocity=float(compiled.VELOCITY_KINDS.index(kind)),
-            forces=float(wind is not None or spec.push is not None),
-        )
-        self._settings = np.array([values[k] for k in compiled.SETTINGS])
-        length = getattr(self.nominal.params, "rope_length", math.nan)
-        self._lengths = self.draws.get("rope_length", np.full(n, float(length)))
-        self._velocity = np.zeros((n, 3))
-        self._z = np.zeros((n, self._step_draws + self.sensor_draws))
-        self._pushes = np.zeros((n, BLOCK, 3))
-        self._u = np.zeros((n, self.action_dim))
-        self._select = np.arange(len(self.full_names)) if self.select is None else self.select
-        self._reading = np.zeros(len(self.full_names))
-        self._half_jump, self._half_band = 0.5 * self.jump, 0.5 * self.band
-
-    # -- the sensor's layout ---------------------------------------------------------------------
-    def _setup_sensor(self, core: Any) -> None:
-        full = core.observation_names
-        self.full_names = full
-        # Which sensor measures each entry, as the plant declares it (an undeclared entry is
-        # an error, not an entry without noise).
-        kinds = tuple(core.plant.sensor_kind(name) for name in full)
-        sensor = self.spec.sensor
-        noise = []
-        if sensor is not None:
-            for group, sigma in (
-                (ANGLES, math.radians(sensor.angle_noise)),
-                (RATES, math.radians(sensor.rate_noise)),
-                (POSITIONS, sensor.position_noise),
-                (SPEEDS, sensor.speed_noise),
-            ):
-                if sigma > 0:
-                    noise += [(c, sigma) for c in _columns(kinds, group).tolist()]
-        self.noise_cols = np.array([c for c, _ in noise], dtype=np.intp)
-        #: How far beyond the true state's bounds a reading may lie (five standard
-        #: deviations of its noise and error, a quantization step, half the jump); the observation
-        #: space is widened by it and readings saturate at its edge.
-        self.margin = np.zeros(len(full))
-        self.noise_sigma = np.array([s for _, s in noise])
-        self.angle_cols = _columns(kinds, ANGLES)
-        self.length_cols = _columns(kinds, LENGTH_READINGS)
-        self.band = math.radians(sensor.angle_deadband) if sensor else 0.0
-        self.quantum = math.radians(sensor.angle_quantization) if sensor else 0.0
-        self.jump = math.radians(sensor.angle_jump) if sensor else 0.0
-        self.length_sigma = sensor.rope_length_error if sensor else 0.0
-        for c, sigma in noise:
-            self.margin[c] += MARGIN_SIGMAS * sigma
-        self.margin[self.length_cols] += MARGIN_SIGMAS * self.length_sigma
-        self.margin[self.angle_cols] += self.quantum + 0.5 * self.jump
-        self.bias = np.zeros(self.n)
-        self.held = np.zeros((self.n, len(self.angle_cols)))
-        depth = (sensor.delay if sensor else 0) + 1
-        self.readings = np.zeros((depth, self.n, len(full)))
-        self.sensor_draws = len(noise)
-        count = self._step_draws + self.sensor_draws
-        self._block = np.zeros((self.n, BLOCK, count))
-        self._used = np.full(self.n, BLOCK)
-        self.high = core.observation_bounds(full=True)
-        observe = self.spec.observe
-        if observe is None:
-            self.select = None
-            self.names = full
-        else:
-            table = aliases(core.plant)
-            picked: list[str] = []
-            for name in observe:
-                if name in full:
-                    picked.append(name)
-                elif name in table:
-                    picked.extend(table[name])
-                else:
-                    allowed = ", ".join((*full, *table))
-                    raise ValueError(
-                        f"conditions observe names {name!r}, which this env does not observe; "
-                        f"allowed: {allowed}"
-                    )
-            if len(set(picked)) != len(picked):
-                raise ValueError(f"conditions observe names a quantity twice: {observe} -> {picked}")
-            self.names = tuple(picked)
-            self.select = np.array([full.index(n) for n in picked], dtype=np.intp)
-        self.measured = np.zeros((self.n, len(self.names)), dtype=np.float32)
-
     # -- resets ------------------------------------------------------------------------------------
     def reset_rows(self, core: Any, rows: NDArray, rngs: list[np.random.Generator]) -> dict[str, NDArray]:
         """Draw the new episodes' conditions for ``rows`` (after their tasks, from the same
-        generators): the randomized parameters, the gust's start and the rope length's
-        error. Returns the draws, in columns, for the reset info."""
-        spec = self.spec
-        names = list(spec.randomize)
+        generators): every part's uniforms, then every part's normals. Returns the draws, in
+        columns, for the reset info."""
         k = len(rows)
-        lows = np.array([spec.randomize[n][0] for n in names])
-        highs = np.array([spec.randomize[n][1] for n in names])
-        gust = spec.wind is not None and spec.wind.gust > 0
-        extra = int(gust) + int(self.length_sigma > 0)
-        u = np.zeros((k, len(names)))
-        z = np.zeros((k, extra))
+        n_u = sum(part.reset_uniforms for part in self.parts)
+        n_z = sum(part.reset_normals for part in self.parts)
+        u, z = np.zeros((k, n_u)), np.zeros((k, n_z))
         for j, (row, rng) in enumerate(zip(rows.tolist(), rngs)):
             self.rngs[row] = rng
-            if names:
-                u[j] = rng.random(len(names))
-            if extra:
-                z[j] = rng.standard_normal(extra)
-        out: dict[str, NDArray] = {}
-        if names:
-            values = lows + (highs - lows) * u
-            for c, name in enumerate(names):
-                self.draws[name][rows] = values[:, c]
-                out[name] = values[:, c].copy()
-            plants = [self.nominal.with_params(self._params_at(dict(zip(names, v)))) for v in values.tolist()]
-            for row, plant in zip(rows.tolist(), plants):
-                self.plants[row] = plant
-            if core.fast is not None:
-                views = [
-                    SimpleNamespace(
-                        params=p.params, plant=p, drives=core.drives, dt=core.dt, substeps=core.substeps
-                    )
-                    for p in plants
-                ]
-                core.fast.vary(core, rows, views)
-        col = 0
-        if gust:
-            self.gust[rows] = spec.wind.gust * z[:, col]
-            col += 1
-        else:
-            self.gust[rows] = 0.0
-        if self.length_sigma > 0:
-            self.bias[rows] = self.length_sigma * z[:, col]
-            out["rope_length_error"] = self.bias[rows].copy()
-        self.actions[:, rows] = 0.0
-        self.applied[rows] = 0.0
+            if n_u:
+                u[j] = rng.random(n_u)
+            if n_z:
+                z[j] = rng.standard_normal(n_z)
+        info: dict[str, NDArray] = {}
+        cu = cz = 0
+        for part in self.parts:
+            part.reset(
+                core, rows, u[:, cu : cu + part.reset_uniforms], z[:, cz : cz + part.reset_normals], info
+            )
+            cu, cz = cu + part.reset_uniforms, cz + part.reset_normals
         self._used[rows] = BLOCK  # the new episode's first step draws a fresh block
         core.external_force[rows] = 0.0
-        return out
-
-    def _params_at(self, values: dict[str, float]) -> Any:
-        """The nominal parameters with the drawn ``values``, which lie in the box whose
-        corners were validated when the conditions were built (:attr:`corners`). Every check
-        of a real-valued parameter is linear in the parameters (a bound on one, an order
-        between two, the path's shortest string), so it holds inside the box where it holds
-        at the corners: the copy skips the checks, which cost more than the rest of a reset.
-        An integer field drawn goes through them."""
-        nominal = self.nominal.params
-        if not all(isinstance(getattr(nominal, name), float) for name in values):
-            return nominal.replace(**values)  # an integer field (a sign, a count): checked
-        params = copy.copy(nominal)
-        for name, value in values.items():
-            object.__setattr__(params, name, value)
-        return params
+        return info
 
     def start_rows(self, rows: NDArray, true_obs: NDArray) -> None:
-        """The sensor's state for cranes just reset, from their true observations (the
-        first reading: no noise, the dead band centred, every delayed slot filled)."""
-        reading = np.asarray(true_obs, dtype=np.float64).copy()
-        if self.length_cols.size:
-            reading[:, self.length_cols] += self.bias[rows, None]
-        self._jump(reading)
-        self.held[rows] = reading[:, self.angle_cols]
-        reading = self._finish(reading)
-        self.readings[:, rows] = reading
-        self._publish(rows)
+        """The sensor's state for cranes just reset, from their true observations."""
+        self._reading.start(rows, true_obs)
 
     # -- the step ----------------------------------------------------------------------------------
     def before_step(self, core: Any, u: NDArray) -> NDArray:
@@ -344,19 +188,20 @@ class ConditionsLayer:
         (:func:`crane_gym.fast.conditions.before`)."""
         if self._given_velocity:
             self._velocity[:] = self.truth_payload_velocity(core)
+        lag = self._lag
         while True:
             code = compiled.before(
                 u,
                 self._active,
                 self._used,
                 self._block,
-                self._pushes,
+                self._pushes.table,
                 self._z,
                 self._settings,
-                self.actions,
-                self.applied,
+                lag.actions,
+                lag.applied,
                 self._u,
-                self.gust,
+                self._gusty.gust,
                 core.state,
                 self._lengths,
                 self._velocity,
@@ -370,23 +215,14 @@ class ConditionsLayer:
         return self._u
 
     def _refill(self, rows: NDArray[np.intp]) -> None:
-        """A new block of normals for each crane of ``rows``, from its generator, with the
-        pushes' probabilities and directions computed from them."""
-        count = self._step_draws + self.sensor_draws
+        """A new block of normals for each crane of ``rows``, from its generator."""
+        count = self._block.shape[2]
         for row in rows.tolist():
             self._block[row] = self.rngs[row].standard_normal((BLOCK, count))
         self._used[rows] = 0
-        if self._pushing:
-            col = int(self.spec.wind is not None and self.spec.wind.gust > 0)
-            pushes = np.zeros((len(rows), BLOCK, 3))
-            pushes[:, :, 0] = ndtr(self._block[rows, :, col])
-            if self.planar:
-                pushes[:, :, 1] = np.where(ndtr(self._block[rows, :, col + 1]) < 0.5, -1.0, 1.0)
-            else:
-                angle = 2.0 * math.pi * ndtr(self._block[rows, :, col + 1])
-                pushes[:, :, 1] = np.cos(angle)
-                pushes[:, :, 2] = np.sin(angle)
-            self._pushes[rows] = pushes
+        block = self._block[rows]
+        for part in self.parts:
+            part.refill(rows, block)
 
     def truth_payload_velocity(self, core: Any) -> NDArray:
         """Each payload's velocity on its true plant, (n, 3) [m/s]: as one array with the
@@ -399,47 +235,32 @@ class ConditionsLayer:
     def after_step(self, true_obs: NDArray) -> None:
         """The sensor reads this period's true observations (n, full layout)
         (:func:`crane_gym.fast.conditions.after`)."""
+        r = self._reading
         compiled.after(
             np.asarray(true_obs, dtype=np.float32),
             self._active,
             self._z,
-            self._step_draws,
-            self.noise_cols,
-            self.noise_sigma,
-            self.length_cols,
-            self.bias,
-            self.angle_cols,
-            self._half_jump,
-            self._half_band,
-            self.held,
-            self.quantum,
-            self.high,
-            self.readings,
-            self._select,
-            self.measured,
-            self._reading,
+            r.first,
+            r.noise_cols,
+            r.noise_sigma,
+            r.length_cols,
+            r.bias,
+            r.angle_cols,
+            0.5 * r.jump,
+            0.5 * r.band,
+            r.held,
+            r.quantum,
+            r.high,
+            r.readings,
+            r.picked,
+            r.measured,
+            r.work,
         )
-
-    def _jump(self, reading: NDArray) -> None:
-        if self.jump > 0 and self.angle_cols.size:
-            angles = reading[:, self.angle_cols]
-            reading[:, self.angle_cols] = angles + 0.5 * self.jump * np.sign(angles)
-
-    def _finish(self, reading: NDArray) -> NDArray:
-        if self.quantum > 0 and self.angle_cols.size:
-            reading[:, self.angle_cols] = np.round(reading[:, self.angle_cols] / self.quantum) * self.quantum
-        return np.clip(reading, -self.high, self.high)
-
-    def _publish(self, rows: NDArray) -> None:
-        shown = self.readings[-1, rows]
-        if self.select is not None:
-            shown = shown[:, self.select]
-        self.measured[rows] = shown
 
     # -- what faces read ---------------------------------------------------------------------------
     def observation(self) -> NDArray[np.float32]:
         """The observations, (n, len(names)), float32."""
-        return self.measured.copy()
+        return self._reading.measured.copy()
 
     def truth_plant(self, rows: Any = None) -> Any:
         """The true plant of the cranes ``rows`` (all by default): the nominal one without
