@@ -1,69 +1,28 @@
 """Zoo-style hyperparameters: ``hyperparams/<algo>.yml``, keyed by env id, data only.
 
-Each entry holds the algorithm's constructor arguments plus these keys, which the trainer
-consumes itself:
+Each entry holds the algorithm's constructor arguments plus the keys the trainer reads itself,
+the knobs of :data:`agents.knobs.KNOBS`, each checked there and documented where it is
+implemented:
 
-``n_timesteps``
-    Training budget [env steps].
-``n_envs``
-    Number of training envs.
-``vec_env``
-    ``dummy`` (default: SB3's ``DummyVecEnv`` of Gymnasium envs) or ``core``
-    (:class:`agents.core_vec_env.CoreVecEnv`: the batched crane core, same-step autoreset).
-``normalize``
-    ``false``, ``true`` or a dict of :class:`~stable_baselines3.common.vec_env.VecNormalize`
-    arguments (``norm_obs``, ``norm_reward``, ``clip_obs``, ``gamma``).
-``env_kwargs``
-    ``gym.make`` arguments of the training and evaluation env.
-``param_pool``
-    Optional: ``{field: [values]}`` of crane parameters; each training episode draws one
-    value per field (:class:`agents.wrappers.ParameterPool`).
-``train_task``
-    Optional task overrides of the training envs only (e.g. a shorter ``time_limit``, so
-    that training sees more starts, or ``distance_sampling: log_uniform``, so that it sees
-    more short moves); evaluation uses ``env_kwargs`` alone.
-``eval_freq`` / ``eval_options``
-    Period of the crane-metric evaluation [env steps] and its fixed task set (one reset
-    options dict per episode; an entry's ``params``, crane-parameter overrides, score that
-    episode on another crane: :mod:`agents.eval_tasks`).
-``action_noise``
-    Off-policy exploration noise: ``{"type": "normal" | "ornstein_uhlenbeck", "sigma": s}``.
-``demonstrations``
-    SAC only: a classical controller's transfers that seed the run; its keys and defaults
-    are :data:`agents.demonstrations.DEMONSTRATION_KEYS` (:mod:`agents.demonstrations`).
-``frame_stack``
-    Optional: the policy sees the last ``frame_stack`` observations side by side (SB3's
-    :class:`~stable_baselines3.common.vec_env.VecFrameStack`, under the normalization), a
-    history for the robust suite's delayed, noisy sensor and lagging drive. Default 1.
-``obs_zoom``
-    Optional: ``[[index, scale], ...]``, the policy also sees ``tanh(o_index / scale)`` for
-    each listed observation, a magnified view of the error near the target; an entry
-    ``[index, scale, period_index]`` divides by ``scale`` times the pendulum period of the
-    length at ``period_index`` instead (:mod:`agents.zoom`).
-``mirror``
-    Optional, PPO only: the crane's reflections, each the observation and action entries
-    whose sign it changes (``[{obs: [0, 1, 2, 3], action: [0]}]`` on Crane1D); the policy
-    is then exactly symmetric under them and its value invariant (:mod:`agents.mirror`).
-``obs_estimator``
-    Optional, ``true``: the policy sees the robust suite's delayed, noisy sensor through the
-    Kalman filter and delay predictor every classical controller there gets
-    (:mod:`agents.estimated`; batched core only). Default ``false``.
-``curriculum``
-    Optional: ``{tolerance: f, until: u}``, training cranes count as settled within ``f``
-    times the task's tolerances at first, tightened geometrically to the task's own by the
-    fraction ``u`` of the budget (:mod:`agents.curriculum`; batched core only). With
-    ``final: g`` (in (0, 1]) it tightens to ``g`` times the task's tolerances instead, so
-    training ends on a smaller settled set than an evaluation's.
-``period_focus``
-    Optional: ``{fraction: f, periods: [n, ...], around: [a, b], start: u}``, a fraction ``f``
-    of the training distances drawn from ``[n v_max T(l) + a, n v_max T(l) + b]``, just past
-    whole swing periods' travel at the speed limit, where the fastest move changes its form,
-    from ``u`` (optional, default 0) times the budget on (:mod:`agents.focus`; batched core
-    only).
-``residual``
-    Residual agents only (``<algo>_residual``, their own ``hyperparams/<algo>_residual.yml``):
-    the classical controller the agent corrects and the correction's scale,
-    ``{"base": name, "scale": s}`` (:mod:`agents.residual`).
+================================  ====================================================================
+key                               what it is
+================================  ====================================================================
+``n_timesteps``, ``n_envs``       the budget [env steps]; the training cranes, one batch
+                                  (:class:`agents.core_vec_env.CoreVecEnv`, same-step autoreset)
+``env_kwargs``, ``train_task``    ``gym.make`` arguments of the training and evaluation env; task
+                                  overrides of the training env only
+``param_pool``                    ``{field: [values]}``: the training cranes split evenly over every
+                                  combination (:class:`agents.core_vec_env.CoreVecEnv`)
+``eval_freq``, ``eval_options``   the crane-metric evaluation's period [env steps] and its reset
+                                  options, one episode each (:class:`agents.train.CraneEvalCallback`)
+``normalize``                     ``false``, ``true`` or ``VecNormalize``'s arguments
+``residual``                      ``{base, scale}`` of a residual agent (:mod:`agents.residual`)
+``obs_zoom``                      ``[[index, scale], ...]``: magnified features (:mod:`agents.zoom`)
+``mirror``                        the crane's reflections, PPO only (:mod:`agents.mirror`)
+``action_noise``                  ``{type: normal | ornstein_uhlenbeck, sigma}``, off-policy
+``demonstrations``                SAC only: a controller's transfers seed it (:mod:`agents.demonstrations`)
+``curriculum``                    ``{tolerance, until, final}`` (:mod:`agents.curriculum`)
+================================  ====================================================================
 
 ``policy_kwargs.activation_fn`` is given by name (``relu``, ``tanh``, ``elu``); nothing in a
 config file is evaluated. ``learning_rate`` and ``clip_range`` may be ``lin_<value>``
@@ -95,29 +54,15 @@ AGENTS = ALGOS + tuple(a + RESIDUAL for a in ("ppo", "sac", "td3"))
 #: The on-policy algorithms, which collect whole rollouts of ``n_steps`` x ``n_envs``.
 ON_POLICY = ("ppo", "ppo_lstm")
 
-#: Keys the trainer reads itself; the rest go to the algorithm's constructor.
-TRAINER_KEYS = (
-    "n_timesteps",
-    "n_envs",
-    "normalize",
-    "env_kwargs",
-    "param_pool",
-    "train_task",
-    "vec_env",
-    "eval_freq",
-    "eval_options",
-    "action_noise",
-    "demonstrations",
-    "residual",
-    "frame_stack",
-    "obs_zoom",
-    "mirror",
-    "obs_estimator",
-    "curriculum",
-    "period_focus",
-)
+#: Keys of earlier configs this trainer no longer reads (their experiments are in
+#: docs/experiments.md): a config that sets one is refused by name.
+RETIRED_KEYS = ("vec_env", "frame_stack", "obs_estimator", "period_focus")
 
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
+
+#: The keys the trainer reads itself, :data:`agents.knobs.KNOBS` (``TRAINER_KEYS``); the rest go
+#: to the algorithm's constructor.
+from agents.knobs import KNOBS, TRAINER_KEYS  # noqa: E402, F401  (re-exported)
 
 
 def check_algo(algo: str) -> str:
@@ -126,13 +71,6 @@ def check_algo(algo: str) -> str:
     if not isinstance(algo, str) or algo.lower() not in AGENTS:
         raise ValueError(f"unknown algorithm {algo!r}; allowed: {', '.join(AGENTS)}")
     return algo.lower()
-
-
-def check_frame_stack(n: Any) -> int:
-    """``n`` as a number of stacked observations (an integer >= 1), or ValueError naming it."""
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"frame_stack must be an integer >= 1, got {n!r}")
-    return n
 
 
 def base_algo(algo: str) -> str:
@@ -184,6 +122,12 @@ def resolve_config(
         if not isinstance(hyperparams, dict):
             raise ValueError(f"hyperparams must be a dict, got {hyperparams!r}")
         config.update(copy.deepcopy(hyperparams))
+    retired = [key for key in RETIRED_KEYS if key in config]
+    if retired:
+        raise ValueError(
+            f"{', '.join(retired)}: no longer a trainer key (the trainer always steps the batched core; "
+            "the experiments that used the others are in docs/experiments.md)"
+        )
     config.setdefault("n_envs", 1)
     config.setdefault("normalize", False)
     config.setdefault("env_kwargs", {})
@@ -198,72 +142,11 @@ def resolve_config(
         merged = dict(config["env_kwargs"])
         merged.update(env_kwargs)
         config["env_kwargs"] = merged
-    if is_residual(algo):
-        from agents.residual import check_residual
-
-        if "residual" not in config:
-            raise ValueError(f"hyperparams/{algo}.yml entry {env_id!r} lacks residual (its base and scale)")
-        config["residual"] = check_residual(config["residual"])
-        if config.get("vec_env") != "core":
-            raise ValueError(
-                f"a residual agent trains on the batched core: vec_env must be core, got "
-                f"{config.get('vec_env', 'dummy')!r}"
-            )
-        if config.get("frame_stack", 1) != 1:
-            raise ValueError(
-                "a residual agent sees the current observation and its controller's action: "
-                "frame_stack must be 1"
-            )
-        if "obs_zoom" in config:
-            raise ValueError(
-                "a residual agent sees the current observation and its controller's action: no obs_zoom"
-            )
-        if config.get("obs_estimator"):
-            raise ValueError(
-                "a residual agent's controller already sees through the estimator: no obs_estimator"
-            )
-    elif "residual" in config:
-        raise ValueError(f"{algo} learns from scratch; a residual config goes to {algo}{RESIDUAL}")
-    if "obs_estimator" in config:
-        if not isinstance(config["obs_estimator"], bool):
-            raise ValueError(f"obs_estimator must be true or false, got {config['obs_estimator']!r}")
-        if config["obs_estimator"] and config.get("vec_env") != "core":
-            raise ValueError(
-                f"obs_estimator runs one estimator per crane of the batched core: vec_env must be core, "
-                f"got {config.get('vec_env', 'dummy')!r}"
-            )
-    check_frame_stack(config.get("frame_stack", 1))
-    if "obs_zoom" in config:
-        from agents.zoom import check_zoom
-
-        check_zoom(config["obs_zoom"])
-    if "mirror" in config:
-        from agents.mirror import check_mirror
-
-        check_mirror(config["mirror"])
-        if algo != "ppo" or config.get("policy") != "MlpPolicy":
-            raise ValueError(f"mirror needs ppo with MlpPolicy, got {algo} with {config.get('policy')!r}")
-        clashes = ["obs_estimator"] if config.get("obs_estimator") else []
-        if config.get("frame_stack", 1) > 1:
-            clashes.append("frame_stack")
-        if clashes:
-            raise ValueError(
-                f"mirror reflects the observation itself; it cannot be combined with {', '.join(clashes)}"
-            )
-    from agents.curriculum import check_curriculum
-    from agents.focus import check_period_focus
-
-    # The training knobs that change the batched core's tasks: (key, check, what it does).
-    for key, check, what in (
-        ("curriculum", check_curriculum, "a tolerance curriculum scales"),
-        ("period_focus", check_period_focus, "period_focus draws"),
-    ):
-        if key not in config:
-            continue
-        config[key] = check(config[key])
-        if config.get("vec_env") != "core":
-            got = config.get("vec_env", "dummy")
-            raise ValueError(f"{what} the batched core's tasks: vec_env must be core, got {got!r}")
+    if is_residual(algo) and "residual" not in config:
+        raise ValueError(f"hyperparams/{algo}.yml entry {env_id!r} lacks residual (its base and scale)")
+    for knob in KNOBS:  # each knob checks its value and what it conflicts with
+        if knob.check is not None and knob.key in config:
+            config[knob.key] = knob.check(config[knob.key], config, algo)
     act = config.get("policy_kwargs", {}).get("activation_fn")
     if act is not None and act not in ACTIVATIONS:
         raise ValueError(f"policy_kwargs.activation_fn {act!r} unknown; allowed: {', '.join(ACTIVATIONS)}")

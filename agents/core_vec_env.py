@@ -12,6 +12,7 @@ can see several rope lengths in one batch.
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import gymnasium as gym
@@ -19,8 +20,18 @@ import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
-from agents.wrappers import pool_combinations
 from crane_gym.envs.factories import make_core
+
+
+def pool_combinations(pool: dict[str, list[float]] | None) -> list[dict[str, float]]:
+    """Every combination of a parameter pool's values, as parameter overrides (``[{}]`` for no
+    pool); ``ValueError`` unless each entry is a non-empty list."""
+    if not pool:
+        return [{}]
+    if not isinstance(pool, dict) or not all(isinstance(v, list) and v for v in pool.values()):
+        raise ValueError(f"param_pool must map parameter names to non-empty lists, got {pool!r}")
+    names = list(pool)
+    return [dict(zip(names, values)) for values in itertools.product(*(pool[n] for n in names))]
 
 
 class CoreVecEnv(VecEnv):
@@ -136,10 +147,10 @@ class CoreVecEnv(VecEnv):
     def scale_tolerances(self, factor: float) -> None:
         """Every crane settles within ``factor`` times its task's own tolerances from the next
         step on (a training curriculum, :mod:`agents.curriculum`); 1 restores the task's own."""
+        from agents.curriculum import scale_settled_set
+
         for core, task in zip(self.cores, self.tasks):
-            core.set_tolerances(
-                factor * task.position_tolerance, factor * task.speed_tolerance, factor * task.swing_tolerance
-            )
+            scale_settled_set(core, task, factor)
 
     def close(self) -> None:
         return None
@@ -163,7 +174,7 @@ def per_crane(venv: Any, env_id: str, build: Any, who: str) -> list[Any]:
     caller in the error for another vector env."""
     members = getattr(venv, "member_kwargs", None)
     if members is None:
-        raise ValueError(f"{who} trains on the batched core (vec_env: core), got {type(venv).__name__}")
+        raise ValueError(f"{who} trains on the batched core (CoreVecEnv), got {type(venv).__name__}")
     out = []
     for kwargs in members:
         design = gym.make(env_id, **kwargs)

@@ -22,6 +22,7 @@ final: <end factor in (0, 1], default 1>}`` (batched core only,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -29,6 +30,22 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
 from agents.core_vec_env import CoreVecEnv
+
+
+def scale_settled_set(core: Any, task: Any, factor: float) -> None:
+    """Settle ``core``'s cranes within ``factor`` times ``task``'s tolerances (position,
+    speed, swing amplitude) from the next step on: the core steps a copy of ``task`` with
+    them scaled (the task's checks apply; its other fields, the reward and the hold are
+    kept), read into the compiled step as at construction."""
+    core.task = dataclasses.replace(
+        task,
+        position_tolerance=factor * task.position_tolerance,
+        speed_tolerance=factor * task.speed_tolerance,
+        swing_tolerance=factor * task.swing_tolerance,
+    )
+    if core.fast is not None:
+        core.fast.read_task(core)
+
 
 #: The keys of a ``curriculum`` entry (``final`` optional).
 CURRICULUM_KEYS = ("tolerance", "until", "final")
@@ -73,12 +90,12 @@ def tolerance_factor(spec: dict[str, float], timesteps: int, budget: int) -> flo
 
 
 def core_env(venv: VecEnv, what: str = "a tolerance curriculum") -> CoreVecEnv:
-    """The batched core under ``venv``'s wrappers (normalization, stacking, residual); the
+    """The batched core under ``venv``'s wrappers (normalization, zoom, residual); the
     ValueError where there is none names ``what`` needs it."""
     env: Any = venv
     while not isinstance(env, CoreVecEnv):
         if not hasattr(env, "venv"):
-            raise ValueError(f"{what} needs the batched core (vec_env: core), got {type(env).__name__}")
+            raise ValueError(f"{what} needs the batched core (CoreVecEnv), got {type(env).__name__}")
         env = env.venv
     return env
 
@@ -112,3 +129,8 @@ class ToleranceCurriculum(BaseCallback):
     def _on_training_end(self) -> None:
         self.factor = 1.0
         core_env(self.training_env).scale_tolerances(1.0)
+
+
+def curriculum_callback(spec: dict[str, float], ctx: Any) -> ToleranceCurriculum:
+    """The knob's callback (:data:`agents.knobs.KNOBS`) over the run's budget."""
+    return ToleranceCurriculum(spec, int(ctx.config["n_timesteps"]))

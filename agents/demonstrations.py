@@ -28,7 +28,7 @@ well and is free to improve on it elsewhere (``q_filter: false`` clones everywhe
 behaviour-cloning regularizer). The periodic crane-metric evaluation keeps the best model,
 the starting clone included. The reward is the env's own throughout.
 
-On the cranes (README, "The shipped agents, honestly"): with SAC's two critics the online
+On the cranes (``docs/experiments.md``): with SAC's two critics the online
 updates unlearned every clone within 10k steps, Q-filter or not; with five critics and
 demonstrations executed with noise of 0.3 (changed together, not separated) they improve
 on it (the shipped Crane2D and HoistCrane agents).
@@ -385,3 +385,14 @@ class DemonstrationCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         return True
+
+
+def demonstration_callback(spec: dict[str, Any], ctx: Any) -> DemonstrationCallback:
+    """The knob's callback (:data:`agents.knobs.KNOBS`): the demonstrations on the training
+    cranes (the parameter pool's members, the training task)."""
+    from agents.core_vec_env import pool_combinations
+    from agents.train import training_env_kwargs
+
+    members = pool_combinations(ctx.config.get("param_pool"))
+    spec = check_demonstrations(spec, ctx.algo)
+    return DemonstrationCallback(spec, ctx.env_id, training_env_kwargs(ctx.config), members, ctx.seed)

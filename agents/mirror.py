@@ -102,7 +102,7 @@ def mirror_signs(
             if bad:
                 raise ValueError(f"mirror {what} index {bad[0]} is past the {what}'s {n} entries (0-{n - 1})")
         obs_signs = [-1.0 if i in obs else 1.0 for i in range(obs_dim)]
-        obs_signs += [-1.0 if i in obs else 1.0 for i, *_ in zoom or []]
+        obs_signs += [-1.0 if i in obs else 1.0 for i, _ in zoom or []]
         out.append([obs_signs, [-1.0 if i in action else 1.0 for i in range(action_dim)]])
     return out
 
@@ -243,3 +243,26 @@ def mirror_normalizer(venv: VecEnv, reflections: list[list[list[float]]]) -> Non
             )
         obs, _ = group(reflections)
         normalizer.obs_rms = MirroredRunningMeanStd(list((obs < 0).any(axis=0)))
+
+
+def mirror_model(spec: Any, ctx: Any, kwargs: dict[str, Any]) -> type:
+    """The ``mirror`` knob (:data:`agents.knobs.KNOBS`): :class:`MirrorPolicy`, with its
+    reflections of the training env's observation (and its ``obs_zoom`` features) added to the
+    constructor's ``policy_kwargs`` and the normalization's statistics kept symmetric
+    (:func:`mirror_normalizer`). ValueError where the crane's conditions blow wind, whose fixed
+    direction no reflection of the rail preserves."""
+    from agents.zoom import check_zoom
+
+    conditions, config, venv = ctx.eval_env.unwrapped.conditions, ctx.config, ctx.venv
+    wind = None if conditions is None else conditions.wind
+    if wind is not None and (wind.speed or wind.gust):
+        raise ValueError(
+            f"mirror: {ctx.env_id}'s conditions blow wind ({wind.speed} m/s, gusts {wind.gust} m/s) along a "
+            "fixed direction, so the crane is not symmetric under a reflection of its rail"
+        )
+    zoom = check_zoom(config["obs_zoom"]) if config.get("obs_zoom") else []
+    raw = int(venv.observation_space.shape[0]) - len(zoom)
+    signs = mirror_signs(spec, raw, int(venv.action_space.shape[0]), zoom)
+    mirror_normalizer(venv, signs)
+    kwargs["policy_kwargs"]["mirror_signs"] = signs
+    return MirrorPolicy

@@ -24,7 +24,7 @@ import gymnasium as gym
 import yaml
 
 from agents.config import check_algo
-from agents.train import algo_class, run_name, trained_agent
+from agents.train import algo_class, evaluate_options, run_name, trained_agent
 
 #: Folder of the shipped agents inside the package.
 PRETRAINED_DIR = Path(str(resources.files("agents").joinpath("pretrained")))
@@ -202,17 +202,14 @@ def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str,
 
 
 def score(policy: Any, env_id: str, env_kwargs: dict, options: list[dict], seed: int) -> list[dict]:
-    """Per-episode metrics of ``policy`` on the given task set (what the json records); an
-    entry with crane ``params`` (:mod:`agents.eval_tasks`) scores the policy made for that
-    crane (``policy.for_env``, where it has one)."""
-    from agents.eval_tasks import evaluate_entries
-
-    def policy_for(env: gym.Env) -> Any:
-        return policy.for_env(env) if callable(getattr(policy, "for_env", None)) else policy
-
+    """Per-episode metrics of ``policy`` on the given task set (what the json records): one
+    episode per entry of ``options``, episode ``k`` seeded ``seed + k``, the policy made for
+    that env (``policy.for_env``, where it has one: a residual agent's controller)."""
     env = gym.make(env_id, **env_kwargs)
     try:
-        result = evaluate_entries(policy_for, env, env_kwargs, options, seed)
+        if callable(getattr(policy, "for_env", None)):
+            policy = policy.for_env(env)
+        result = evaluate_options(policy, env, options, seed)
     finally:
         env.close()
     keys = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")

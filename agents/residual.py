@@ -116,6 +116,12 @@ def training_bases(venv: Any, env_id: str, spec: dict[str, Any]) -> list[Any]:
     return per_crane(venv, env_id, lambda design: baselines.make(spec["base"], design), "a residual agent")
 
 
+def residual_env(venv: VecEnv, spec: dict[str, Any], ctx: Any) -> ResidualVecEnv:
+    """The knob's training env (:data:`agents.knobs.KNOBS`): the batched core's actions as
+    residuals on one controller per crane."""
+    return ResidualVecEnv(venv, training_bases(venv, ctx.env_id, spec), spec["scale"])
+
+
 class ResidualPolicy:
     """A trained residual agent on its classical controller, as one policy.
 

@@ -27,26 +27,23 @@ import gymnasium as gym
 import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecFrameStack, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
+import crane_gym
 from agents.config import (
     ON_POLICY,
     TRAINER_KEYS,
     base_algo,
     check_algo,
-    check_frame_stack,
     policy_kwargs_objects,
     resolve_config,
     schedules,
 )
 from agents.core_vec_env import CoreVecEnv
-from agents.demonstrations import DemonstrationCallback, check_demonstrations
-from agents.eval_tasks import check_entries, evaluate_entries
-from agents.wrappers import ParameterPool, pool_combinations
-from agents.zoom import VecZoom, check_zoom
-from agents.zoom import zoom as zoom_features
+from agents.demonstrations import DemonstrationCallback
+from agents.knobs import KNOBS, Context
+from agents.zoom import zoom_transform
 
 #: The crane metrics logged at every evaluation.
 LOGGED_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
@@ -79,60 +76,42 @@ def run_name(env_id: str, seed: int) -> str:
     return f"{env_id.split('/')[-1]}_{seed}"
 
 
-def stack_frames(history: np.ndarray | None, observation: np.ndarray, n: int, start: bool) -> np.ndarray:
-    """The last ``n`` observations side by side, oldest first, zeros before the episode's
-    first: what SB3's :class:`~stable_baselines3.common.vec_env.VecFrameStack` feeds a policy
-    trained on it, for one env. ``history`` is the previous call's result (``None``, or
-    ``start``, begins an episode)."""
-    obs = np.asarray(observation, dtype=np.float32)
-    if history is None or start:
-        history = np.zeros(obs.shape[:-1] + (obs.shape[-1] * n,), dtype=np.float32)
-    return np.concatenate([history[..., obs.shape[-1] :], obs], axis=-1)
-
-
 class NormalizedPolicy:
     """A model and (optionally) observation-normalization statistics as one policy whose
-    ``predict`` takes raw observations.
+    ``predict`` takes raw observations. With ``zoom`` (the config's ``obs_zoom``) the model
+    was trained on the observation with its magnified features (:func:`agents.zoom.zoom`),
+    added here first, as in training (:class:`agents.zoom.VecZoom` adds them with the same
+    function)."""
 
-    With ``frame_stack`` > 1 the model was trained on the last ``frame_stack`` observations
-    (``frame_stack`` in the config): ``predict`` keeps them as its ``state``, the way a
-    recurrent SB3 policy keeps its hidden state, and starts afresh where ``episode_start``
-    is true (or no state is given). With ``zoom`` (the config's ``obs_zoom``) the model was
-    trained on the observation with its magnified features (:func:`agents.zoom.zoom`),
-    added here first, as in training.
-    """
-
-    def __init__(
-        self,
-        model: Any,
-        normalizer: VecNormalize | None = None,
-        frame_stack: int = 1,
-        zoom: list | None = None,
-    ) -> None:
+    def __init__(self, model: Any, normalizer: VecNormalize | None = None, zoom: list | None = None) -> None:
         self.model = model
         self.normalizer = normalizer
-        self.frame_stack = check_frame_stack(frame_stack)
-        self.zoom = check_zoom(zoom) if zoom else None
+        self.observe = [zoom_transform(zoom)] if zoom else []
 
     @classmethod
     def for_config(
         cls, model: Any, normalizer: VecNormalize | None, config: dict[str, Any]
     ) -> NormalizedPolicy:
-        """The policy of a model trained with ``config`` (its ``frame_stack`` and ``obs_zoom``)."""
-        return cls(model, normalizer, config.get("frame_stack", 1), config.get("obs_zoom"))
+        """The policy of a model trained with ``config``: the observation transforms of its
+        knobs (:attr:`agents.knobs.Knob.observe`, the training env's own), in order."""
+        policy = cls(model, normalizer)
+        policy.observe = [
+            knob.observe(config[knob.key]) for knob in KNOBS if knob.observe and config.get(knob.key)
+        ]
+        return policy
+
+    def features(self, observation: Any) -> np.ndarray:
+        """The model's input before the normalization: the observation through the knobs'
+        transforms."""
+        obs = np.asarray(observation, dtype=np.float32)
+        for transform in self.observe:
+            obs = transform(obs)
+        return obs
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(observation, dtype=np.float32)
-        if self.zoom is not None:
-            obs = zoom_features(obs, self.zoom)
-        if self.frame_stack > 1:
-            start = episode_start is not None and bool(np.asarray(episode_start).any())
-            state = obs = stack_frames(state, obs, self.frame_stack, start)
+        obs = self.features(observation)
         if self.normalizer is not None and self.normalizer.norm_obs:
             obs = self.normalizer.normalize_obs(obs).astype(np.float32)
-        if self.frame_stack > 1:
-            action, _ = self.model.predict(obs, deterministic=deterministic)
-            return action, state
         return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
 
 
@@ -141,28 +120,18 @@ def trained_agent(
 ) -> Any:
     """The agent of a model trained with ``config``, taking raw observations: its
     :meth:`NormalizedPolicy.for_config`; for a residual agent's config the
-    :class:`agents.residual.ResidualPolicy` on its controller designed for ``env``, for an
-    ``obs_estimator`` config the :class:`agents.estimated.EstimatedPolicy` on the estimator
-    designed for ``env`` (default: an env made from the config's ``env_id`` and
-    ``env_kwargs``)."""
-    policy = NormalizedPolicy.for_config(model, normalizer, config)
-    if config.get("obs_estimator"):
-        from agents.estimated import EstimatedPolicy
-
-        wrapper: Any = EstimatedPolicy
-    elif config.get("residual"):
-        from agents.residual import ResidualPolicy
-
-        def wrapper(agent: Any, design: gym.Env) -> Any:
-            return ResidualPolicy(agent, config["residual"], design)
-    else:
+    :class:`agents.residual.ResidualPolicy` on its controller designed for ``env`` (default:
+    an env made from the config's ``env_id`` and ``env_kwargs``)."""
+    policy: Any = NormalizedPolicy.for_config(model, normalizer, config)
+    wrappers = [knob for knob in KNOBS if knob.policy is not None and config.get(knob.key)]
+    if not wrappers:
         return policy
-    if env is not None:
-        return wrapper(policy, env)
-    design = gym.make(config["env_id"], **config.get("env_kwargs", {}))
-    agent = wrapper(policy, design)
-    design.close()
-    return agent
+    design = env if env is not None else gym.make(config["env_id"], **config.get("env_kwargs", {}))
+    for knob in wrappers:
+        policy = knob.policy(policy, config[knob.key], design)
+    if env is None:
+        design.close()
+    return policy
 
 
 class CraneEvalCallback(BaseCallback):
@@ -174,8 +143,7 @@ class CraneEvalCallback(BaseCallback):
     eval_env : gymnasium.Env
         The evaluation env (raw observations).
     options : list of dict
-        Reset options, one per evaluation episode, each with optional crane ``params``
-        (:mod:`agents.eval_tasks`; the env kwargs they merge over are ``config``'s).
+        Reset options, one per evaluation episode.
     eval_freq : int
         Period [env steps, summed over the training envs].
     run_dir : Path
@@ -187,9 +155,8 @@ class CraneEvalCallback(BaseCallback):
         seeded from demonstrations), so that the starting policy can be the best one.
     config : dict, optional
         The resolved training config: the model is scored as :func:`trained_agent` builds it
-        (its ``frame_stack`` and ``obs_zoom``; a residual agent on its controller, an
-        ``obs_estimator`` agent on its estimator, designed for ``eval_env``). Default: a plain
-        policy.
+        (its ``obs_zoom``; a residual agent on its controller, designed for ``eval_env``).
+        Default: a plain policy.
     """
 
     def __init__(
@@ -206,7 +173,7 @@ class CraneEvalCallback(BaseCallback):
         if not isinstance(eval_freq, int) or eval_freq < 1:
             raise ValueError(f"eval_freq must be an integer >= 1, got {eval_freq!r}")
         self.eval_env = eval_env
-        self.options = check_entries(list(options))
+        self.options = check_options(options)
         self.eval_freq = eval_freq
         self.run_dir = run_dir
         self.seed = seed
@@ -224,10 +191,9 @@ class CraneEvalCallback(BaseCallback):
     def evaluate_now(self) -> dict[str, float]:
         """Evaluate, log, and save the model if it is the best so far; returns the summary."""
         norm = self._normalizer()
-        result = evaluate_entries(
-            lambda env: trained_agent(self.model, norm, self.config, env),
+        result = evaluate_options(
+            trained_agent(self.model, norm, self.config, self.eval_env),
             self.eval_env,
-            self.config.get("env_kwargs", {}),
             self.options,
             self.seed,
         )
@@ -258,22 +224,20 @@ class CraneEvalCallback(BaseCallback):
         return True
 
 
-def _make_env(env_id: str, env_kwargs: dict[str, Any], pool: dict[str, list] | None):
-    def factory() -> gym.Env:
-        env = ParameterPool(env_id, env_kwargs, pool) if pool else gym.make(env_id, **env_kwargs)
-        return Monitor(env)
+def check_options(options: Any) -> list[dict[str, Any]]:
+    """``eval_options`` as a list of reset-option dicts; ValueError naming a bad one."""
+    if not isinstance(options, (list, tuple)) or not options:
+        raise ValueError(f"eval_options must be a non-empty list of reset-option dicts, got {options!r}")
+    for entry in options:
+        if not isinstance(entry, dict):
+            raise ValueError(f"eval_options entries are dicts of reset options, got {entry!r}")
+    return [dict(entry) for entry in options]
 
-    return factory
 
-
-def _action_noise(spec: dict[str, Any] | None, n_actions: int):
-    if not spec:
-        return None
-    kind, sigma = spec.get("type", "normal"), float(spec.get("sigma", 0.1))
-    cls = {"normal": NormalActionNoise, "ornstein_uhlenbeck": OrnsteinUhlenbeckActionNoise}.get(kind)
-    if cls is None:
-        raise ValueError(f"action_noise type {kind!r} unknown; allowed: normal, ornstein_uhlenbeck")
-    return cls(mean=np.zeros(n_actions), sigma=sigma * np.ones(n_actions))
+def evaluate_options(policy: Any, env: gym.Env, options: list[dict[str, Any]], seed: int) -> Any:
+    """:func:`crane_gym.evaluate` of ``policy`` on one episode per entry of ``options``,
+    episode ``k`` seeded ``seed + k``."""
+    return crane_gym.evaluate(policy, env, n_episodes=len(options), seed=seed, options=options)
 
 
 def training_env_kwargs(config: dict[str, Any]) -> dict[str, Any]:
@@ -284,70 +248,27 @@ def training_env_kwargs(config: dict[str, Any]) -> dict[str, Any]:
     return env_kwargs
 
 
-def make_training_env(config: dict[str, Any], env_id: str, seed: int) -> VecEnv:
-    """The (normalized) vector env of a resolved config."""
-    env_kwargs = training_env_kwargs(config)
-    kind = config.get("vec_env", "dummy")
-    if kind == "core":
-        venv: VecEnv = CoreVecEnv(env_id, config["n_envs"], env_kwargs, config.get("param_pool"))
-        focus = config.get("period_focus")
-        if focus:
-            from agents.focus import apply_period_focus, period_focus_ranges
-
-            # A late focus (PeriodFocusStart) is checked now, not a run's share in.
-            (period_focus_ranges if focus.get("start") else apply_period_focus)(venv, focus)
-    elif kind == "dummy":
-        pool = config.get("param_pool")
-        venv = DummyVecEnv([_make_env(env_id, env_kwargs, pool) for _ in range(config["n_envs"])])
-    else:
-        raise ValueError(f"vec_env {kind!r} unknown; allowed: dummy, core")
+def make_training_env(config: dict[str, Any], env_id: str, seed: int, algo: str = "ppo") -> VecEnv:
+    """The training env of a resolved config: the batched core (its ``n_envs`` cranes, the
+    ``train_task``, the ``param_pool``), wrapped by each knob of :data:`agents.knobs.KNOBS`
+    that changes it, in the registry's order."""
+    venv: VecEnv = CoreVecEnv(env_id, config["n_envs"], training_env_kwargs(config), config.get("param_pool"))
     venv.seed(seed)
-    if config.get("residual"):
-        from agents.residual import ResidualVecEnv, training_bases
-
-        spec = config["residual"]
-        venv = ResidualVecEnv(venv, training_bases(venv, env_id, spec), spec["scale"])
-    if config.get("obs_estimator"):
-        from agents.core_vec_env import per_crane
-        from agents.estimated import VecEstimate, estimator
-
-        venv = VecEstimate(venv, per_crane(venv, env_id, estimator, "obs_estimator"))
-    if config.get("obs_zoom"):
-        venv = VecZoom(venv, config["obs_zoom"])
-    if config.get("frame_stack", 1) > 1:
-        venv = VecFrameStack(venv, config["frame_stack"])
-    norm = config["normalize"]
-    if norm:
-        kwargs = dict(norm) if isinstance(norm, dict) else {}
-        kwargs.setdefault("gamma", config.get("gamma", 0.99))
-        venv = VecNormalize(venv, **kwargs)
+    ctx = Context(algo, env_id, seed, config)
+    for knob in KNOBS:
+        if knob.training_env is not None and config.get(knob.key):
+            venv = knob.training_env(venv, config[knob.key], ctx)
     return venv
 
 
-def mirror_policy(
-    config: dict[str, Any], env_id: str, conditions: Any, venv: VecEnv, policy_kwargs: dict[str, Any]
-) -> type:
-    """The config's ``mirror`` (:mod:`agents.mirror`, checked by
-    :func:`agents.config.resolve_config`): :class:`agents.mirror.MirrorPolicy`, with its
-    reflections of the training env's observation (and its ``obs_zoom`` features) added to
-    ``policy_kwargs`` and its normalization's statistics kept symmetric
-    (:func:`agents.mirror.mirror_normalizer`). ValueError where the crane's ``conditions``
-    (the env's, or ``None``) blow wind, whose fixed direction no reflection of the rail
-    preserves."""
-    from agents.mirror import MirrorPolicy, mirror_normalizer, mirror_signs
-
-    wind = None if conditions is None else conditions.wind
-    if wind is not None and (wind.speed or wind.gust):
-        raise ValueError(
-            f"mirror: {env_id}'s conditions blow wind ({wind.speed} m/s, gusts {wind.gust} m/s) along a "
-            "fixed direction, so the crane is not symmetric under a reflection of its rail"
-        )
-    zoom = check_zoom(config["obs_zoom"]) if config.get("obs_zoom") else []
-    raw = int(venv.observation_space.shape[0]) - len(zoom)
-    signs = mirror_signs(config["mirror"], raw, int(venv.action_space.shape[0]), zoom)
-    mirror_normalizer(venv, signs)
-    policy_kwargs["mirror_signs"] = signs
-    return MirrorPolicy
+def action_noise(spec: dict[str, Any], ctx: Context, kwargs: dict[str, Any]) -> None:
+    """The ``action_noise`` knob: off-policy exploration noise in the constructor's ``kwargs``."""
+    kind, sigma = spec.get("type", "normal"), float(spec.get("sigma", 0.1))
+    cls = {"normal": NormalActionNoise, "ornstein_uhlenbeck": OrnsteinUhlenbeckActionNoise}.get(kind)
+    if cls is None:
+        raise ValueError(f"action_noise type {kind!r} unknown; allowed: normal, ornstein_uhlenbeck")
+    n = ctx.venv.action_space.shape[0]
+    kwargs["action_noise"] = cls(mean=np.zeros(n), sigma=sigma * np.ones(n))
 
 
 def train(
@@ -391,9 +312,6 @@ def train(
 
     algo = check_algo(algo)
     config = resolve_config(algo, env_id, n_timesteps, env_kwargs, hyperparams)
-    demo_spec = config.get("demonstrations")
-    if demo_spec is not None:
-        demo_spec = check_demonstrations(demo_spec, algo)
     run_dir = fresh_run_dir(Path(log_folder) / algo, run_name(env_id, seed))
     budget = int(config["n_timesteps"])
     if base_algo(algo) in ON_POLICY:
@@ -409,16 +327,16 @@ def train(
     (run_dir / "config.yml").write_text(yaml.safe_dump(resolved, sort_keys=False))
 
     torch.set_num_threads(1)
-    venv = make_training_env(config, env_id, seed)
+    venv = make_training_env(config, env_id, seed, algo)
     kwargs = schedules({k: v for k, v in config.items() if k not in TRAINER_KEYS and k != "policy"})
     kwargs["policy_kwargs"] = policy_kwargs_objects(config.get("policy_kwargs"))
-    noise = _action_noise(config.get("action_noise"), venv.action_space.shape[0])
-    if noise is not None:
-        kwargs["action_noise"] = noise
     eval_env = gym.make(env_id, **config["env_kwargs"])
+    ctx = Context(algo, env_id, seed, config, eval_env, venv)
     policy: Any = config["policy"]
-    if config.get("mirror"):
-        policy = mirror_policy(config, env_id, eval_env.unwrapped.conditions, venv, kwargs["policy_kwargs"])
+    active = [knob for knob in KNOBS if config.get(knob.key)]
+    for knob in active:  # what each knob adds to the algorithm's constructor
+        if knob.model is not None:
+            policy = knob.model(config[knob.key], ctx, kwargs) or policy
     model = algo_class(algo)(
         policy,
         venv,
@@ -435,23 +353,13 @@ def train(
         int(config.get("eval_freq", 10_000)),
         run_dir,
         seed=10_000 + seed,
-        evaluate_at_start=demo_spec is not None or "residual" in config,
+        evaluate_at_start=config.get("demonstrations") is not None or "residual" in config,
         config=config,
     )
-    callbacks: list[BaseCallback] = [callback]
-    if config.get("curriculum"):
-        from agents.curriculum import ToleranceCurriculum
-
-        callbacks.insert(0, ToleranceCurriculum(config["curriculum"], int(config["n_timesteps"])))
-    if (config.get("period_focus") or {}).get("start"):
-        from agents.focus import PeriodFocusStart
-
-        callbacks.insert(0, PeriodFocusStart(config["period_focus"], int(config["n_timesteps"])))
-    demo_callback = None
-    if demo_spec is not None:
-        members = pool_combinations(config.get("param_pool"))
-        demo_callback = DemonstrationCallback(demo_spec, env_id, training_env_kwargs(config), members, seed)
-        callbacks.insert(0, demo_callback)
+    # The knobs' callbacks in the registry's order, then the evaluation's.
+    callbacks: list[BaseCallback] = [knob.callback(config[knob.key], ctx) for knob in active if knob.callback]
+    callbacks.append(callback)
+    demo_callback = next((c for c in callbacks if isinstance(c, DemonstrationCallback)), None)
     start = time.perf_counter()
     model.learn(
         total_timesteps=int(config["n_timesteps"]),

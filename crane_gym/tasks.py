@@ -48,45 +48,10 @@ def _uniform(bounds: tuple[float, float], u: NDArray) -> NDArray:
     return lo + (hi - lo) * u
 
 
-#: How a task may draw the distance's magnitude from its range.
-DISTANCE_SAMPLINGS = ("uniform", "log_uniform")
-
-
-def _sampled(spec: TransferTask, u: NDArray | float) -> NDArray | float:
-    """The magnitude ``spec.distance_sampling`` maps ``u`` in [0, 1) to: ``lo + (hi - lo) u``
-    (uniform, bit for bit ``rng.uniform(lo, hi)``), or ``lo (hi / lo)^u`` (log-uniform:
-    every factor of distance equally likely)."""
-    if spec.distance_sampling == "uniform":
-        return _uniform(spec.distance_range, u)
-    lo, hi = spec.distance_range
-    return lo * (hi / lo) ** u
-
-
-def _focused(ranges: tuple[tuple[float, float], ...], v: NDArray) -> NDArray:
-    """``v`` in [0, 1) mapped uniformly over the union of ``ranges`` (each range's share its
-    length's): the inverse of the union's distribution function."""
-    lows = np.array([lo for lo, _ in ranges])
-    widths = np.array([hi - lo for lo, hi in ranges])
-    ends = np.cumsum(widths)
-    at = v * ends[-1]
-    k = np.minimum(np.searchsorted(ends, at, side="right"), len(ranges) - 1)
-    return lows[k] + at - (ends[k] - widths[k])
-
-
 def _distance(spec: TransferTask, u: NDArray | float) -> NDArray | float:
-    """The distance magnitude [m] the task draws for the doubles ``u`` in [0, 1): with
-    ``focus_fraction`` f > 0, a ``u`` below f maps (as ``u / f``) uniformly over the union
-    of ``distance_focus``, the rest (as ``(u - f) / (1 - f)``) as ``distance_sampling``
-    says; one double either way, so the focus never shifts a random stream, and without
-    one every draw is bit for bit as before."""
-    f = spec.focus_fraction
-    if f == 0:
-        return _sampled(spec, u)
-    w = np.asarray(u, dtype=float)
-    out = np.where(
-        w < f, _focused(spec.distance_focus, np.minimum(w / f, 1.0)), _sampled(spec, (w - f) / (1.0 - f))
-    )
-    return float(out) if np.ndim(u) == 0 else out
+    """The distance magnitude [m] the task draws for the doubles ``u`` in [0, 1): uniform over
+    ``distance_range``, ``lo + (hi - lo) u`` (bit for bit ``rng.uniform(lo, hi)``)."""
+    return _uniform(spec.distance_range, u)
 
 
 def check_options(options: Any, allowed: dict[str, str]) -> dict[str, Any]:
@@ -110,19 +75,6 @@ class TransferTask:
     distance_range : tuple of float
         Range of the transfer distance's magnitude [m] drawn at reset; the direction is
         drawn with equal probability.
-    distance_sampling : str
-        How the magnitude is drawn from ``distance_range``: ``"uniform"`` (the default) or
-        ``"log_uniform"`` (uniform in its logarithm, so short moves are drawn as often as
-        long ones per factor of distance; the range's low end must then be > 0). A
-        training knob: every benchmark task gives its distance.
-    distance_focus : tuple of (float, float)
-        Ranges of the magnitude [m] drawn more often in training (the distances where the
-        fastest move changes its form, say), each ``(low, high)`` with
-        ``0 <= low <= high <= max_distance``; empty by default.
-    focus_fraction : float
-        Fraction of the draws, in [0, 1), made uniformly over the union of
-        ``distance_focus`` instead (each range's share its length's); the rest are drawn as
-        ``distance_sampling`` says. 0 (the default) without a focus; a focus needs it > 0.
     max_distance : float
         Largest distance a reset option may ask for [m] (the rail's usable length); a
         trolley that runs farther than this from the target ends the episode like a swing
@@ -147,9 +99,6 @@ class TransferTask:
     """
 
     distance_range: tuple[float, float] = (0.5, 2.5)
-    distance_sampling: str = "uniform"
-    distance_focus: tuple[tuple[float, float], ...] = ()
-    focus_fraction: float = 0.0
     max_distance: float = 10.0
     position_tolerance: float = 0.01
     speed_tolerance: float = 0.01
@@ -161,14 +110,8 @@ class TransferTask:
     def __post_init__(self) -> None:
         # Every setting is a finite real number, or a (low, high) pair of them for a range.
         coerce_numbers(self)
-        if self.distance_sampling not in DISTANCE_SAMPLINGS:
-            raise ValueError(
-                f"task distance_sampling must be one of {DISTANCE_SAMPLINGS}, got {self.distance_sampling!r}"
-            )
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("distance_sampling", "distance_focus"):
-                continue
             if f.name.endswith("_range"):
                 object.__setattr__(self, f.name, real_pair(f.name, value, "task "))
             else:
@@ -179,12 +122,6 @@ class TransferTask:
                 f"distance_range must satisfy 0 <= low <= high <= max_distance={self.max_distance}, "
                 f"got {self.distance_range}"
             )
-        if self.distance_sampling == "log_uniform" and not lo > 0:
-            raise ValueError(
-                "task distance_sampling 'log_uniform' needs distance_range's low end > 0, "
-                f"got {self.distance_range}"
-            )
-        self._check_focus()
         for name in ("position_tolerance", "speed_tolerance", "swing_tolerance", "time_limit"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -195,37 +132,6 @@ class TransferTask:
             raise ValueError(
                 f"swing_limit must lie between swing_tolerance={self.swing_tolerance!r} and pi/2 rad "
                 f"(the rigid rope's range), got {self.swing_limit!r}"
-            )
-
-    def _check_focus(self) -> None:
-        try:
-            items = list(self.distance_focus)
-        except TypeError:
-            items = None
-        if items is None:
-            raise ValueError(
-                f"task distance_focus must be a sequence of (low, high) pairs, got {self.distance_focus!r}"
-            )
-        ranges = tuple(real_pair(f"distance_focus[{k}]", r, "task ") for k, r in enumerate(items))
-        for k, (lo, hi) in enumerate(ranges):
-            if not 0.0 <= lo <= hi <= self.max_distance:
-                raise ValueError(
-                    f"task distance_focus[{k}] must satisfy 0 <= low <= high <= max_distance="
-                    f"{self.max_distance}, got {(lo, hi)}"
-                )
-        object.__setattr__(self, "distance_focus", ranges)
-        f = self.focus_fraction
-        if not 0.0 <= f < 1.0:
-            raise ValueError(f"task focus_fraction must be in [0, 1), got {f!r}")
-        total = sum(hi - lo for lo, hi in ranges)
-        if f > 0 and not total > 0:
-            raise ValueError(
-                f"task focus_fraction={f!r} draws from distance_focus, whose ranges must have a length > 0; "
-                f"got {ranges}"
-            )
-        if ranges and f == 0:
-            raise ValueError(
-                f"task distance_focus {ranges} is drawn from only with focus_fraction > 0; got 0"
             )
 
     def sample(self, rng: np.random.Generator, options: dict[str, Any] | None) -> dict[str, float]:

@@ -205,7 +205,9 @@ def period_travel(rope_lengths: Any) -> np.ndarray:
     env = gym.make(ENV_ID)
     params = env.unwrapped.params
     env.close()
-    return np.array([replace(params, rope_length=float(length)).period_travel for length in rope_lengths])
+    return np.array(
+        [params.max_speed * replace(params, rope_length=float(length)).period for length in rope_lengths]
+    )
 
 
 def plot(

@@ -163,18 +163,15 @@ def test_core_vec_env_pool_covers_every_rope_length():
         CoreVecEnv("CraneGym/Crane1D-v0", 3, {}, {"rope_length": [1.2, 2.0]})
 
 
-def test_parameter_pool_draws_every_member_reproducibly():
-    from agents.wrappers import ParameterPool
+def test_a_bad_parameter_pool_is_named():
+    with pytest.raises(ValueError, match="param_pool must map parameter names to non-empty lists"):
+        CoreVecEnv("CraneGym/Crane1D-v0", 2, {}, {"rope_length": []})
 
-    pool = ParameterPool("CraneGym/Crane1D-v0", {}, {"rope_length": [1.2, 2.0]})
-    lengths = [pool.reset(seed=s)[0][4] for s in range(20)]
-    assert {round(float(v), 3) for v in lengths} == {1.2, 2.0}
-    again = [pool.reset(seed=s)[0][4] for s in range(20)]
-    assert lengths == again
-    obs, _ = pool.reset(seed=0)
-    assert pool.observation_space.contains(obs)
-    with pytest.raises(ValueError, match="param_pool"):
-        ParameterPool("CraneGym/Crane1D-v0", {}, {"rope_length": []})
+
+@pytest.mark.parametrize("key", ["vec_env", "frame_stack", "obs_estimator", "period_focus"])
+def test_a_retired_trainer_key_is_refused_by_name(key):
+    with pytest.raises(ValueError, match=f"{key}: no longer a trainer key"):
+        resolve_config("ppo", "CraneGym/Crane1D-v0", hyperparams={key: 1})
 
 
 def test_core_vec_env_reports_why_an_episode_ended():
@@ -330,3 +327,35 @@ def test_recurrent_agent_carries_its_memory_through_evaluation(tmp_path):
     result = crane_gym.evaluate(policy, env, n_episodes=2, seed=10_000 + 1, options=hp["eval_options"])
     final = json.loads((run / "training.json").read_text())["final"]
     assert result.summary["return"] == pytest.approx(final["return"], abs=1e-9)
+
+
+def test_every_trainer_knob_is_set_by_a_shipped_config():
+    """The trainer reads only knobs a shipped config sets (the rest went to
+    docs/experiments.md); ``env_kwargs`` is the command line's (``--env-kwargs``)."""
+    from agents.config import AGENTS
+    from agents.knobs import TRAINER_KEYS
+
+    used = {"env_kwargs"}
+    for algo in AGENTS:
+        for entry in load_hyperparams(algo).values():
+            used |= set(entry) & set(TRAINER_KEYS)
+    assert used == set(TRAINER_KEYS), set(TRAINER_KEYS) - used
+
+
+def test_the_env_package_knows_no_training_knob():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "crane_gym"
+    words = ("distance_focus", "focus_fraction", "distance_sampling", "set_tolerances", "period_travel")
+    hits = [(p.name, w) for p in root.rglob("*.py") for w in words if w in p.read_text()]
+    assert hits == []
+
+
+def test_configs_are_configs():
+    """A hyperparameter file carries a line or two of comment per entry; the probes are in
+    docs/experiments.md."""
+    from importlib import resources
+
+    for path in resources.files("agents").joinpath("hyperparams").iterdir():
+        comments = [line for line in path.read_text().splitlines() if line.lstrip().startswith("#")]
+        assert len(comments) <= 40, (path.name, len(comments))

@@ -10,9 +10,8 @@ import json
 import numpy as np
 import pytest
 
-from agents.config import resolve_config
 from agents.core_vec_env import CoreVecEnv
-from agents.curriculum import check_curriculum, tolerance_factor
+from agents.curriculum import check_curriculum, scale_settled_set, tolerance_factor
 from agents.train import train
 from crane_gym.envs.factories import make_core
 
@@ -26,10 +25,7 @@ def _rest_near_the_target(
     core.reset_rows(np.arange(2), [rng, rng], None)
     for i, distance in enumerate(distances):
         core.reset_one(i, rng, {"distance": distance})
-    task = core.task
-    core.set_tolerances(
-        factor * task.position_tolerance, factor * task.speed_tolerance, factor * task.swing_tolerance
-    )
+    scale_settled_set(core, core.task, factor)
     rewards, ended, at = [], ["", ""], [-1, -1]
     for k in range(60):
         r, term, _, info = core.step(np.zeros((2, 1)))
@@ -112,15 +108,6 @@ def test_a_final_factor_ends_the_curriculum_below_the_tasks_tolerances():
 def test_bad_curricula_are_named(spec, message):
     with pytest.raises(ValueError, match=message):
         check_curriculum(spec)
-
-
-def test_a_curriculum_needs_the_batched_core():
-    with pytest.raises(ValueError, match="vec_env must be core, got 'dummy'"):
-        resolve_config(
-            "ppo",
-            "CraneGym/Crane1D-v0",
-            hyperparams={"vec_env": "dummy", "curriculum": {"tolerance": 2.0, "until": 0.5}},
-        )
 
 
 @pytest.mark.parametrize("final", [None, 0.5])

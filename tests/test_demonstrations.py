@@ -173,7 +173,6 @@ def test_training_seeded_with_demonstrations_starts_from_the_controller(tmp_path
         env_kwargs=TASK,
         hyperparams={
             "n_envs": 2,
-            "vec_env": "dummy",
             "param_pool": None,
             "learning_starts": 0,
             "eval_freq": 100,

@@ -253,8 +253,6 @@ def test_config_checks_its_mirror():
         resolve_config("ppo", ENV, hyperparams={"mirror": [{"obs": [-2], "action": [0]}]})
     with pytest.raises(ValueError, match="mirror needs ppo with MlpPolicy, got sac"):
         resolve_config("sac", ENV, hyperparams={"mirror": C1D})
-    with pytest.raises(ValueError, match="cannot be combined with frame_stack"):
-        resolve_config("ppo", ENV, hyperparams={"mirror": C1D, "frame_stack": 4})
 
 
 def test_only_a_fresh_normalizer_is_mirrored():

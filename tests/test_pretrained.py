@@ -10,7 +10,6 @@ import crane_gym
 from agents import load_pretrained
 from agents.config import resolve_config
 from agents.pretrained import available, metadata, recorded_tasks, score, seeds
-from agents.zoom import zoom
 
 PAIRS = available()
 #: Every shipped seed of every served agent.
@@ -33,6 +32,9 @@ def test_shipped_agent_reaches_its_recorded_score(env_id, algo, seed):
     assert meta["training"]["train_seconds"] > 0
     # Trained with the shipped hyperparameters: the recorded config is the yml entry.
     recorded = {k: v for k, v in meta["config"].items() if k not in ("algo", "env_id", "seed")}
+    # The records name the batched core they trained on (vec_env: core), the trainer's only
+    # vector env since the key was retired.
+    assert recorded.pop("vec_env", "core") == "core"
     assert recorded == resolve_config(algo, env_id)
     env_kwargs, options, base_seed = recorded_tasks(meta)
     policy = load_pretrained(env_id, algo, seed=seed)
@@ -60,7 +62,7 @@ def test_normalization_is_folded_in(env_id, algo):
         while not (differs or done):
             action, _ = policy.predict(obs, deterministic=True)
             # The model's own input is the observation with its zoom features, unnormalized.
-            seen = obs if policy.zoom is None else zoom(obs, policy.zoom)
+            seen = policy.features(obs)
             raw, _ = policy.model.predict(seen, deterministic=True)
             differs = not np.allclose(raw, action)
             obs, _, terminated, truncated, _ = env.step(action)

@@ -109,8 +109,6 @@ def test_residual_agents_have_their_own_configs(monkeypatch):
     assert config["residual"] == check_residual(config["residual"])
     with pytest.raises(ValueError, match="ppo learns from scratch; a residual config goes to ppo_residual"):
         resolve_config("ppo", ENV, hyperparams={"residual": SPEC})
-    with pytest.raises(ValueError, match="vec_env must be core, got 'dummy'"):
-        resolve_config("ppo_residual", ENV, hyperparams={"vec_env": "dummy"})
     with pytest.raises(ValueError, match="has no entry for 'CraneGym/Crane2D-v0'"):
         resolve_config("sac_residual", "CraneGym/Crane2D-v0")
     entry = {k: v for k, v in config.items() if k != "residual"}

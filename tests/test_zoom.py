@@ -48,34 +48,6 @@ def test_one_observation_at_two_scales_gives_a_coarse_and_a_fine_view():
     assert out[5] == pytest.approx(np.tanh(0.1)) and out[6] == pytest.approx(np.tanh(1.0))
 
 
-def test_a_period_entry_measures_the_distance_in_periods_at_full_speed():
-    # [0, 0.3, 4]: the position error over 0.3 m/s times the period of a pendulum as long as
-    # the rope (observation 4), 2 pi sqrt(l / g): one period's travel reads tanh(1) on any
-    # rope, so the curve d = v T(l) over distance and rope length is one value of the input.
-    spec = check_zoom([[0, 0.3, 4], [0, 0.2]])
-    assert spec == [(0, 0.3, 4), (0, 0.2)]
-    for length in (1.0, 1.6, 2.5):
-        period = 2 * np.pi * np.sqrt(length / 9.81)
-        for periods in (1.0, -2.0):
-            obs = np.array([periods * 0.3 * period, 0.1, 0.01, 0.0, length], dtype=np.float32)
-            out = zoom(obs, spec)
-            assert out.shape == (7,)
-            assert out[5] == pytest.approx(np.tanh(periods), abs=1e-6)
-            assert out[6] == pytest.approx(np.tanh(obs[0] / 0.2), abs=1e-6)
-
-
-def test_a_period_entry_on_a_zero_length_is_finite():
-    out = zoom(np.array([[0.0, 0, 0, 0, 0.0], [0.5, 0, 0, 0, 0.0]]), check_zoom([[0, 0.3, 4]]))
-    assert np.all(np.isfinite(out)) and out[0, 5] == 0.0 and out[1, 5] == pytest.approx(1.0)
-
-
-def test_a_period_entry_changes_sign_with_its_observation_under_the_mirror():
-    from agents.mirror import mirror_signs
-
-    signs = mirror_signs([{"obs": [0, 1, 2, 3], "action": [0]}], 5, 1, check_zoom([[0, 0.3, 4], [4, 0.5]]))
-    assert signs == [[[-1.0, -1.0, -1.0, -1.0, 1.0, -1.0, 1.0], [-1.0]]]
-
-
 @pytest.mark.parametrize(
     ("spec", "match"),
     [
@@ -87,10 +59,7 @@ def test_a_period_entry_changes_sign_with_its_observation_under_the_mirror():
         ([[0, 0.0]], "scale must be a finite number > 0, got 0.0"),
         ([[0, float("nan")]], "scale must be a finite number > 0, got nan"),
         ([[0, 0.05], [1, 0.1], [0, 0.05]], "lists observation 0 at scale 0.05 twice"),
-        ([[0, 0.3, -1]], r"or \[index, scale, period index >= 0\]"),
-        ([[0, 0.3, True]], r"or \[index, scale, period index >= 0\]"),
-        ([[0, 0.3, 4, 1]], r"or \[index, scale, period index >= 0\]"),
-        ([[0, 0.3, 4], [0, 0.3, 4]], "lists observation 0 at scale 0.3 twice"),
+        ([[0, 0.3, 4]], r"\[index >= 0, scale > 0\]"),
     ],
 )
 def test_bad_zoom_is_named(spec, match):
@@ -120,8 +89,6 @@ def test_vec_zoom_widens_the_space_and_zooms_final_observations():
     assert final.shape == (7,) and final[5] == pytest.approx(np.tanh(final[0] / 0.05), abs=1e-6)
     with pytest.raises(ValueError, match="index 5 is past the observation's 5 entries"):
         VecZoom(CoreVecEnv(ENV, 1, {}), [[5, 0.1]])
-    with pytest.raises(ValueError, match="index 6 is past the observation's 5 entries"):
-        VecZoom(CoreVecEnv(ENV, 1, {}), [[0, 0.3, 6]])
 
 
 def test_an_agent_trained_with_zoom_acts_through_it_in_evaluation(tmp_path):

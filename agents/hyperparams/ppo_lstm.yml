@@ -1,15 +1,11 @@
-# PPO with a recurrent policy (sb3-contrib's RecurrentPPO, an LSTM of 64 units before the
-# actor's and the critic's 64-64 layers), keyed by env id. Data only: nothing here is
-# evaluated. Trainer keys are described in agents/config.py; the rest go to RecurrentPPO().
-# Each entry is the ppo.yml recipe of its crane with the memory in place of the
-# feed-forward policy, so that the two differ in the history the policy keeps and nothing
-# else: it is meant for the robust suite, whose sensor is delayed and noisy.
+# PPO with a recurrent policy (sb3-contrib's RecurrentPPO), keyed by env id. Data only:
+# nothing here is evaluated. Trainer keys are described in agents/config.py.
+# Notes on this file's probes: docs/experiments.md, "ppo_lstm.yml".
 
 CraneGym/Crane1D-v0:
   # The Crane1D recipe (ppo.yml) with the recurrent policy.
   n_timesteps: 6000000
   policy: MlpLstmPolicy
-  vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
@@ -36,7 +32,6 @@ CraneGym/Crane2D-v0:
   # The Crane2D recipe (ppo.yml) with the recurrent policy.
   n_timesteps: 6000000
   policy: MlpLstmPolicy
-  vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   param_pool: {rope_length: [1.2, 1.3, 1.45, 1.628, 1.8, 1.95, 2.1, 2.3]}
@@ -59,15 +54,9 @@ CraneGym/Crane2D-v0:
     - {target: [0.5, -2.0]}
 
 CraneGym/Crane1DRobust-v0:
-  # The Crane1DRobust recipe (ppo.yml: tolerance curriculum 3x to half the run, gamma
-  # 0.99, 25 s episodes, eight evaluation draws) as it was with a learning rate from 3e-4,
-  # with the recurrent policy, 6M steps (the feed-forward seeds' best evaluations came at
-  # 4M). Seed 0: best evaluation at 2M (-9.34, 7 of 8 settled), benchmark -10.11 with 10
-  # of 12 draws settled, against the feed-forward seeds' -10.06, -10.89 and -12.79: no
-  # better, at a quarter of the speed.
+  # The probes behind this entry: docs/experiments.md, "ppo_lstm.yml: CraneGym/Crane1DRobust-v0".
   n_timesteps: 6000000
   policy: MlpLstmPolicy
-  vec_env: core
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
   train_task: {time_limit: 25.0}

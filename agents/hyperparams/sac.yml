@@ -1,25 +1,11 @@
 # Soft Actor-Critic, keyed by env id. Data only: nothing here is evaluated.
-# Trainer keys (n_timesteps, n_envs, vec_env, normalize, env_kwargs, param_pool, train_task,
-# eval_freq, eval_options, action_noise, demonstrations) are described in agents/config.py;
-# the rest go to SAC().
-#
-# Ten cranes stepped as one batch (vec_env: core), two gradient steps of 1024 samples per
-# ten env steps, torch on one thread: 18-20 minutes each on 2 CPU cores, two runs at a time.
-# Training episodes are cut at 20 s (train_task) so the replay buffer sees more starts; the
-# rope length is drawn per episode from param_pool (the observation carries it). Every entry
-# starts from a classical controller's demonstrations (agents/demonstrations.py).
+# Trainer keys are described in agents/config.py; the rest go to SAC().
+# Notes on this file's probes: docs/experiments.md, "sac.yml".
 
 CraneGym/Crane1D-v0:
-  # Seeded with the time-optimal planner's transfers (agents/demonstrations.py), as Crane2D
-  # below. Its best evaluation is the clone itself, at 0 online steps: SAC's online updates
-  # made it slower (the seeding with the LQR instead gave a clone of -4.8 that online
-  # training matched once, at 70k steps, and did not beat). From scratch (lr 3e-4, gamma
-  # 0.995, 150k steps, two critics) SAC settled every task at 10.4 s on average.
-  # Ten rope lengths, one per batched crane: with five (1.2 ... 2.0 m) the agent trained from
-  # scratch failed at lengths between them.
+  # The probes behind this entry: docs/experiments.md, "sac.yml: CraneGym/Crane1D-v0".
   n_timesteps: 100000
   policy: MlpPolicy
-  vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   param_pool: {rope_length: [1.2, 1.3, 1.4, 1.5, 1.628, 1.7, 1.8, 1.9, 2.0, 2.1]}
@@ -52,13 +38,9 @@ CraneGym/Crane1D-v0:
     keep_cloning: true
 
 CraneGym/Crane2D-v0:
-  # Seeded with the per-axis LQR's transfers (agents/demonstrations.py): 200 of them with
-  # noise of 0.3 in the executed actions, behaviour cloning, a critic warm-up, then SAC with
-  # Q-filtered cloning. Five critics (the minimum of five is the target): with two, SAC's
-  # online updates unlearned the clone within 10k steps on every crane we tried.
+  # The probes behind this entry: docs/experiments.md, "sac.yml: CraneGym/Crane2D-v0".
   n_timesteps: 100000
   policy: MlpPolicy
-  vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
@@ -93,7 +75,6 @@ CraneGym/HoistCrane-v0:
   # As Crane2D: seeded with the gain-scheduled LQR's transfers, five critics.
   n_timesteps: 100000
   policy: MlpPolicy
-  vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   train_task: {time_limit: 20.0}

@@ -1,15 +1,10 @@
 # Twin Delayed DDPG, keyed by env id. Data only: nothing here is evaluated.
-# Trainer keys (n_timesteps, n_envs, vec_env, normalize, env_kwargs, param_pool, train_task,
-# eval_freq, eval_options, action_noise) are described in agents/config.py; the rest go to TD3().
-#
-# Sized like the SAC entries (torch with one
-# thread): ten cranes stepped as one batch (vec_env: core), two gradient steps of 1024
-# samples per ten env steps.
+# Trainer keys are described in agents/config.py; the rest go to TD3().
+# Notes on this file's probes: docs/experiments.md, "td3.yml".
 
 CraneGym/Crane1D-v0:
   n_timesteps: 130000
   policy: MlpPolicy
-  vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
@@ -36,7 +31,6 @@ CraneGym/Crane1D-v0:
 CraneGym/Crane2D-v0:
   n_timesteps: 130000
   policy: MlpPolicy
-  vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   param_pool: {rope_length: [1.2, 1.45, 1.628, 1.8, 2.0]}
@@ -62,7 +56,6 @@ CraneGym/Crane2D-v0:
 CraneGym/HoistCrane-v0:
   n_timesteps: 130000
   policy: MlpPolicy
-  vec_env: core
   n_envs: 10
   normalize: {norm_obs: true, norm_reward: false}
   train_task: {time_limit: 20.0}

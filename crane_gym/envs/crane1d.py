@@ -61,8 +61,7 @@ class Crane1DEnv(TransferEnv):
     ## Starting State
 
     Trolley at rest at ``x = 0``, target at ``x_t = d``; ``d`` drawn with magnitude uniform
-    in ``task["distance_range"]`` (default 0.5-2.5 m; log-uniform with
-    ``task["distance_sampling"] = "log_uniform"``) and a random direction. The rope
+    in ``task["distance_range"]`` (default 0.5-2.5 m) and a random direction. The rope
     hangs still unless the reset options say otherwise. ``reset(options=...)`` accepts
     ``distance`` [m], ``initial_swing`` [rad] and ``initial_swing_rate`` [rad/s].
 

@@ -67,8 +67,7 @@ class Crane2DEnv(TransferEnv):
     ## Starting State
 
     At rest at the origin; the target drawn at a distance uniform in
-    ``task["distance_range"]`` (default 0.5-2.5 m; log-uniform with
-    ``task["distance_sampling"] = "log_uniform"``) in a uniformly random direction.
+    ``task["distance_range"]`` (default 0.5-2.5 m) in a uniformly random direction.
     ``reset(options=...)`` accepts ``target`` ``(dx, dy)`` [m], ``initial_swing``
     ``(alpha, beta)`` [rad] and ``initial_swing_rate`` [rad/s].
 

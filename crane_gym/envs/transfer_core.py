@@ -16,7 +16,6 @@ plus its registration (:mod:`crane_gym.envs.factories`); nothing here is specifi
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any
 
@@ -459,18 +458,6 @@ class TransferCore:
             self.observation_names = (*self.observation_names, "time_left")
             if self.fast is not None:
                 self.fast.resize_obs(self)
-
-    def set_tolerances(self, position: float, speed: float, swing: float) -> None:
-        """Settle the cranes within these tolerances (position [m], speed [m/s], swing
-        amplitude [rad]) from the next step on: the looser (or tighter) settled set of a training
-        curriculum (:class:`agents.curriculum.ToleranceCurriculum`). The task's other
-        fields, the reward's terms and the hold are kept; the task's checks apply.
-        """
-        self.task = dataclasses.replace(
-            self.task, position_tolerance=position, speed_tolerance=speed, swing_tolerance=swing
-        )
-        if self.fast is not None:
-            self.fast.set_tolerances(self.task)
 
     def observe(self) -> NDArray[np.float32]:
         """Observations, shape (n, obs), layout :attr:`observed_names`: the true state's

@@ -81,6 +81,11 @@ class FastStep:
         self.out = np.zeros((len(OUT_FIELDS), core.n))
         self.bad = np.zeros(len(core.state_names))
         self.resize_obs(core)
+        self.read_task(core)
+
+    def read_task(self, core: Any) -> None:
+        """Read the core's task (and the period's counts derived from it) into the kernels'
+        task vector, as at construction: after ``core.task`` was replaced."""
         task = core.task
         values = {
             "dt": core.dt,
@@ -96,11 +101,6 @@ class FastStep:
             "observe_time": 0.0,
         }
         self.task[:] = [values[k] for k in TASK_FIELDS]
-
-    def set_tolerances(self, task: Any) -> None:
-        """Read the settled set's tolerances of ``task`` again (the rest is unchanged)."""
-        for name in ("position_tolerance", "speed_tolerance", "swing_tolerance"):
-            self.task[TASK_FIELDS.index(name)] = getattr(task, name)
 
     def __getstate__(self) -> dict[str, Any]:
         # Modules and compiled functions are not pickled: the module is imported again.

@@ -151,14 +151,6 @@ class CraneParams:
         return 2.0 * math.pi / self.omega
 
     @property
-    def period_travel(self) -> float:
-        """Distance [m] the trolley covers at its speed limit over one swing period,
-        ``max_speed * period``: a rest-to-rest move that coasts a whole number of these ends
-        swing-free in the rigid crane's time, so the fastest move changes its form where the
-        distance passes one."""
-        return self.max_speed * self.period
-
-    @property
     def damping_rate(self) -> float:
         """Pivot damping as an angular deceleration per unit swing rate, ``c / (m l^2)`` [1/s]."""
         return self.pivot_damping / (self.payload_mass * self.rope_length**2)
