@@ -680,3 +680,38 @@ def test_every_crane_declares_the_sensor_of_each_observation_entry():
 
     with pytest.raises(ValueError, match=r"Renamed.observation_sensors does not say .* 'sway'"):
         Renamed.sensor_kind("sway")
+
+
+@pytest.mark.parametrize(
+    "env_id", ["CraneGym/Crane1DRobust-v0", "CraneGym/Crane2DRobust-v0", "CraneGym/HoistCraneRobust-v0"]
+)
+def test_the_row_methods_of_drawn_plants_equal_each_cranes_own_bit_for_bit(env_id):
+    """RowPlants calls a plant's ``row_methods`` once with the drawn parameters as arrays
+    (one row per crane): each crane's result is its own plant's, exactly."""
+    from crane_gym.envs.factories import make_core
+    from crane_gym.models.plant import RowPlants
+
+    core = make_core(env_id, num=6)
+    rng = [np.random.default_rng(k) for k in range(6)]
+    columns = core.reset_rows(np.arange(6), rng, None)
+    for _ in range(30):
+        core.step(np.random.default_rng(1).uniform(-1, 1, (6, core.action_dim)))
+    stacked = core.truth()
+    assert isinstance(stacked, RowPlants) and stacked.stacked is not None
+    one_by_one = RowPlants(stacked.plants)
+    state, target = core.state, core.target
+    calls = {
+        "error": (state, target),
+        "velocity": (state,),
+        "swing_angle": (state,),
+        "swing_amplitude": (state,),
+        "rope_length": (state,),
+        "start_rows": ({k: v for k, v in columns.items() if k in core.task.sample_rows(rng[:1])},),
+    }
+    assert set(calls) == set(type(stacked.stacked).row_methods)
+    for name, args in calls.items():
+        got, want = getattr(stacked, name)(*args), getattr(one_by_one, name)(*args)
+        for a, b in zip(
+            got if isinstance(got, tuple) else (got,), want if isinstance(want, tuple) else (want,)
+        ):
+            np.testing.assert_array_equal(a, b, err_msg=name)

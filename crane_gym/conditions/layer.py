@@ -269,5 +269,6 @@ class ConditionsLayer:
             return self.nominal
         from crane_gym.models.plant import RowPlants
 
-        chosen = self.plants if rows is None else [self.plants[i] for i in np.atleast_1d(rows).tolist()]
-        return chosen[0] if len(chosen) == 1 else RowPlants(chosen)
+        index = np.arange(self.n) if rows is None else np.atleast_1d(rows)
+        chosen = [self.plants[i] for i in index.tolist()]
+        return chosen[0] if len(chosen) == 1 else RowPlants(chosen, self._randomized.stacked(index))

@@ -156,6 +156,17 @@ class Randomized(Part):
             ]
             core.fast.vary(core, rows, views)
 
+    def stacked(self, rows: Any) -> Any:
+        """The nominal plant with each drawn parameter an array of the cranes ``rows``' draws
+        (:attr:`~crane_gym.models.plant.Plant.row_methods` take it for all of them at once),
+        or ``None`` where its class lists no such method."""
+        if not type(self.nominal).row_methods:
+            return None
+        params = copy.copy(self.nominal.params)
+        for name in self.names:
+            object.__setattr__(params, name, self.draws[name][rows])
+        return self.nominal.with_params(params)
+
     def _params_at(self, values: dict[str, float]) -> Any:
         """The nominal parameters with the drawn ``values``, which lie in the box whose
         corners were validated when the conditions were built (:attr:`corners`). Every check

@@ -261,6 +261,7 @@ class Crane1DPlant(Plant):
 
     kind = "1d"
     takes_payload_forces = True
+    row_methods = ("start_rows", "error", "velocity", "swing_angle", "swing_amplitude", "rope_length")
     velocity_layout = "pendulum"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES

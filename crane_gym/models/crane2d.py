@@ -284,6 +284,7 @@ class Crane2DPlant(PointPayloadForces, Plant):
 
     kind = "2d"
     takes_payload_forces = True
+    row_methods = ("start_rows", "error", "velocity", "swing_angle", "swing_amplitude", "rope_length")
     velocity_layout = "spherical"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES

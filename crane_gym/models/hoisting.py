@@ -230,6 +230,7 @@ class HoistPlant(PointPayloadForces, Plant):
 
     kind = "hoist"
     takes_payload_forces = True
+    row_methods = ("start_rows", "error", "velocity", "swing_angle", "swing_amplitude", "rope_length")
     velocity_layout = "hoist"
     state_names = STATE_NAMES
     observation_names = OBSERVATION_NAMES

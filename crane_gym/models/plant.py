@@ -81,6 +81,10 @@ class Plant:
     takes_payload_forces : bool
         Whether wind and pushes may act on it: its payload is a point the external force
         acts on, at the velocity :meth:`payload_velocity` gives.
+    row_methods : tuple of str
+        Methods whose arithmetic is elementwise in the parameters: called on a plant whose
+        parameter fields are arrays with a row per crane, they give each crane's own result
+        (:class:`RowPlants` then calls them once for all its cranes).
     """
 
     kind: ClassVar[str]
@@ -93,6 +97,7 @@ class Plant:
     observation_sensors: ClassVar[dict[str, str]] = {}
     kernel: ClassVar[str | None] = None
     takes_payload_forces: ClassVar[bool] = False
+    row_methods: ClassVar[tuple[str, ...]] = ()
 
     @classmethod
     def sensor_kind(cls, name: str) -> str:
@@ -347,11 +352,17 @@ class RowPlants:
     for one plant steps cranes with parameters drawn per crane (randomized per episode).
     The rows are independent, so this equals stepping each crane on its own."""
 
-    def __init__(self, plants: list[Plant]) -> None:
+    def __init__(self, plants: list[Plant], stacked: Plant | None = None) -> None:
         self.plants = list(plants)
         self.params = self.plants[0].params
+        #: The plants as one, their drawn parameters arrays with a row per plant (for the
+        #: methods its class lists in ``row_methods``), or ``None``.
+        self.stacked = stacked
 
     def __getattr__(self, name: str) -> Any:
+        stacked = self.__dict__.get("stacked")
+        if stacked is not None and name in type(stacked).row_methods:
+            return getattr(stacked, name)
         methods = [getattr(p, name) for p in self.plants]
         if not callable(methods[0]):
             return getattr(self.plants[0], name)
