@@ -24,6 +24,8 @@ import math
 
 from numba import njit, vectorize
 
+from crane_gym.fast.elementwise import elementwise
+
 #: Drive codes of the kernels' parameter rows.
 ACCELERATION, VELOCITY, FORCE = 0.0, 1.0, 2.0
 CODES = {"acceleration": ACCELERATION, "velocity": VELOCITY, "force": FORCE, "torque": FORCE}
@@ -100,3 +102,15 @@ def hoist_command_np(code, u, q, qd, dt, amax, vmax, lmin, lmax):  # noqa: D103 
 @vectorize([f"{_F8}({', '.join([_F8] * 4)})"], cache=True)
 def acceleration_np(code, cmd, qd, tau):  # noqa: D103 (ufunc of drive_acceleration)
     return drive_acceleration(code, cmd, qd, tau)
+
+
+def _trolley_command_f(code, u, qd, hold, dt, amax, vmax, scale):  # noqa: D103 (hold as a number)
+    return trolley_command.py_func(code, u, qd, hold != 0.0, dt, amax, vmax, scale)
+
+
+#: The drives' functions for the models: compiled on plain numbers, their ufuncs on arrays
+#: (:func:`crane_gym.fast.elementwise.elementwise`).
+trolley_command_any = elementwise(_trolley_command_f, trolley_command_np)
+hoist_window_any = elementwise(hoist_window, hoist_low_np, hoist_high_np)
+hoist_command_any = elementwise(hoist_command, hoist_command_np)
+drive_acceleration_any = elementwise(drive_acceleration, acceleration_np)

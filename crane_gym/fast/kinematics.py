@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from numba import njit, vectorize
 
+from crane_gym.fast.elementwise import elementwise
 from crane_gym.fast.trig import sincos
 
 
@@ -86,3 +87,9 @@ def spherical_vy(x_dot, y_dot, alpha, alpha_dot, beta, beta_dot, length, length_
 @vectorize(_SPHERICAL, cache=True)
 def spherical_vz(x_dot, y_dot, alpha, alpha_dot, beta, beta_dot, length, length_dot):  # noqa: D103
     return spherical_velocity(x_dot, y_dot, alpha, alpha_dot, beta, beta_dot, length, length_dot)[2]
+
+
+#: The velocities for the models: compiled on plain numbers, their ufuncs on arrays
+#: (:func:`crane_gym.fast.elementwise.elementwise`).
+pendulum_velocity_any = elementwise(pendulum_velocity, pendulum_vx, pendulum_vz)
+spherical_velocity_any = elementwise(spherical_velocity, spherical_vx, spherical_vy, spherical_vz)

@@ -30,6 +30,8 @@ import math
 
 from numba import njit, vectorize
 
+from crane_gym.fast.elementwise import elementwise
+
 
 @njit(cache=True, inline="always", error_model="numpy")
 def swing(
@@ -98,3 +100,10 @@ def swing_np(accel, s, c, thd, l, ld, beta, g, m, fx, fz):  # noqa: D103 (the uf
 @vectorize(["float64(" + ", ".join(["float64"] * 14) + ")"], cache=True)
 def trolley_by_force_np(u, xd, s, c, thd, l, ldd, beta, g, m, trolley_mass, friction, fx, fz):  # noqa: D103
     return trolley_by_force(u, xd, s, c, thd, l, ldd, beta, g, m, trolley_mass, friction, fx, fz)
+
+
+#: :func:`swing`, :func:`trolley_by_force` and :func:`amplitude` for the models: compiled on
+#: plain numbers, their ufuncs on arrays (:func:`crane_gym.fast.elementwise.elementwise`).
+swing_any = elementwise(swing, swing_np)
+trolley_by_force_any = elementwise(trolley_by_force, trolley_by_force_np)
+amplitude_any = elementwise(amplitude, amplitude_np)

@@ -25,6 +25,8 @@ import math
 
 from numba import njit, vectorize
 
+from crane_gym.fast.elementwise import elementwise
+
 
 @njit(cache=True, inline="always", error_model="numpy")
 def swing(
@@ -137,3 +139,10 @@ def swing_alpha(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m):  
 @vectorize(_SWING, cache=True)
 def swing_beta(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m):  # noqa: D103 (ufunc of swing)
     return swing(ax, ay, sa, ca, sb, cb, ad, bd, fx, fy, fz, g, l, damping, m)[1]
+
+
+#: :func:`swing`, :func:`amplitude` and :func:`angle` for the models: compiled on plain
+#: numbers, their ufuncs on arrays (:func:`crane_gym.fast.elementwise.elementwise`).
+swing_any = elementwise(swing, swing_alpha, swing_beta)
+amplitude_any = elementwise(amplitude, amplitude_np)
+angle_any = elementwise(angle, angle_np)

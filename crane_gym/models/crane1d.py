@@ -72,7 +72,7 @@ def swing_acceleration(
     # crane_gym.fast.pendulum.swing (the compiled steps' own) as a ufunc, without a force.
     theta = np.asarray(theta, dtype=float)
     args = (np.sin(theta), np.cos(theta), theta_dot, rope_length, rope_length_dot, damping_rate, gravity)
-    return pendulum.swing_np(trolley_accel, *args, 1.0, 0.0, 0.0)
+    return pendulum.swing_any(trolley_accel, *args, 1.0, 0.0, 0.0)
 
 
 def trolley_acceleration_under_force(
@@ -110,7 +110,7 @@ def trolley_acceleration_under_force(
     theta = state[..., THETA]
     fx, fz = (0.0, 0.0) if external_force is None else (external_force[..., 0], external_force[..., 2])
     # crane_gym.fast.pendulum.trolley_by_force (the compiled steps' own) as a ufunc.
-    return pendulum.trolley_by_force_np(
+    return pendulum.trolley_by_force_any(
         force, state[..., X_DOT], np.sin(theta), np.cos(theta), state[..., THETA_DOT], l, rope_length_ddot,
         p.damping_rate if damping_rate is None else damping_rate,
         p.gravity, p.payload_mass, p.trolley_mass, p.trolley_friction, fx, fz,
@@ -147,7 +147,7 @@ def external_swing_acceleration(
     # The force's term of crane_gym.fast.pendulum.swing: its motion terms vanish at rest.
     theta = np.asarray(theta, dtype=float)
     args = (np.sin(theta), np.cos(theta), 0.0, rope_length, 0.0, 0.0, 0.0, mass)
-    return pendulum.swing_np(0.0, *args, external_force[..., 0], external_force[..., 2])
+    return pendulum.swing_any(0.0, *args, external_force[..., 0], external_force[..., 2])
 
 
 def force_for_trolley_acceleration(
@@ -205,7 +205,7 @@ def payload_velocity(
     the compiled conditions' own, as ufuncs)."""
     state = np.asarray(state, dtype=float)
     args = (state[..., X_DOT], state[..., THETA], state[..., THETA_DOT], rope_length, rope_length_dot)
-    return kinematics.pendulum_vx(*args), kinematics.pendulum_vz(*args)
+    return kinematics.pendulum_velocity_any(*args)
 
 
 def total_energy(state: ArrayLike, params: CraneParams) -> NDArray[np.float64]:
@@ -241,7 +241,7 @@ def swing_amplitude(
     with half-angle sines for accuracy near zero. Energies beyond the inverted position
     give :math:`\pi`.
     """
-    return pendulum.amplitude_np(theta, theta_dot, rope_length, gravity)
+    return pendulum.amplitude_any(theta, theta_dot, rope_length, gravity)
 
 
 SQRT2 = float(np.sqrt(2.0))

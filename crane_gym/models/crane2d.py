@@ -78,7 +78,7 @@ def swing_accelerations(
         accel_x, accel_y, np.sin(alpha), np.cos(alpha), np.sin(beta), np.cos(beta), alpha_dot, beta_dot,
         0.0, 0.0, 0.0, gravity, l, 2.0 * rope_length_dot / l + damping_rate, 1.0,
     )  # fmt: skip
-    return spherical.swing_alpha(*args), spherical.swing_beta(*args)
+    return spherical.swing_any(*args)
 
 
 def state_derivative(
@@ -130,8 +130,7 @@ def payload_kinematics(state: ArrayLike, rope_length: ArrayLike, rope_length_dot
     # The velocity: crane_gym.fast.kinematics.spherical_velocity (the compiled conditions'
     # own), as ufuncs.
     args = (s[..., X_DOT], s[..., Y_DOT], a, ad, b, bd, rope_length, rope_length_dot)
-    parts = (kinematics.spherical_vx, kinematics.spherical_vy, kinematics.spherical_vz)
-    velocity = np.stack([part(*args) for part in parts], axis=-1)
+    velocity = np.stack(np.broadcast_arrays(*kinematics.spherical_velocity_any(*args)), axis=-1)
     return pivot + np.asarray(rope_length)[..., None] * rope_direction(a, b), velocity
 
 
@@ -228,12 +227,12 @@ def swing_amplitude(
     """Angle from the vertical at which the swing energy would be all potential [rad]: the
     spherical pendulum's version of :func:`crane_gym.models.crane1d.swing_amplitude` (equal
     to it when ``beta = 0``)."""
-    return spherical.amplitude_np(np.cos(alpha), alpha_dot, np.cos(beta), beta_dot, rope_length, gravity)
+    return spherical.amplitude_any(np.cos(alpha), alpha_dot, np.cos(beta), beta_dot, rope_length, gravity)
 
 
 def swing_angle(alpha: ArrayLike, beta: ArrayLike) -> NDArray[np.float64]:
     """Angle between the rope and the downward vertical [rad]."""
-    return spherical.angle_np(np.cos(alpha), np.cos(beta))
+    return spherical.angle_any(np.cos(alpha), np.cos(beta))
 
 
 def external_swing_accelerations(
@@ -248,7 +247,7 @@ def external_swing_accelerations(
         0.0, 0.0, np.sin(alpha), np.cos(alpha), np.sin(beta), np.cos(beta), 0.0, 0.0,
         external_force[..., 0], external_force[..., 1], external_force[..., 2], 0.0, rope_length, 0.0, mass,
     )  # fmt: skip
-    return spherical.swing_alpha(*args), spherical.swing_beta(*args)
+    return spherical.swing_any(*args)
 
 
 OBSERVATION_NAMES = (

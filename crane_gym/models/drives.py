@@ -122,7 +122,7 @@ class AccelerationDrive(Drive):
         return self.max_accel
 
     def command(self, u: NDArray, q: NDArray, q_dot: NDArray, dt: float) -> NDArray:
-        return drive.trolley_command_np(ACC, u, q_dot, 0.0, dt, self.max_accel, self.max_speed, 0.0)
+        return drive.trolley_command_any(ACC, u, q_dot, 0.0, dt, self.max_accel, self.max_speed, 0.0)
 
     def acceleration(self, q_dot: NDArray, command: NDArray) -> NDArray:
         return command
@@ -134,7 +134,7 @@ class AccelerationDrive(Drive):
         return np.asarray(accel) / self.max_accel
 
     def brake(self, q_dot: NDArray, dt: float) -> NDArray:
-        return drive.trolley_command_np(ACC, 0.0, q_dot, 1.0, dt, self.max_accel, self.max_speed, 0.0)
+        return drive.trolley_command_any(ACC, 0.0, q_dot, 1.0, dt, self.max_accel, self.max_speed, 0.0)
 
     def speed_change(self, dt: float) -> float:
         return min(self.max_accel * dt, 2.0 * self.max_speed)
@@ -161,7 +161,7 @@ class ServoDrive(Drive):
         return u * self.max_speed
 
     def acceleration(self, q_dot: NDArray, command: NDArray) -> NDArray:
-        return drive.acceleration_np(VEL, command, q_dot, self.time_constant)
+        return drive.drive_acceleration_any(VEL, command, q_dot, self.time_constant)
 
     def linearization(self) -> tuple[float, float]:
         return -1.0 / self.time_constant, 1.0 / self.time_constant
@@ -192,8 +192,9 @@ def hoist_speed_window(
     can brake to a stop at ``max_accel``: :math:`|\dot l| \le \sqrt{2 a_{max} d}` with ``d``
     the distance to the end.
     """
-    args = (np.asarray(length, dtype=float), max_speed, max_accel, min_length, max_length)
-    return drive.hoist_low_np(*args), drive.hoist_high_np(*args)
+    return drive.hoist_window_any(
+        np.asarray(length, dtype=float)[()], max_speed, max_accel, min_length, max_length
+    )
 
 
 @dataclass(frozen=True)
@@ -232,10 +233,10 @@ class HoistDrive(Drive):
 
     def command(self, u: NDArray, q: NDArray, q_dot: NDArray, dt: float) -> NDArray:
         limits = (self.max_accel, self.max_speed, self.min_length, self.max_length)
-        return drive.hoist_command_np(drive.CODES[self.mode], u, q, q_dot, dt, *limits)
+        return drive.hoist_command_any(drive.CODES[self.mode], u, q, q_dot, dt, *limits)
 
     def acceleration(self, q_dot: NDArray, command: NDArray) -> NDArray:
-        return drive.acceleration_np(drive.CODES[self.mode], command, q_dot, self.time_constant)
+        return drive.drive_acceleration_any(drive.CODES[self.mode], command, q_dot, self.time_constant)
 
     def linearization(self) -> tuple[float, float]:
         if self.mode == "acceleration":
