@@ -5,4 +5,5 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 . scripts/setup.sh
 ruff check .
 ruff format --check .
-python -m pytest "$@"
+# One worker per core (pytest-xdist), a test file per worker so module fixtures are built once.
+python -m pytest -n "${CRANE_GYM_TEST_WORKERS:-auto}" --dist loadfile "$@"
