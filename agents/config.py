@@ -17,7 +17,7 @@ key                               what it is
                                   options, one episode each (:class:`agents.train.CraneEvalCallback`)
 ``normalize``                     ``false``, ``true`` or ``VecNormalize``'s arguments
 ``residual``                      ``{base, scale}`` of a residual agent (:mod:`agents.residual`)
-``obs_zoom``                      ``[[index, scale], ...]``: magnified features (:mod:`agents.zoom`)
+``obs_zoom``                      ``[[index, scale], ...]``: magnified features (:mod:`agents.obs_zoom`)
 ``mirror``                        the crane's reflections, PPO only (:mod:`agents.mirror`)
 ``action_noise``                  ``{type: normal | ornstein_uhlenbeck, sigma}``, off-policy
 ``demonstrations``                SAC only: a controller's transfers seed it (:mod:`agents.demonstrations`)
@@ -132,9 +132,7 @@ def resolve_config(
     config.setdefault("normalize", False)
     config.setdefault("env_kwargs", {})
     config.setdefault("policy", "MlpPolicy")
-    if n_timesteps is not None:
-        if not isinstance(n_timesteps, int) or n_timesteps < 1:
-            raise ValueError(f"n_timesteps must be an integer >= 1, got {n_timesteps!r}")
+    if n_timesteps is not None:  # checked with the file's keys below
         config["n_timesteps"] = n_timesteps
     if "n_timesteps" not in config:
         raise ValueError(f"hyperparams/{algo}.yml entry {env_id!r} lacks n_timesteps")

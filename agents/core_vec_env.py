@@ -110,17 +110,13 @@ class CoreVecEnv(VecEnv):
         self._actions = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1), -1.0, 1.0)
 
     def step_wait(self):
-        rewards, terms, truncs, successes, endings = [], [], [], [], []
-        for k, core in enumerate(self.cores):
-            r, te, tr, info = core.step(self._actions[k * self.per : (k + 1) * self.per])
-            rewards.append(r)
-            terms.append(te)
-            truncs.append(tr)
-            successes.append(info["is_success"])
-            endings.append(info["termination"])
-        reward = np.concatenate(rewards).astype(np.float32)
-        terminated, truncated = np.concatenate(terms), np.concatenate(truncs)
-        success, termination = np.concatenate(successes), np.concatenate(endings)
+        parts = [
+            core.step(self._actions[k * self.per : (k + 1) * self.per]) for k, core in enumerate(self.cores)
+        ]
+        reward = np.concatenate([p[0] for p in parts]).astype(np.float32)
+        terminated, truncated = np.concatenate([p[1] for p in parts]), np.concatenate([p[2] for p in parts])
+        success = np.concatenate([p[3]["is_success"] for p in parts])
+        termination = np.concatenate([p[3]["termination"] for p in parts])
         done = terminated | truncated
         self._returns += reward
         self._lengths += 1

@@ -23,13 +23,13 @@ final: <end factor in (0, 1], default 1>}`` (batched core only,
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
 from agents.core_vec_env import CoreVecEnv
+from crane_gym.checks import in_range
 
 
 def scale_settled_set(core: Any, task: Any, factor: float) -> None:
@@ -65,8 +65,7 @@ def check_curriculum(spec: Any) -> dict[str, float]:
             f"final), got {spec!r}"
         )
     for name, value in spec.items():
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise ValueError(f"curriculum {name} must be a finite number, got {value!r}")
+        in_range(f"curriculum {name}", value)
     factor, until = spec["tolerance"], spec["until"]
     if factor < 1:
         raise ValueError(f"curriculum tolerance is a factor on the task's tolerances, >= 1; got {factor!r}")

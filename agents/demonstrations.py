@@ -45,6 +45,8 @@ from numpy.typing import NDArray
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
+from crane_gym.checks import in_range
+
 #: Keys of a config's ``demonstrations`` entry, with their defaults (``controller`` has none).
 DEMONSTRATION_KEYS = {
     "controller": None,
@@ -76,17 +78,12 @@ def check_demonstrations(spec: Any, algo: str) -> dict[str, Any]:
         known = ", ".join(baselines.REGISTRY)
         raise ValueError(f"demonstrations.controller {out['controller']!r} unknown; allowed: {known}")
     for key, low, high in (("noise", 0.0, 1.0), ("std", 1e-3, 1.0)):
-        value = out[key]
-        if not isinstance(value, (int, float)) or isinstance(value, bool) or not (low <= value <= high):
-            raise ValueError(f"demonstrations.{key} must be a number in [{low:g}, {high:g}], got {value!r}")
+        in_range(f"demonstrations.{key}", out[key], low, high)
     for key in ("keep_cloning", "q_filter"):
         if not isinstance(out[key], bool):
             raise ValueError(f"demonstrations.{key} must be true or false, got {out[key]!r}")
     for key in ("episodes", "bc_steps", "critic_steps"):
-        value = out[key]
-        low = 1 if key == "episodes" else 0
-        if not isinstance(value, int) or isinstance(value, bool) or value < low:
-            raise ValueError(f"demonstrations.{key} must be an integer >= {low}, got {value!r}")
+        in_range(f"demonstrations.{key}", out[key], 1 if key == "episodes" else 0, integer=True)
     return out
 
 

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from crane_gym.checks import in_range
+
 
 @dataclass
 class Context:
@@ -60,12 +62,7 @@ def _validates(path: str) -> Callable[[Any, dict, str], Any]:
 
 
 def _positive_int(key: str) -> Callable[[Any, dict, str], int]:
-    def check(value: Any, config: dict, algo: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{key} must be an integer >= 1, got {value!r}")
-        return value
-
-    return check
+    return lambda value, config, algo: in_range(key, value, 1, integer=True)
 
 
 def _check_residual(value: Any, config: dict, algo: str) -> dict[str, Any]:
@@ -126,9 +123,9 @@ KNOBS: tuple[Knob, ...] = (
     ),
     Knob(
         "obs_zoom",
-        _validates("agents.zoom:check_zoom"),
-        training_env=_fn("agents.zoom:zoom_env"),
-        observe=_fn("agents.zoom:zoom_transform"),
+        _validates("agents.obs_zoom:check_zoom"),
+        training_env=_fn("agents.obs_zoom:zoom_env"),
+        observe=_fn("agents.obs_zoom:zoom_transform"),
     ),
     Knob("normalize", _check_normalize, training_env=_normalize),
     Knob("mirror", _check_mirror, model=_fn("agents.mirror:mirror_model")),

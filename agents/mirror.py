@@ -110,17 +110,12 @@ def mirror_signs(
 def group(reflections: list[list[list[float]]]) -> tuple[np.ndarray, np.ndarray]:
     """The observation and action signs of every combination of the reflections (the
     identity first): arrays of ``2**k`` rows."""
-    obs_flips = [np.asarray(o, dtype=np.float64) for o, _ in reflections]
-    action_flips = [np.asarray(a, dtype=np.float64) for _, a in reflections]
-    rows_obs, rows_act = [], []
-    for chosen in itertools.product((False, True), repeat=len(reflections)):
-        o, a = np.ones(len(reflections[0][0])), np.ones(len(reflections[0][1]))
-        for pick, so, sa in zip(chosen, obs_flips, action_flips):
-            if pick:
-                o, a = o * so, a * sa
-        rows_obs.append(o)
-        rows_act.append(a)
-    return np.array(rows_obs), np.array(rows_act)
+    chosen = np.array(list(itertools.product((False, True), repeat=len(reflections))))[:, :, None]
+    signs = []
+    for part in (0, 1):
+        flips = np.array([r[part] for r in reflections], dtype=np.float64)  # (k, entries)
+        signs.append(np.prod(np.where(chosen, flips[None], 1.0), axis=1))
+    return signs[0], signs[1]
 
 
 class MirrorPolicy(ActorCriticPolicy):
@@ -251,7 +246,7 @@ def mirror_model(spec: Any, ctx: Any, kwargs: dict[str, Any]) -> type:
     constructor's ``policy_kwargs`` and the normalization's statistics kept symmetric
     (:func:`mirror_normalizer`). ValueError where the crane's conditions blow wind, whose fixed
     direction no reflection of the rail preserves."""
-    from agents.zoom import check_zoom
+    from agents.obs_zoom import check_zoom
 
     conditions, config, venv = ctx.eval_env.unwrapped.conditions, ctx.config, ctx.venv
     wind = None if conditions is None else conditions.wind

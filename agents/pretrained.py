@@ -24,7 +24,7 @@ import gymnasium as gym
 import yaml
 
 from agents.config import check_algo
-from agents.train import algo_class, evaluate_options, run_name, trained_agent
+from agents.train import LOGGED_METRICS, algo_class, evaluate_options, run_name, trained_agent
 
 #: Folder of the shipped agents inside the package.
 PRETRAINED_DIR = Path(str(resources.files("agents").joinpath("pretrained")))
@@ -117,14 +117,15 @@ def agent_name(algo: str, config: dict[str, Any], seed: int | None = None) -> st
     return f"{base} (agent)" if seed is None else f"{base} (agent, seed {seed})"
 
 
-def _load_normalizer(path: Path) -> Any:
-    """The frozen ``VecNormalize`` statistics saved at ``path``, or ``None`` where there are none."""
-    if not path.exists():
-        return None
-    with path.open("rb") as fh:
-        normalizer = pickle.load(fh)
-    normalizer.training = False
-    return normalizer
+def _agent(algo: str, model_path: Path, norm_path: Path, config: dict[str, Any]) -> Any:
+    """The :func:`~agents.train.trained_agent` of the model zip at ``model_path`` with the
+    frozen ``VecNormalize`` statistics at ``norm_path`` (where there are any)."""
+    normalizer = None
+    if norm_path.exists():
+        with norm_path.open("rb") as fh:
+            normalizer = pickle.load(fh)
+        normalizer.training = False
+    return trained_agent(algo_class(algo).load(model_path, device="cpu"), normalizer, config)
 
 
 def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, seed: int | None = None) -> Any:
@@ -153,9 +154,8 @@ def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, se
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     record = _record(env_id, algo, folder, seed)
     meta = json.loads(record.read_text())
-    model = algo_class(meta["algo"]).load(record.with_suffix(".zip"), device="cpu")
     norm_path = folder / f"{record.stem}_vecnormalize.pkl"
-    return trained_agent(model, _load_normalizer(norm_path), meta["config"])
+    return _agent(meta["algo"], record.with_suffix(".zip"), norm_path, meta["config"])
 
 
 def load_run(path: str | Path, algo: str | None = None) -> Any:
@@ -188,11 +188,8 @@ def load_run(path: str | Path, algo: str | None = None) -> Any:
                 f"no config.yml beside {model_path.name} to tell the algorithm: pass it (--algo)"
             )
         algo = config["algo"]
-    algo = check_algo(algo)
-    model = algo_class(algo).load(model_path, device="cpu")
     prefix = "best_" if model_path.name.startswith("best_") else ""
-    norm_path = folder / f"{prefix}vecnormalize.pkl"
-    return trained_agent(model, _load_normalizer(norm_path), config)
+    return _agent(check_algo(algo), model_path, folder / f"{prefix}vecnormalize.pkl", config)
 
 
 def recorded_tasks(meta: dict[str, Any]) -> tuple[dict[str, Any], list[dict[str, Any]], int]:
@@ -212,8 +209,7 @@ def score(policy: Any, env_id: str, env_kwargs: dict, options: list[dict], seed:
         result = evaluate_options(policy, env, options, seed)
     finally:
         env.close()
-    keys = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
-    return [{k: ep[k] for k in keys} for ep in result.episodes]
+    return [{k: ep[k] for k in LOGGED_METRICS} for ep in result.episodes]
 
 
 def _move(folder: Path, stem: str, to: str | None) -> None:

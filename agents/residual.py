@@ -19,6 +19,8 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from crane_gym.checks import in_range
+
 #: Keys of a config's ``residual`` entry.
 RESIDUAL_KEYS = ("base", "scale")
 
@@ -38,9 +40,7 @@ def check_residual(spec: Any) -> dict[str, Any]:
         raise ValueError(f"residual must be a dict with the keys base and scale, got {spec!r}")
     if spec["base"] not in baselines.REGISTRY:
         raise ValueError(f"residual base {spec['base']!r} unknown; allowed: {', '.join(baselines.REGISTRY)}")
-    scale = spec["scale"]
-    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not (0.0 < float(scale) <= 2.0):
-        raise ValueError(f"residual scale must be a number in (0, 2], got {scale!r}")
+    scale = in_range("residual scale", spec["scale"], 0, 2, low_open=True)
     return {"base": spec["base"], "scale": float(scale)}
 
 

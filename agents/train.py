@@ -43,7 +43,7 @@ from agents.config import (
 from agents.core_vec_env import CoreVecEnv
 from agents.demonstrations import DemonstrationCallback
 from agents.knobs import KNOBS, Context
-from agents.zoom import zoom_transform
+from crane_gym.checks import in_range
 
 #: The crane metrics logged at every evaluation.
 LOGGED_METRICS = ("transport_time", "residual_swing", "max_swing", "position_error", "success", "return")
@@ -78,15 +78,13 @@ def run_name(env_id: str, seed: int) -> str:
 
 class NormalizedPolicy:
     """A model and (optionally) observation-normalization statistics as one policy whose
-    ``predict`` takes raw observations. With ``zoom`` (the config's ``obs_zoom``) the model
-    was trained on the observation with its magnified features (:func:`agents.zoom.zoom`),
-    added here first, as in training (:class:`agents.zoom.VecZoom` adds them with the same
-    function)."""
+    ``predict`` takes raw observations, first put through :attr:`observe`, the transforms
+    the training env applied (:meth:`for_config`)."""
 
-    def __init__(self, model: Any, normalizer: VecNormalize | None = None, zoom: list | None = None) -> None:
+    def __init__(self, model: Any, normalizer: VecNormalize | None = None) -> None:
         self.model = model
         self.normalizer = normalizer
-        self.observe = [zoom_transform(zoom)] if zoom else []
+        self.observe: list[Any] = []
 
     @classmethod
     def for_config(
@@ -170,11 +168,9 @@ class CraneEvalCallback(BaseCallback):
         config: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(verbose=0)
-        if not isinstance(eval_freq, int) or eval_freq < 1:
-            raise ValueError(f"eval_freq must be an integer >= 1, got {eval_freq!r}")
         self.eval_env = eval_env
         self.options = check_options(options)
-        self.eval_freq = eval_freq
+        self.eval_freq = in_range("eval_freq", eval_freq, 1, integer=True)
         self.run_dir = run_dir
         self.seed = seed
         self.evaluate_at_start = evaluate_at_start

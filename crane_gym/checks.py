@@ -38,6 +38,30 @@ def finite_real(name: str, value: Any, what: str = "") -> float:
     return out
 
 
+def in_range(
+    name: str,
+    value: Any,
+    low: float = -math.inf,
+    high: float = math.inf,
+    *,
+    integer: bool = False,
+    low_open: bool = False,
+    where: str = "",
+) -> Any:
+    """``value`` as a finite real (a Python int with ``integer``) in ``[low, high]`` (``(low,
+    high]`` with ``low_open``); ``ValueError`` naming ``name`` and the range otherwise, with
+    ``where`` after the value (the entry it sits in)."""
+    out = as_integer(value) if integer else as_real(value)
+    if out is None or not math.isfinite(out) or not (low < out if low_open else low <= out) or out > high:
+        kind = "an integer" if integer else "a number" if math.isfinite(low + high) else "a finite number"
+        if math.isfinite(low + high):
+            kind += f" in {'(' if low_open else '['}{low:g}, {high:g}]"
+        elif math.isfinite(low):
+            kind += f" {'>' if low_open else '>='} {low:g}"
+        raise ValueError(f"{name} must be {kind}, got {value!r}{where}")
+    return out
+
+
 def coerce_numbers(obj: Any) -> None:
     """Turn the numpy scalars among a frozen dataclass's fields into Python numbers (so the
     checks and ``repr`` see plain values); other values are left for the checks to judge."""

@@ -88,7 +88,7 @@ def test_train_cli_writes_model_config_and_logs(algo, tmp_path, capsys):
         acc.Tags()["scalars"]
     )
     # Normalization statistics saved where the config normalizes, over the observation and
-    # its zoom features (agents/zoom.py) where the config has them.
+    # its zoom features (agents/obs_zoom.py) where the config has them.
     entry = load_hyperparams(algo)["CraneGym/Crane1D-v0"]
     seen = 5 + len(entry.get("obs_zoom") or [])
     if entry.get("normalize"):

@@ -22,9 +22,9 @@ from agents.mirror import (
     mirror_normalizer,
     mirror_signs,
 )
+from agents.obs_zoom import VecZoom
 from agents.pretrained import load_run
 from agents.train import train
-from agents.zoom import VecZoom
 
 ENV = "CraneGym/Crane1D-v0"
 

@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 import crane_gym
 from agents.config import resolve_config
 from agents.core_vec_env import CoreVecEnv
+from agents.obs_zoom import VecZoom, check_zoom, zoom
 from agents.pretrained import load_run
 from agents.train import train
-from agents.zoom import VecZoom, check_zoom, zoom
 
 ENV = "CraneGym/Crane1D-v0"
 SPEC = [[0, 0.05], [1, 0.05]]

@@ -14,12 +14,13 @@ changed, and the same transform runs wherever the agent acts (training, evaluati
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+
+from crane_gym.checks import in_range
 
 
 def check_zoom(spec: Any) -> list[tuple]:
@@ -35,13 +36,7 @@ def check_zoom(spec: Any) -> list[tuple]:
         index, scale = entry if ok else (None, None)
         if not ok or isinstance(index, bool) or not isinstance(index, int) or index < 0:
             raise ValueError(f"obs_zoom entries are [index >= 0, scale > 0], got {entry!r}")
-        if (
-            isinstance(scale, bool)
-            or not isinstance(scale, (int, float))
-            or not math.isfinite(scale)
-            or scale <= 0
-        ):
-            raise ValueError(f"obs_zoom scale must be a finite number > 0, got {scale!r} in {entry!r}")
+        in_range("obs_zoom scale", scale, 0, low_open=True, where=f" in {entry!r}")
         item = (index, float(scale))
         if item in out:
             raise ValueError(f"obs_zoom lists observation {index} at scale {float(scale)} twice")
