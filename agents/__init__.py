@@ -5,7 +5,11 @@ shipped pretrained agents (:func:`load_pretrained`, every seed of a config: :fun
 The benchmark against the classical baselines is :mod:`crane_lab.benchmark`, above this
 package."""
 
-from agents.pretrained import available, load_pretrained, load_run, seeds
-from agents.residual import ResidualPolicy
+from crane_gym.extras import require
+
+require("agents", "the agents package")
+
+from agents.pretrained import available, load_pretrained, load_run, seeds  # noqa: E402
+from agents.residual import ResidualPolicy  # noqa: E402
 
 __all__ = ["ResidualPolicy", "available", "load_pretrained", "load_run", "seeds"]

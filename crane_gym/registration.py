@@ -7,8 +7,7 @@ builds, and the factory of the batched core behind them
 
 from __future__ import annotations
 
-import importlib
-from functools import partial
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import gymnasium as gym
@@ -66,15 +65,25 @@ ROBUST_IDS = {
 ENV_IDS = tuple(ENVS)
 
 
-def make_limited(env_class: str, **kwargs: Any) -> gym.Env:
-    """``gym.make``'s entry point of a crane env: the env class ``"module:Class"`` built with
-    ``kwargs`` and wrapped in Gymnasium's :class:`~gymnasium.wrappers.TimeLimit` at its own
-    time limit (``task.time_limit / dt`` steps, which depends on the arguments), so that
-    ``env.spec.max_episode_steps`` is set and wrappers such as
-    :class:`~gymnasium.wrappers.TimeAwareObservation` work. Both truncate at the same step."""
-    module, name = env_class.split(":")
-    env = getattr(importlib.import_module(module), name)(**kwargs)
+def make_limited(env_class: type, **kwargs: Any) -> gym.Env:
+    """``env_class`` built with ``kwargs`` and wrapped in Gymnasium's
+    :class:`~gymnasium.wrappers.TimeLimit` at its own time limit (``task.time_limit / dt``
+    steps, which depends on the arguments), so that ``env.spec.max_episode_steps`` is set and
+    wrappers such as :class:`~gymnasium.wrappers.TimeAwareObservation` work. Both truncate at
+    the same step."""
+    env = env_class(**kwargs)
     return gym.wrappers.TimeLimit(env, env.unwrapped.core.max_steps)
+
+
+def limited(env_class: type) -> Callable[..., gym.Env]:
+    """The ``make_env`` of an env module, ``gym.make``'s entry point of its ids
+    (``"crane_gym.envs.<module>:make_env"``, a string, so that ``EnvSpec.to_json`` works)."""
+
+    def make_env(**kwargs: Any) -> gym.Env:
+        return make_limited(env_class, **kwargs)
+
+    make_env.__doc__ = f"A :class:`{env_class.__name__}` in its time limit (:func:`make_limited`)."
+    return make_env
 
 
 def register_envs() -> None:
@@ -83,7 +92,7 @@ def register_envs() -> None:
         if env_id not in gym.registry:
             gym.register(
                 id=env_id,
-                entry_point=partial(make_limited, f"crane_gym.envs.{entry.module}:{entry.stem}Env"),
+                entry_point=f"crane_gym.envs.{entry.module}:make_env",
                 vector_entry_point=f"crane_gym.envs.{entry.module}:{entry.stem}VectorEnv",
                 kwargs=dict(entry.kwargs or {}),
             )

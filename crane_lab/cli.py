@@ -255,6 +255,16 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from crane_lab.animation import animate_all
+
+    for path in animate_all(Path(args.results), Path(args.out), args.envs or None):
+        print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
+    return 0
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from crane_lab.range_sweep import BASELINES, DISTANCES, ROPE_LENGTHS, sweep
 
@@ -275,6 +285,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``crane-gym`` command's parser, one sub-command per function it calls."""
     import crane_gym
 
     parser = argparse.ArgumentParser(prog="crane-gym", description=__doc__)
@@ -283,7 +294,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev = sub.add_parser("evaluate", help="score classical policies on a fixed task set and print a table")
     ev.add_argument("--env", default="CraneGym/Crane1D-v0", help="environment id")
     ev.add_argument("--policies", nargs="+", help="baseline names (default: all)")
-    ev.add_argument("--agent", metavar="PATH", help="also score a trained agent: a run folder or model zip")
+    ev.add_argument(
+        "--agent",
+        metavar="PATH",
+        help="also score a trained agent: a run folder or model zip (pickles: load only files you trust)",
+    )
     ev.add_argument("--algo", help="the --agent's algorithm where its folder has no config.yml")
     ev.add_argument("--pretrained", metavar="ALGO", help="also score the shipped agent of this algorithm")
     ev.add_argument("--episodes", type=int, help="episodes on PathPendulum (default: 6)")
@@ -383,6 +398,13 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     _executor_arguments(sw, "the episodes", "; the results are the same")
     sw.set_defaults(func=_cmd_sweep)
+    an = sub.add_parser(
+        "animate", help="a GIF per crane: its best controller beside its best agent on one task (MuJoCo)"
+    )
+    an.add_argument("envs", nargs="*", help="env ids (default: every crane of the results)")
+    an.add_argument("--results", default="docs/benchmark/results.json", help="results.json of a benchmark")
+    an.add_argument("--out", default="docs/benchmark/animations", help="folder for the GIFs")
+    an.set_defaults(func=_cmd_animate)
     return parser
 
 
@@ -390,10 +412,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``crane-gym`` command."""
     import gymnasium as gym
 
-    from crane_lab.executors import MissingExtra
+    from crane_gym.extras import MissingExtra, require
 
     args = build_parser().parse_args(argv)
     try:
+        require("lab", "the crane-gym command")
         return args.func(args)
     except (ValueError, TypeError, MissingExtra, gym.error.Error) as exc:
         print(f"crane-gym: error: {exc}", file=sys.stderr)

@@ -14,6 +14,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from crane_gym.extras import MissingExtra
+
 #: The executors.
 EXECUTORS = ("local", "ray")
 
@@ -29,10 +31,6 @@ def check_executor(executor: str) -> str:
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     return executor
-
-
-class MissingExtra(ImportError):
-    """An optional extra that a command needs is not installed; the message says how."""
 
 
 def require_ray() -> Any:

@@ -17,4 +17,4 @@ export PIP_DISABLE_PIP_VERSION_CHECK=1
 if ! python -c "import torch" >/dev/null 2>&1; then
     python -m pip install -q ${TORCH_INDEX_URL:+--index-url "$TORCH_INDEX_URL"} "${CRANE_GYM_TORCH:-torch==2.13.0}"
 fi
-python -m pip install -q -e ".[test,distributed]"
+python -m pip install -q -e ".[all,test,docs]"

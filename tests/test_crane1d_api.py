@@ -327,8 +327,10 @@ def test_registration_is_idempotent():
     assert not records, _messages(records)
     assert gym.spec(ENV_ID) is spec
     assert set(crane_gym.ENV_IDS) <= set(gym.registry)
-    # gym.make builds the env and wraps it in TimeLimit at its own episode length.
-    assert spec.entry_point.args == ("crane_gym.envs.crane1d:Crane1DEnv",)
+    # gym.make builds the env and wraps it in TimeLimit at its own episode length; the
+    # entry points are strings, so the spec round-trips through JSON.
+    assert spec.entry_point == "crane_gym.envs.crane1d:make_env"
+    assert gym.envs.registration.EnvSpec.from_json(spec.to_json()) == spec
     assert spec.vector_entry_point == "crane_gym.envs.crane1d:Crane1DVectorEnv"
     assert isinstance(gym.make(ENV_ID).unwrapped, Crane1DEnv)
     venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")

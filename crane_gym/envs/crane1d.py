@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
+from crane_gym.registration import limited
 
 
 class Crane1DEnv(TransferEnv):
@@ -129,3 +130,7 @@ class Crane1DVectorEnv(TransferVectorEnv):
     autoreset."""
 
     core_factory = factories.crane1d
+
+
+#: ``gym.make``'s entry point of the ids of :class:`Crane1DEnv`.
+make_env = limited(Crane1DEnv)

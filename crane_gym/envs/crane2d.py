@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
+from crane_gym.registration import limited
 
 
 class Crane2DEnv(TransferEnv):
@@ -123,3 +124,7 @@ class Crane2DVectorEnv(TransferVectorEnv):
     """``num_envs`` copies of :class:`Crane2DEnv` simulated as one batch."""
 
     core_factory = factories.crane2d
+
+
+#: ``gym.make``'s entry point of the ids of :class:`Crane2DEnv`.
+make_env = limited(Crane2DEnv)

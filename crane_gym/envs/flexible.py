@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
 from crane_gym.models.flexible import FlexibleRope
+from crane_gym.registration import limited
 
 
 class Crane1DFlexibleEnv(TransferEnv):
@@ -100,3 +101,7 @@ class Crane1DFlexibleVectorEnv(TransferVectorEnv):
 
     def __init__(self, num_envs: int = 1, render_mode: str | None = None, backend: str = "mujoco", **kwargs):
         super().__init__(num_envs=num_envs, render_mode=render_mode, backend=backend, **kwargs)
+
+
+#: ``gym.make``'s entry point of the ids of :class:`Crane1DFlexibleEnv`.
+make_env = limited(Crane1DFlexibleEnv)

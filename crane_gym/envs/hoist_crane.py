@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
+from crane_gym.registration import limited
 
 
 class HoistCraneEnv(TransferEnv):
@@ -132,3 +133,7 @@ class HoistCraneVectorEnv(TransferVectorEnv):
     """``num_envs`` copies of :class:`HoistCraneEnv` simulated as one batch."""
 
     core_factory = factories.hoist_crane
+
+
+#: ``gym.make``'s entry point of the ids of :class:`HoistCraneEnv`.
+make_env = limited(HoistCraneEnv)

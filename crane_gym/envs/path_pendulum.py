@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from crane_gym.envs import factories
 from crane_gym.envs.shell import TransferEnv, TransferVectorEnv
+from crane_gym.registration import limited
 
 
 class PathPendulumEnv(TransferEnv):
@@ -112,3 +113,7 @@ class PathPendulumVectorEnv(TransferVectorEnv):
     """``num_envs`` copies of :class:`PathPendulumEnv` simulated as one batch."""
 
     core_factory = factories.path_pendulum
+
+
+#: ``gym.make``'s entry point of the ids of :class:`PathPendulumEnv`.
+make_env = limited(PathPendulumEnv)
