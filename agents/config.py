@@ -67,14 +67,30 @@ from agents.knobs import KNOBS, TRAINER_KEYS  # noqa: E402, F401  (re-exported)
 
 def check_algo(algo: str) -> str:
     """Return the agent name ``algo`` (an algorithm, or its residual agent) lower-cased, or
-    raise ValueError listing the known ones."""
+    raise ValueError listing the known ones.
+
+    Examples
+    --------
+    >>> check_algo("PPO")
+    'ppo'
+    >>> check_algo("a2c")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown algorithm 'a2c'; allowed: ppo, sac, td3, ppo_lstm, ..., td3_residual
+    """
     if not isinstance(algo, str) or algo.lower() not in AGENTS:
         raise ValueError(f"unknown algorithm {algo!r}; allowed: {', '.join(AGENTS)}")
     return algo.lower()
 
 
 def base_algo(algo: str) -> str:
-    """The SB3 algorithm of an agent name (``ppo_residual`` -> ``ppo``)."""
+    """The SB3 algorithm of an agent name.
+
+    Examples
+    --------
+    >>> base_algo("ppo_residual"), base_algo("sac")
+    ('ppo', 'sac')
+    """
     return check_algo(algo).removesuffix(RESIDUAL)
 
 

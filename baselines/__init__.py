@@ -122,6 +122,8 @@ _FACTORIES: dict[str, tuple[tuple[str, ...], Callable[..., Any]]] = {
 }
 #: Controller name -> ``factory(env, **options)``.
 REGISTRY: dict[str, Callable[..., Any]] = {n: _only(n, k, f) for n, (k, f) in _FACTORIES.items()}
+#: Controller name -> the crane families it covers (keys of :data:`CRANES`).
+COVERS: dict[str, tuple[str, ...]] = {n: k for n, (k, _) in _FACTORIES.items()}
 
 
 def check_unchanged_spaces(env: Any, who: str) -> None:
@@ -167,6 +169,17 @@ def make(name: str, env: Any, estimator: bool = True, **options: Any) -> Any:
     ValueError
         For an unknown name (the message lists the known ones), a bad option, or an env the
         controller's method does not cover.
+
+    Examples
+    --------
+    >>> import gymnasium as gym
+    >>> import crane_gym
+    >>> env = gym.make("CraneGym/Crane1D-v0")
+    >>> controller = make("time_optimal", env)
+    >>> obs, _ = env.reset(seed=0, options={"distance": 1.0})
+    >>> action, _ = controller.predict(obs)
+    >>> action.shape, bool(-1.0 <= action[0] <= 1.0)
+    ((1,), True)
     """
     if name not in REGISTRY:
         raise ValueError(f"unknown controller {name!r}; allowed: {', '.join(REGISTRY)}")
@@ -194,4 +207,4 @@ def _rope_length_unknown(env: Any, options: dict[str, Any]) -> bool:
     return ("rope_length" in spec.randomize or measured_badly) and "rope_length" in base.observation_names
 
 
-__all__ = ["REGISTRY", "PlannedTransfer", "ShapedTransfer", "make"]
+__all__ = ["COVERS", "CRANES", "REGISTRY", "PlannedTransfer", "ShapedTransfer", "make"]

@@ -60,6 +60,8 @@ def _check(name: str, omega: float, zeta: float) -> None:
 
 def _damped_ratio(zeta: float) -> float:
     """``K = exp(-zeta pi / sqrt(1 - zeta^2))``: the decay of the swing over half a damped period."""
+    if not (math.isfinite(zeta) and 0 <= zeta < 1):
+        raise ValueError(f"the damping ratio zeta must be in [0, 1), got {zeta!r}")
     return math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta**2))
 
 
@@ -154,6 +156,14 @@ def zv(omega: float, zeta: float = 0.0) -> tuple[NDArray, NDArray]:
         Undamped natural frequency [rad/s].
     zeta : float
         Damping ratio in [0, 1).
+
+    Examples
+    --------
+    Two equal impulses half a period apart on an undamped swing of 2 rad/s:
+
+    >>> amplitudes, times = zv(omega=2.0)
+    >>> amplitudes.tolist(), [round(float(t), 4) for t in times]
+    ([0.5, 0.5], [0.0, 1.5708])
     """
     _check("zv", omega, zeta)
     return _as_pair(zv_shaper(zeta), omega, zeta)

@@ -92,8 +92,8 @@ class TerminalPlant:
 
 
 def path_plant(params: path.PathPendulumParams, move_time: float = 2.0) -> TerminalPlant:
-    """Paper 003's rig: state ``[zeta, zeta', alpha, alpha', beta, beta']``, input
-    :math:`\\ddot\\zeta`, nominal input the quintic of eq. 38, all six terminal conditions
+    r"""Paper 003's rig: state ``[zeta, zeta', alpha, alpha', beta, beta']``, input
+    :math:`\ddot\zeta`, nominal input the quintic of eq. 38, all six terminal conditions
     (eqs. 60-64)."""
     _check_time(move_time)
     final = np.array([params.path_angle, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -222,7 +222,7 @@ class Design:
         return every[iteration]
 
     def input(self, t: float, iteration: int = -1) -> float:
-        """The continuous input :math:`w_n(t) + \\Delta w(t)` of an iteration (0 = nominal)."""
+        r"""The continuous input :math:`w_n(t) + \Delta w(t)` of an iteration (0 = nominal)."""
         it = self.pick(iteration)
         return float(self.plant.nominal(t) + np.polyval(it.coefficients[::-1], t))
 
@@ -316,9 +316,9 @@ def sensitivity(
     coeffs: NDArray,
     jacobian: str = "analytic",
 ) -> tuple[NDArray, NDArray]:
-    """State transition matrix :math:`\\Phi(t_f, 0)` (eq. 3) and the map
-    :math:`M = \\Phi(t_f,0)\\int_0^{t_f}\\Phi^{-1}(\\tau,0)B(\\tau)\\Psi(\\tau)d\\tau` from the
-    (scaled) coefficients to :math:`\\Delta z(t_f)` (eq. 8), about ``response``."""
+    r"""State transition matrix :math:`\Phi(t_f, 0)` (eq. 3) and the map
+    :math:`M = \Phi(t_f,0)\int_0^{t_f}\Phi^{-1}(\tau,0)B(\tau)\Psi(\tau)d\tau` from the
+    (scaled) coefficients to :math:`\Delta z(t_f)` (eq. 8), about ``response``."""
     if jacobian == "analytic":
         if plant.jacobian is None:
             raise ValueError("this plant has no analytic jacobian; use jacobian='finite_difference'")

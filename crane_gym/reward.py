@@ -50,12 +50,12 @@ from numpy.typing import ArrayLike, NDArray
 def potential(
     position_error: ArrayLike, swing_amplitude: ArrayLike, rope_length: ArrayLike, max_speed: float
 ) -> NDArray[np.float64]:
-    """:math:`\\Phi(s) = -(|e| + l A) / v_{max}` [s]."""
+    r""":math:`\Phi(s) = -(|e| + l A) / v_{max}` [s]."""
     return -(np.abs(position_error) + np.asarray(rope_length) * np.asarray(swing_amplitude)) / max_speed
 
 
 def expected_return(initial_potential: float, final_potential: float, end_time: float) -> float:
-    """The closed-form return :math:`\\Phi(s_{end}) - \\Phi(s_0) - t_{end}`."""
+    r"""The closed-form return :math:`\Phi(s_{end}) - \Phi(s_0) - t_{end}`."""
     return final_potential - initial_potential - end_time
 
 

@@ -681,7 +681,6 @@ def suite_table(records: dict[str, Any]) -> str:
     Only a classical controller is the same policy on both (designed for each crane): an
     agent of the robust suite was trained there, so it gets its robust cells alone, even
     where a nominal agent has its name."""
-
     head = ["crane", "policy", "nominal return", "robust return", "nominal success", "robust success"]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for nominal, robust in ROBUST_IDS.items():

@@ -19,6 +19,15 @@ REPS = 20_000
 def iqm(scores: np.ndarray, reps: int = REPS, seed: int = 0) -> tuple[float, float, float]:
     """The IQM of ``scores`` and its 95 % stratified bootstrap confidence interval.
 
+    Examples
+    --------
+    The mean of the middle half of one run's four tasks:
+
+    >>> import numpy as np
+    >>> point, low, high = iqm(np.array([[1.0, 2.0, 3.0, 4.0]]), reps=100)
+    >>> round(point, 3), bool(low <= point <= high)
+    (2.5, True)
+
     Parameters
     ----------
     scores : array of shape (runs, tasks)

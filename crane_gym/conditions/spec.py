@@ -60,8 +60,8 @@ def _periods(group: str, name: str, value: Any) -> int:
 
 @dataclass(frozen=True)
 class Wind:
-    """Wind on the payload: a steady speed plus a gust, the drag
-    :math:`F = \\tfrac12 \\rho\\, C_d A\\, |v_w - v_p| (v_w - v_p)` with :math:`v_p` the
+    r"""Wind on the payload: a steady speed plus a gust, the drag
+    :math:`F = \tfrac12 \rho\, C_d A\, |v_w - v_p| (v_w - v_p)` with :math:`v_p` the
     payload's velocity.
 
     Attributes

@@ -73,7 +73,7 @@ def params_vector(core) -> np.ndarray:
 
 @njit(cache=True, inline="always", error_model="numpy")
 def string_length(sz: float, cz: float, zd: float, pp: np.ndarray) -> tuple[float, float]:
-    """The string's length and rate :math:`l, \\dot l` from ``sin(zeta)``, ``cos(zeta)`` and
+    r"""The string's length and rate :math:`l, \dot l` from ``sin(zeta)``, ``cos(zeta)`` and
     ``zeta'`` (``path.string_length``)."""
     k = pp[K]
     return pp[L0] + k * (1.0 - cz + sz), k * (sz + cz) * zd

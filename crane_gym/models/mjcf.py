@@ -68,6 +68,7 @@ def drive_xml(
 
 
 def option_xml(timestep: float, gravity: float) -> str:
+    """The MJCF ``<option>`` element: the time step [s], gravity [m/s^2] and MuJoCo's RK4."""
     return (
         f'<option timestep="{timestep:.17g}" gravity="0 0 {-gravity:.17g}" integrator="RK4">'
         '<flag contact="disable"/></option>'
@@ -75,6 +76,7 @@ def option_xml(timestep: float, gravity: float) -> str:
 
 
 def payload_xml(mass: float, depth: float) -> str:
+    """The MJCF ``<inertial>`` of a point payload of ``mass`` [kg] at ``depth`` [m] below its body."""
     i = POINT_INERTIA * mass * depth**2
     return f'<inertial pos="0 0 {-depth:.17g}" mass="{mass:.17g}" diaginertia="{i:.6g} {i:.6g} {i:.6g}"/>'
 

@@ -51,6 +51,7 @@ def frame(name: str, width: int = 480, height: int = 300) -> np.ndarray:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Write ``frame_<crane>.png`` for every crane into the folder given (default ``docs``)."""
     parser = argparse.ArgumentParser(description="Write frame_<crane>.png for every crane.")
     parser.add_argument("folder", nargs="?", default="docs")
     args = parser.parse_args(argv)
