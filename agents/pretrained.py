@@ -58,7 +58,18 @@ def _same_config(a: dict[str, Any], b: dict[str, Any]) -> bool:
 
 
 def available(folder: str | Path | None = None) -> list[tuple[str, str]]:
-    """The ``(env_id, algo)`` pairs with a served agent."""
+    """The ``(env_id, algo)`` pairs with a served agent.
+
+    Parameters
+    ----------
+    folder : path, optional
+        Where to look (default: the package's ``pretrained/``).
+
+    Returns
+    -------
+    list of (str, str)
+        The pairs, sorted by file name.
+    """
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     pairs = []
     for path in sorted(folder.glob("*.json")):
@@ -89,15 +100,50 @@ def _record(env_id: str, algo: str, folder: Path, seed: int | None) -> Path:
 def metadata(
     env_id: str, algo: str, folder: str | Path | None = None, seed: int | None = None
 ) -> dict[str, Any]:
-    """The json record of a shipped agent (config, training time, recorded score): the
-    served one, or the given seed of its config."""
+    """The json record of a shipped agent (config, training time, recorded score).
+
+    Parameters
+    ----------
+    env_id : str
+        The env id.
+    algo : str
+        The agent's name (``"ppo"``, ``"ppo_residual"``...).
+    folder : path, optional
+        Where to look (default: the package's ``pretrained/``).
+    seed : int, optional
+        A shipped seed of the served agent's config (default: the served agent).
+
+    Returns
+    -------
+    dict
+        The record: ``env_id``, ``algo``, ``config``, the training's time and the score.
+
+    Raises
+    ------
+    ValueError
+        For no such agent or seed (the message lists what is shipped).
+    """
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     return json.loads(_record(env_id, algo, folder, seed).read_text())
 
 
 def seeds(env_id: str, algo: str, folder: str | Path | None = None) -> list[int]:
-    """Every shipped seed of the served agent's config: the served one first, then the
-    others in ascending order."""
+    """Every shipped seed of the served agent's config.
+
+    Parameters
+    ----------
+    env_id : str
+        The env id.
+    algo : str
+        The agent's name.
+    folder : path, optional
+        Where to look (default: the package's ``pretrained/``).
+
+    Returns
+    -------
+    list of int
+        The served agent's seed first, then the others in ascending order.
+    """
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     served = metadata(env_id, algo, folder)
     others = set()
@@ -150,6 +196,11 @@ def load_pretrained(env_id: str, algo: str, folder: str | Path | None = None, se
     ValueError
         When there is no such agent (the message lists the available ``(env_id, algo)``
         pairs) or no such seed (it lists the shipped seeds).
+
+    Returns
+    -------
+    NormalizedPolicy or ResidualPolicy
+        The agent, with SB3's ``predict`` on raw observations.
     """
     folder = Path(folder) if folder is not None else PRETRAINED_DIR
     record = _record(env_id, algo, folder, seed)
@@ -163,6 +214,18 @@ def load_run(path: str | Path, algo: str | None = None) -> Any:
     ``model.zip``) or from a model zip, with the ``vecnormalize.pkl`` statistics saved beside
     it; the algorithm is read from the run's ``config.yml`` unless ``algo`` names it. A
     residual agent's run gives its :class:`~agents.residual.ResidualPolicy`.
+
+    Parameters
+    ----------
+    path : path
+        A run folder or a model zip.
+    algo : str, optional
+        The agent's name, where no ``config.yml`` sits beside the model.
+
+    Returns
+    -------
+    NormalizedPolicy or ResidualPolicy
+        The agent, with SB3's ``predict`` on raw observations.
 
     Raises
     ------

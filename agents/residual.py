@@ -148,7 +148,18 @@ class ResidualPolicy:
         self.base = baselines.make(self.spec["base"], env)
 
     def for_env(self, env: gym.Env) -> ResidualPolicy:
-        """The same agent on the controller designed for ``env``."""
+        """The same agent on the controller designed for ``env``.
+
+        Parameters
+        ----------
+        env : gymnasium.Env
+            The env whose crane the base controller is designed for.
+
+        Returns
+        -------
+        ResidualPolicy
+            A new policy sharing this one's network.
+        """
         return ResidualPolicy(self.agent, self.spec, env)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):

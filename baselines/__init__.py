@@ -164,6 +164,25 @@ def make(name: str, env: Any, estimator: bool = True, **options: Any) -> Any:
     Kalman filter and delay predictor a control engineer would add
     (:class:`baselines.estimation.KalmanPredictor`; ``estimator=False``: the raw observation).
 
+    Parameters
+    ----------
+    name : str
+        A key of :data:`REGISTRY` (``"time_optimal"``, ``"mpc"``, ``"zv"``, ...).
+    env : gymnasium.Env
+        The env the controller will drive (its unwrapped crane is read for the design
+        model, the drive and the task).
+    estimator : bool
+        Put the Kalman filter and delay predictor in front where the conditions have a
+        sensor or a drive lag.
+    **options
+        The controller's own options (its page lists them).
+
+    Returns
+    -------
+    Policy
+        The controller, with SB3's ``predict(observation, state, episode_start,
+        deterministic)``.
+
     Raises
     ------
     ValueError

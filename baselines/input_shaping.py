@@ -90,14 +90,36 @@ def residual_vibration(shaper: Shaper, omega: float, zeta: float, design_omega: 
 
 
 def zv_shaper(zeta: float = 0.0) -> Shaper:
-    """Zero vibration: ``[1, K] / (1 + K)`` at phases ``[0, pi]``."""
+    """Zero vibration: ``[1, K] / (1 + K)`` at phases ``[0, pi]``.
+
+    Parameters
+    ----------
+    zeta : float
+        Design damping ratio, in ``[0, 1)``; ``K = exp(-zeta pi / sqrt(1 - zeta^2))``.
+
+    Returns
+    -------
+    Shaper
+        Two impulses.
+    """
     k = _damped_ratio(zeta)
     return Shaper(np.array([1.0, k]) / (1.0 + k), np.array([0.0, math.pi]))
 
 
 def zvd_shaper(zeta: float = 0.0) -> Shaper:
     """Zero vibration and derivative: ``[1, 2K, K^2] / (1 + K)^2`` at ``[0, pi, 2 pi]``; the
-    vibration's slope against frequency also vanishes at the design frequency."""
+    vibration's slope against frequency also vanishes at the design frequency.
+
+    Parameters
+    ----------
+    zeta : float
+        Design damping ratio, in ``[0, 1)``.
+
+    Returns
+    -------
+    Shaper
+        Three impulses.
+    """
     k = _damped_ratio(zeta)
     return Shaper(np.array([1.0, 2.0 * k, k**2]) / (1.0 + k) ** 2, np.array([0.0, math.pi, 2.0 * math.pi]))
 
@@ -117,6 +139,18 @@ def ei_shaper(zeta: float = 0.0, tolerance: float = EI_TOLERANCE) -> Shaper:
     ``tol (1+K)^2 / (4 K^2 - tol (1-K)^2)`` so that the design-point vibration is exactly
     ``tolerance`` again; the maximum then sits at the design point only approximately
     (exactly when undamped).
+
+    Parameters
+    ----------
+    zeta : float
+        Design damping ratio, in ``[0, 1)``.
+    tolerance : float
+        The residual vibration allowed at the design frequency, in ``(0, 1)``.
+
+    Returns
+    -------
+    Shaper
+        Three impulses.
     """
     if not (0.0 < tolerance < 1.0):
         raise ValueError(f"ei shaper tolerance must be in (0, 1), got {tolerance!r}")
@@ -135,8 +169,14 @@ def impulse_times(shaper: Shaper, omega: float, zeta: float = 0.0) -> NDArray[np
     Parameters
     ----------
     shaper : Shaper
+        The impulse sequence.
     omega, zeta : float
         Design natural frequency [rad/s] and damping ratio.
+
+    Returns
+    -------
+    ndarray
+        The impulses' times [s], the first 0.
     """
     _check("impulse_times", omega, zeta)
     return shaper.phases / (omega * math.sqrt(1.0 - zeta**2))

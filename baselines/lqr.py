@@ -51,6 +51,20 @@ def lqr_gain(
 ) -> tuple[NDArray, NDArray, NDArray]:
     """Discrete LQR gain of the 1D crane ``params`` with ``drive`` at period ``dt``.
 
+    Parameters
+    ----------
+    drive : Drive
+        The trolley's drive (acceleration, velocity servo or force).
+    params : CraneParams
+        Design model.
+    dt : float
+        Control period [s]; the model is discretized with a zero-order hold.
+    Q : ndarray, shape (4, 4), optional
+        State weight on ``(x, x', theta, theta')``; default Bryson's rule
+        (:func:`bryson_weights`).
+    R : float, optional
+        Command weight; default one over the drive's full scale squared.
+
     Returns
     -------
     K : ndarray, shape (1, 4)

@@ -147,6 +147,22 @@ def bilinear_redesign(
     to its positive ``F`` (reproduces the printed gains). ``"consistent"``:
     ``F (I - T/2 (A - B F))^-1``, which makes ``Psi - Gamma Fbar`` the bilinear image of the
     closed loop ``A - B F`` (eqs. 20-21).
+
+    Parameters
+    ----------
+    A, B : array_like
+        The continuous model.
+    F : array_like
+        The continuous gain.
+    sample_time : float
+        Sampling period ``T`` [s].
+    convention : str
+        ``"paper"`` or ``"consistent"``.
+
+    Returns
+    -------
+    ndarray
+        ``Fbar``, the gain of ``u_k = -Fbar x_k``.
     """
     _check_choice("convention", convention, CONVENTIONS)
     A, B, F = np.asarray(A, float), np.asarray(B, float), np.atleast_2d(np.asarray(F, float))

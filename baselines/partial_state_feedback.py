@@ -55,6 +55,20 @@ SWING = [gantry.ALPHA, gantry.ALPHA_DOT, gantry.BETA, gantry.BETA_DOT]
 def bass_gura(A: ArrayLike, b: ArrayLike, poles: ArrayLike) -> NDArray[np.float64]:
     """Gain row ``k`` with ``eig(A - b k) = poles`` by the Bass-Gura formula (module docs).
 
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        The system matrix.
+    b : array_like, shape (n,)
+        The input column.
+    poles : array_like, shape (n,)
+        The closed loop's poles (complex ones in conjugate pairs).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The gain row.
+
     Raises
     ------
     ValueError

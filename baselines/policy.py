@@ -27,14 +27,46 @@ class Policy:
         episode_start: NDArray | None = None,
         deterministic: bool = True,
     ) -> tuple[NDArray, Any]:
-        """Action for one env's ``observation``; ``state`` is passed through unchanged."""
+        """Action for one env's ``observation``, as an SB3 model gives it.
+
+        Parameters
+        ----------
+        observation : ndarray
+            The env's observation.
+        state : object, optional
+            Passed through unchanged (the controllers keep their own state).
+        episode_start : ndarray of bool, optional
+            True on an episode's first observation: the controller reads the task and
+            plans.
+        deterministic : bool
+            Ignored: the controllers are deterministic.
+
+        Returns
+        -------
+        action : ndarray of float32
+            The normalized action in ``[-1, 1]``.
+        state : object
+            ``state``, unchanged.
+        """
         obs = np.asarray(observation, dtype=float).reshape(-1)
         starting = episode_start is not None and bool(np.asarray(episode_start).ravel()[0])
         return np.asarray(self.act(obs, starting), dtype=np.float32), state
 
     def act(self, obs: NDArray, starting: bool) -> NDArray:
-        """Normalized action for the flat observation ``obs``; ``starting`` on an episode's
-        first step."""
+        """The controller's law: what subclasses implement.
+
+        Parameters
+        ----------
+        obs : ndarray
+            The flat observation.
+        starting : bool
+            True on an episode's first step.
+
+        Returns
+        -------
+        ndarray
+            The normalized action.
+        """
         raise NotImplementedError
 
 

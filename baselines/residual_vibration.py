@@ -357,6 +357,7 @@ def design(
     Parameters
     ----------
     plant : TerminalPlant
+        The move to design: model, start and terminal conditions, duration.
     iterations : int
         Number of improved inputs (the paper uses the 3rd).
     hold : float, optional
@@ -373,6 +374,11 @@ def design(
     ValueError
         For a bad option, or a singular terminal map (no polynomial input of this order
         reaches the conditions: the controllability Gramian, eq. 4, is singular).
+
+    Returns
+    -------
+    Design
+        The nominal move and each iteration's input, with the terminal map's condition.
     """
     if not (isinstance(iterations, (int, np.integer)) and 0 <= iterations <= 20):
         raise ValueError(f"iterations must be an integer in [0, 20], got {iterations!r}")

@@ -100,6 +100,11 @@ def time_optimal_plan(params: CraneParams, distance: float, dt: float) -> Accele
     dt : float
         Control period [s] (the acceleration is held over each period).
 
+    Returns
+    -------
+    AccelerationProfile
+        The held accelerations; the payload is at rest at ``distance`` at its end.
+
     Raises
     ------
     ValueError
@@ -135,7 +140,22 @@ def time_optimal_plan(params: CraneParams, distance: float, dt: float) -> Accele
 def time_optimal_bound(params: CraneParams, distance: float, dt: float) -> float:
     """Minimum transport time [s] of a swing-free rest-to-rest transfer of ``distance`` [m]
     under ``|a| <= max_accel``, ``|v| <= max_speed`` with the acceleration held over periods of
-    ``dt`` [s], on the linear model (see the module docstring)."""
+    ``dt`` [s], on the linear model (see the module docstring).
+
+    Parameters
+    ----------
+    params : CraneParams
+        Design model.
+    distance : float
+        Signed transfer distance [m].
+    dt : float
+        Control period [s].
+
+    Returns
+    -------
+    float
+        The bound [s]: the duration of :func:`time_optimal_plan`.
+    """
     return time_optimal_plan(params, distance, dt).duration
 
 
@@ -559,7 +579,24 @@ def hoist_time_optimal_bound(
     """The least time [s] of any rest-to-rest move of the hoisting crane (the
     ``"acceleration"`` drives) sampled at ``dt`` on the linear time-varying model with the
     hoist on its own fastest profile: the later of the hoist's arrival and the trolley's
-    least swing-free arrival along that profile (:func:`hoisting_plan`)."""
+    least swing-free arrival along that profile (:func:`hoisting_plan`).
+
+    Parameters
+    ----------
+    params : CraneParams
+        Design model (hoist limits included).
+    distance : float
+        Signed trolley travel [m].
+    initial_length, target_length : float
+        Rope length at the start and at the target [m].
+    dt : float
+        Control period [s].
+
+    Returns
+    -------
+    float
+        The bound [s].
+    """
     plant = HoistPlant(params)
     drives = plant.make_drives("acceleration")
     return hoisting_plan(plant, drives, (float(distance),), initial_length, target_length, dt).duration

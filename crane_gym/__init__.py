@@ -33,9 +33,14 @@ from crane_gym.tasks import TransferTask  # noqa: E402
 __version__ = "0.1.0"
 
 #: Names imported when first used (the env classes compile their steps).
-_LAZY = {"make_core": "crane_gym.envs.factories"}
-for _entry in ENVS.values():
-    _LAZY[f"{_entry.stem}Env"] = _LAZY[f"{_entry.stem}VectorEnv"] = f"crane_gym.envs.{_entry.module}"
+_LAZY = {
+    "make_core": "crane_gym.envs.factories",
+    **{
+        f"{e.stem}{kind}": f"crane_gym.envs.{e.module}"
+        for e in ENVS.values()
+        for kind in ("Env", "VectorEnv")
+    },
+}
 
 
 def __getattr__(name: str) -> Any:

@@ -48,9 +48,42 @@ def in_range(
     low_open: bool = False,
     where: str = "",
 ) -> Any:
-    """``value`` as a finite real (a Python int with ``integer``) in ``[low, high]`` (``(low,
-    high]`` with ``low_open``); ``ValueError`` naming ``name`` and the range otherwise, with
-    ``where`` after the value (the entry it sits in)."""
+    """``value`` as a finite real in ``[low, high]``, or a clear error.
+
+    Parameters
+    ----------
+    name : str
+        The setting's name, for the message.
+    value : object
+        What was given.
+    low, high : float
+        The allowed range (infinite: unbounded on that side).
+    integer : bool
+        Allow integers only (Python or numpy, not bool).
+    low_open : bool
+        Exclude ``low`` (the range is ``(low, high]``).
+    where : str
+        Said after the value: the entry it sits in (``" in ppo.yml"``).
+
+    Returns
+    -------
+    float or int
+        ``value`` as a Python float (int with ``integer``).
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, the range and the value given.
+
+    Examples
+    --------
+    >>> in_range("n_envs", 8, 1, integer=True)
+    8
+    >>> in_range("gamma", 1.5, 0, 1, low_open=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: gamma must be a number in (0, 1], got 1.5
+    """
     out = as_integer(value) if integer else as_real(value)
     if out is None or not math.isfinite(out) or not (low < out if low_open else low <= out) or out > high:
         kind = "an integer" if integer else "a number" if math.isfinite(low + high) else "a finite number"

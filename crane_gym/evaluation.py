@@ -30,7 +30,7 @@ class Policy(Protocol):
 class Evaluation:
     """Result of :func:`evaluate`.
 
-    Attributes
+    Parameters
     ----------
     episodes : list of dict
         Per-episode metrics (:func:`crane_gym.metrics.episode_metrics`), the policy's compute
@@ -70,7 +70,27 @@ class _Normalized:
 
 
 def run_episode(policy: Policy, env: gym.Env, seed: int | None, options: dict | None) -> tuple[dict, dict]:
-    """Roll out one episode; returns the trajectory and the reset info."""
+    """Roll out one episode, deterministic actions.
+
+    Parameters
+    ----------
+    policy : Policy
+        Anything with SB3's ``predict(obs, state=, episode_start=, deterministic=)``.
+    env : gymnasium.Env
+        A crane env (its ``unwrapped`` has ``state_dict()``).
+    seed : int or None
+        The reset's seed.
+    options : dict or None
+        The reset's options (the task).
+
+    Returns
+    -------
+    trajectory : dict of ndarray
+        ``time`` and the info signals, every ``state_dict()`` entry, ``action``, ``reward``,
+        ``compute`` (seconds per ``predict``), ``success`` and ``termination``.
+    reset_info : dict
+        The info of the reset (the task drawn under ``task``).
+    """
     obs, reset_info = env.reset(seed=seed, options=options)
     base = env.unwrapped
     rec: dict[str, list] = {k: [v] for k, v in base.state_dict().items()}
@@ -157,10 +177,21 @@ def evaluate(
         under ``VecNormalize`` but loaded without it cannot be told apart from one trained
         on raw observations, so pass its saved statistics here (``agents.load_pretrained``
         and ``crane-gym evaluate --agent`` do).
+    **env_kwargs
+        Arguments of ``gym.make`` where ``env`` is an id.
 
     Returns
     -------
     Evaluation
+        Each episode's metrics and trajectory and their summary.
+
+    Raises
+    ------
+    ValueError
+        For ``n_episodes`` below 1, ``env_kwargs`` with an env object, or a wrong number of
+        per-episode options.
+    TypeError
+        For a policy without ``predict`` or a normalizer without ``normalize_obs``.
     """
     if not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
         raise ValueError(f"n_episodes must be an integer >= 1, got {n_episodes!r}")

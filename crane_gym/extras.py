@@ -28,6 +28,13 @@ class MissingExtra(ImportError):
 def require(extra: str, who: str) -> None:
     """Raise :class:`MissingExtra` naming ``extra`` unless its modules are installed.
 
+    Parameters
+    ----------
+    extra : str
+        The extra's name, a key of :data:`EXTRAS` (``"agents"``, ``"lab"``, ...).
+    who : str
+        What needs it, for the message (``"the agents package"``).
+
     Raises
     ------
     MissingExtra

@@ -91,7 +91,18 @@ def episode_metrics(trajectory: dict[str, np.ndarray], task: TransferTask, succe
 
 def summarize(episodes: list[dict[str, Any]]) -> dict[str, float]:
     """Mean (and standard deviation, ``<name>_std``) of each metric over episodes; the
-    mean of ``success`` is the success rate."""
+    mean of ``success`` is the success rate.
+
+    Parameters
+    ----------
+    episodes : list of dict
+        Each episode's metrics (:func:`episode_metrics`).
+
+    Returns
+    -------
+    dict of str to float
+        ``episodes`` (their number), and ``<name>`` and ``<name>_std`` of every metric.
+    """
     out: dict[str, float] = {"episodes": float(len(episodes))}
     for name in METRIC_NAMES:
         values = np.array([float(ep[name]) for ep in episodes])

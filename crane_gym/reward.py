@@ -50,22 +50,83 @@ from numpy.typing import ArrayLike, NDArray
 def potential(
     position_error: ArrayLike, swing_amplitude: ArrayLike, rope_length: ArrayLike, max_speed: float
 ) -> NDArray[np.float64]:
-    r""":math:`\Phi(s) = -(|e| + l A) / v_{max}` [s]."""
+    r"""The potential :math:`\Phi(s) = -(|e| + l A) / v_{max}` [s], elementwise.
+
+    Parameters
+    ----------
+    position_error : array_like
+        The payload's distance from the target, :math:`e` [m].
+    swing_amplitude : array_like
+        The swing's amplitude, :math:`A` [rad].
+    rope_length : array_like
+        The rope length :math:`l` [m].
+    max_speed : float
+        The trolley's speed limit :math:`v_{max}` [m/s].
+
+    Returns
+    -------
+    ndarray
+        The potential [s]: minus the time the remaining error and swing would cost at
+        full speed.
+    """
     return -(np.abs(position_error) + np.asarray(rope_length) * np.asarray(swing_amplitude)) / max_speed
 
 
 def expected_return(initial_potential: float, final_potential: float, end_time: float) -> float:
-    r"""The closed-form return :math:`\Phi(s_{end}) - \Phi(s_0) - t_{end}`."""
+    r"""The closed-form return :math:`\Phi(s_{end}) - \Phi(s_0) - t_{end}`.
+
+    Parameters
+    ----------
+    initial_potential, final_potential : float
+        The potential at the start and at the end of the episode [s].
+    end_time : float
+        The episode's duration [s].
+
+    Returns
+    -------
+    float
+        The episode's undiscounted return.
+    """
     return final_potential - initial_potential - end_time
 
 
 def potential_floor(error_bound: float, length_bound: float, max_speed: float) -> float:
-    r""":math:`\Phi_{min}` [s]: the potential of the largest position error ``error_bound``
-    [m] on the longest rope ``length_bound`` [m] at a swing amplitude of pi, below the
-    potential of every state an episode can reach."""
+    r"""The floor :math:`\Phi_{min}` [s], below the potential of every state an episode can
+    reach.
+
+    Parameters
+    ----------
+    error_bound : float
+        The largest position error [m].
+    length_bound : float
+        The longest rope [m].
+    max_speed : float
+        The trolley's speed limit [m/s].
+
+    Returns
+    -------
+    float
+        The potential of ``error_bound`` on ``length_bound`` at a swing amplitude of pi.
+    """
     return float(potential(error_bound, np.pi, length_bound, max_speed))
 
 
 def crash_return(initial_potential: float, floor: float, time_limit: float) -> float:
-    """The closed-form return of an episode ended by the swing limit, :math:`G_{crash}`."""
+    """The closed-form return of an episode ended by the swing limit, :math:`G_{crash}`.
+
+    Parameters
+    ----------
+    initial_potential : float
+        The potential at the start [s].
+    floor : float
+        The potential floor (:func:`potential_floor`) [s].
+    time_limit : float
+        The episode's time limit [s].
+
+    Returns
+    -------
+    float
+        The return: the floor reached at the time limit, below that of every episode that
+        carries on.
+    """
     return floor - initial_potential - time_limit

@@ -70,7 +70,7 @@ def check_options(options: Any, allowed: dict[str, str]) -> dict[str, Any]:
 class TransferTask:
     """A rest-to-rest transfer of the payload over a distance.
 
-    Attributes
+    Parameters
     ----------
     distance_range : tuple of float
         Range of the transfer distance's magnitude [m] drawn at reset; the direction is
@@ -139,6 +139,24 @@ class TransferTask:
 
         The draw always consumes the same random numbers, so an option never shifts the
         random stream of later resets.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The env's generator.
+        options : dict or None
+            ``reset``'s options: ``distance`` [m], ``initial_swing`` [rad],
+            ``initial_swing_rate`` [rad/s].
+
+        Returns
+        -------
+        dict of str to float
+            ``distance``, ``initial_swing`` and ``initial_swing_rate``.
+
+        Raises
+        ------
+        ValueError
+            For an unknown option or a value outside the task's range.
         """
         options = check_options(options, TRANSFER_OPTIONS)
         magnitude = float(_distance(self, rng.random()))
@@ -271,7 +289,7 @@ class HoistTransferTask(TransferTask):
     applies to the distance ``hypot(x - x_t, l - l_t)`` and ``speed_tolerance`` to
     ``hypot(x', l')``.
 
-    Attributes
+    Parameters
     ----------
     initial_length_range, target_length_range : tuple of float
         Ranges of the starting and the target rope length [m]; both must lie within the

@@ -23,14 +23,17 @@ WIDTH, HEIGHT = 240, 160
 MAX_SECONDS = 16.0
 
 
-def _frames(env_id: str, spec: Any, task: Any, every: int, limit: int) -> list[np.ndarray]:
-    """The frames of ``spec``'s policy on ``task``, one per ``every`` control periods."""
+def _frames(env_id: str, spec: Any, task: Any) -> list[np.ndarray]:
+    """The frames of ``spec``'s policy on ``task``, :data:`FPS` a second, at most
+    :data:`MAX_SECONDS` of it."""
     import gymnasium as gym
 
     from crane_lab.benchmark import SEED, build_policy
 
     env = gym.make(env_id, render_mode="rgb_array", width=WIDTH, height=HEIGHT, params=dict(task.params))
     try:
+        dt = env.unwrapped.dt
+        every, limit = max(1, round(1.0 / (FPS * dt))), int(MAX_SECONDS / dt)
         policy = build_policy(spec, env)
         seed = SEED if task.seed is None else task.seed
         obs, _ = env.reset(seed=seed, options=task.options or None)
@@ -58,7 +61,23 @@ def _label(frame: np.ndarray, text: str) -> np.ndarray:
 
 def animate(env_id: str, record: dict[str, Any], out: Path) -> Path:
     """Write ``out/<Env>.gif``: the crane's best controller (left) and best agent (right) on
-    one benchmark task, each side holding its last frame once its episode has ended."""
+    one benchmark task, each side holding its last frame once its episode has ended.
+
+    Parameters
+    ----------
+    env_id : str
+        The crane's id.
+    record : dict
+        The crane's entry of the benchmark's ``results.json`` (its policies' episodes and
+        the tasks' bounds).
+    out : Path
+        The folder to write into.
+
+    Returns
+    -------
+    Path
+        The GIF written.
+    """
     from PIL import Image
 
     from crane_lab.benchmark import policy_specs, task_set
@@ -69,16 +88,12 @@ def animate(env_id: str, record: dict[str, Any], out: Path) -> Path:
     tasks, bounds = task_set(env_id), record.get("bounds") or []
     # The longest move where the tasks have bounds (the most to watch), else the first draw.
     task = tasks[int(np.argmax(bounds))] if bounds and None not in bounds else tasks[0]
-    import gymnasium as gym
-
-    dt = gym.make(env_id).unwrapped.dt
-    every = max(1, round(1.0 / (FPS * dt)))
     sides = []
     for kind in ("baseline", "agent"):
         if best[kind] is None:
             continue
         name = best[kind][0]
-        frames = _frames(env_id, specs[name], task, every, int(MAX_SECONDS / dt))
+        frames = _frames(env_id, specs[name], task)
         sides.append([_label(f, name.removesuffix(" (agent)")) for f in frames])
     n = max(len(s) for s in sides)
     joined = [np.concatenate([s[min(i, len(s) - 1)] for s in sides], axis=1) for i in range(n)]

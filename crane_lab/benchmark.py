@@ -33,7 +33,19 @@ TABLE_METRICS = ("transport_time", "residual_swing", "max_swing", "position_erro
 class Task:
     """One benchmark task: a crane and a transfer, and the episode's seed (``None``:
     :data:`SEED`; a robust task is its seed alone: the env draws the transfer, the crane's
-    parameters and every disturbance from it)."""
+    parameters and every disturbance from it).
+
+    Parameters
+    ----------
+    name : str
+        The task's label in the tables.
+    params : dict of str to float
+        Overrides of the crane's parameters (:class:`crane_gym.CraneParams` fields).
+    options : dict
+        The reset's options (the transfer).
+    seed : int, optional
+        The episode's seed.
+    """
 
     name: str
     params: dict[str, float] = field(default_factory=dict)
@@ -110,7 +122,23 @@ SEED = 0
 
 
 def task_set(env_id: str) -> list[Task]:
-    """The benchmark tasks of ``env_id``."""
+    """The benchmark tasks of ``env_id``.
+
+    Parameters
+    ----------
+    env_id : str
+        A crane id with a task set.
+
+    Returns
+    -------
+    list of Task
+        The tasks, in the tables' order.
+
+    Raises
+    ------
+    ValueError
+        For an id without a task set (the message lists those with one).
+    """
     if env_id not in TASK_SETS:
         raise ValueError(f"no benchmark task set for {env_id!r}; allowed: {', '.join(TASK_SETS)}")
     return TASK_SETS[env_id]()
@@ -222,6 +250,19 @@ class PolicySpec:
     ``source`` is ``("baseline", name)`` or ``("agent", env_id, algo, folder, seed)``
     (:func:`agents.pretrained.load_pretrained`'s arguments); ``kind``, ``group`` and
     ``seed`` are those of :class:`PolicyResult`.
+
+    Parameters
+    ----------
+    name : str
+        The policy's name in the tables (``"mpc"``, ``"ppo (agent)"``).
+    kind : str
+        ``"baseline"`` or ``"agent"``.
+    source : tuple
+        Where it comes from (above).
+    group : str, optional
+        The served agent whose config it shares (a seed beside the served one).
+    seed : int, optional
+        Its training seed.
     """
 
     name: str
@@ -285,8 +326,25 @@ def build_policy(spec: PolicySpec, env: gym.Env) -> Any:
 
 def run_episode(env_id: str, env_kwargs: dict[str, Any], task: Task, spec: PolicySpec) -> dict[str, Any]:
     """One benchmark episode: ``spec``'s policy on ``task``, from a fresh env (the task's
-    seed fixes everything), as ``{"episode": metrics, "trajectory": arrays}``, or
-    ``{"skipped": reason}`` where the controller refuses the crane (a ``ValueError``)."""
+    seed fixes everything).
+
+    Parameters
+    ----------
+    env_id : str
+        The crane's id.
+    env_kwargs : dict
+        The env's arguments, besides the task's parameters.
+    task : Task
+        The task.
+    spec : PolicySpec
+        The policy.
+
+    Returns
+    -------
+    dict
+        ``{"episode": metrics, "trajectory": arrays}``, or ``{"skipped": reason}`` where
+        the controller refuses the crane (a ``ValueError``).
+    """
     env = _make_env(env_id, env_kwargs, task)
     try:
         policy = build_policy(spec, env)
@@ -382,7 +440,7 @@ def summary_table(results: list[PolicyResult], bounds: list[float | None]) -> st
         s = r.summary()
         cells = [r.name, *[_cell(m, s[m]) for m in TABLE_METRICS]]
         if known:
-            cells.append(f"{_worst_ratio([r], bounds):.3f}")
+            cells.append(f"{worst_ratio([r.episodes], bounds):.3f}")
         cells += compute_cells(r)
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
@@ -417,9 +475,22 @@ def _seed_groups(results: list[PolicyResult]) -> dict[str, list[PolicyResult]]:
     return groups
 
 
-def _worst_ratio(runs: list[PolicyResult], bounds: list[float]) -> float:
-    """The largest ratio of an episode's transport time to its task's time-optimal bound."""
-    return max(ep["transport_time"] / b for r in runs for ep, b in zip(r.episodes, bounds))
+def worst_ratio(runs: list[list[dict[str, Any]]], bounds: list[float]) -> float:
+    """The largest ratio of an episode's transport time to its task's time-optimal bound.
+
+    Parameters
+    ----------
+    runs : list of list of dict
+        Episodes' metrics, a list per run in the tasks' order (a run's ``episodes``).
+    bounds : list of float
+        Each task's bound [s].
+
+    Returns
+    -------
+    float
+        The worst ratio over the runs' episodes.
+    """
+    return max(float(ep["transport_time"]) / b for episodes in runs for ep, b in zip(episodes, bounds))
 
 
 def seed_statistics(results: list[PolicyResult], reps: int | None = None) -> dict[str, dict[str, Any]]:
@@ -458,7 +529,7 @@ def seeds_table(
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
 
     def worst(runs: list[PolicyResult]) -> list[str]:
-        return [f"{_worst_ratio(runs, bounds):.3f}"] if known else []
+        return [f"{worst_ratio([r.episodes for r in runs], bounds):.3f}"] if known else []
 
     groups = _seed_groups(results)
     for group, stat in stats.items():
@@ -549,6 +620,11 @@ def benchmark(
         Who runs the episodes (:mod:`crane_lab.executors`); the output is the same.
     address : str, optional
         The Ray cluster's address (default: a local Ray instance).
+
+    Returns
+    -------
+    str
+        The Markdown of ``BENCHMARK.md``.
     """
     from crane_lab.executors import check_executor
 

@@ -15,32 +15,36 @@ from typing import Any
 
 import numpy as np
 
+from crane_lab.benchmark import worst_ratio
+
 
 def _mean(record: dict[str, Any], key: str) -> float:
     return float(np.mean([float(ep[key]) for ep in record["episodes"]]))
 
 
-def _worst(record: dict[str, Any], bounds: list[float | None]) -> float | None:
-    """The largest transport time over its task's time-optimal bound, where every task has one."""
-    if not bounds or any(b is None for b in bounds):
-        return None
-    return max(float(ep["transport_time"]) / b for ep, b in zip(record["episodes"], bounds))
-
-
 def _cell(name: str, record: dict[str, Any], bounds: list[float | None], best: bool) -> str:
     value = f"{_mean(record, 'return'):.3f}"
     text = f"`{name.removesuffix(' (agent)')}` " + (f"**{value}**" if best else value)
-    worst = _worst(record, bounds)
-    if record["kind"] != "baseline" and worst is not None:
-        text += f", worst task {worst:.3f}x"
+    if record["kind"] != "baseline" and bounds and None not in bounds:
+        text += f", worst task {worst_ratio([record['episodes']], bounds):.3f}x"
     success = _mean(record, "success")
     return text if success == 1.0 else f"{text} ({success:.0%} settled)"
 
 
 def best_policies(record: dict[str, Any]) -> dict[str, tuple[str, dict[str, Any]] | None]:
-    """A crane's record of ``results.json``: ``{"baseline": (name, record), "agent": ...}``,
-    the classical controller and the served agent with the highest mean return (``None``
-    where the crane has none of that kind)."""
+    """The classical controller and the served agent with the highest mean return.
+
+    Parameters
+    ----------
+    record : dict
+        A crane's entry of ``results.json``.
+
+    Returns
+    -------
+    dict
+        ``{"baseline": (name, policy_record), "agent": (name, policy_record)}``, ``None``
+        for a kind the crane has none of.
+    """
     best: dict[str, tuple[str, dict[str, Any]] | None] = {}
     for kind in ("baseline", "agent"):
         mine = {n: p for n, p in record["policies"].items() if p["kind"] == kind}
@@ -52,6 +56,17 @@ def headline(results: dict[str, Any]) -> str:
     """The markdown table: per crane, the classical controller and the served agent with the
     highest mean return (the higher of the two in bold); an agent's worst task as its
     transport time over the bound, where the crane has bounds.
+
+    Parameters
+    ----------
+    results : dict
+        The benchmark's ``results.json``: per crane id, its policies' episodes and its
+        tasks' bounds.
+
+    Returns
+    -------
+    str
+        The table, a row per crane.
 
     Examples
     --------

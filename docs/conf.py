@@ -43,7 +43,7 @@ html_title = "crane-gym"
 autodoc_member_order = "bysource"
 autodoc_typehints = "none"
 numpydoc_show_class_members = False
-numpydoc_validation_checks: set[str] = set()
+numpydoc_validation_checks = {"GL08", "PR01", "PR02", "RT01"}
 # The docstrings' cross references name classes across packages; what autodoc has not
 # documented stays plain text rather than failing the build.
 nitpicky = False

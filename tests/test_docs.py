@@ -83,6 +83,30 @@ def test_every_id_and_every_controller_has_its_page(tmp_path):
         assert f"``{name}``" in index, name
 
 
+#: What the build's numpydoc validation checks on every entry of the API page (docs/conf.py).
+API_CHECKS = {"GL08", "PR01", "PR02", "RT01"}
+
+
+def test_the_api_page_documents_every_export_with_its_parameters():
+    from numpydoc.validate import validate
+
+    import agents
+    import crane_gym
+
+    page = (DOCS / "api.md").read_text()
+    entries = re.findall(r"^\.\. auto(function|class|exception|data):: (\S+)", page, flags=re.M)
+    documented = {name.rsplit(".", 1)[-1] for _, name in entries} | set(re.findall(r"`(\w+Env)`", page))
+    for package in (crane_gym, baselines, agents):
+        missing = set(package.__all__) - documented - {"__version__"}
+        assert not missing, f"{package.__name__} exports {sorted(missing)} that docs/api.md does not document"
+    members = re.findall(r"^\.\. autoclass:: (\S+)\n   :members: (.+)$", page, flags=re.M)
+    names = [name for kind, name in entries if kind != "data"]
+    names += [f"{cls}.{m.strip()}" for cls, listed in members for m in listed.split(",")]
+    for name in names:
+        errors = [f"{code}: {text}" for code, text in validate(name)["errors"] if code in API_CHECKS]
+        assert not errors, (name, errors)
+
+
 def test_paper_mentions_link_to_the_references():
     text = "paper 000's rig, `paper 001` in code, and Paper 003.\n```python\n# paper 002\n```"
     linked = generated_pages.link_papers(text)

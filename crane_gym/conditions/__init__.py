@@ -32,8 +32,26 @@ from crane_gym.conditions.spec import parse_conditions as _parse
 
 
 def parse_conditions(spec: Any, plant: Any = None) -> Conditions | None:
-    """A ``conditions`` argument as :class:`Conditions`: ``None``, a dict, or the name of a
-    documented set (:data:`NAMED`, built for ``plant``'s nominal parameters)."""
+    """A ``conditions`` argument as :class:`Conditions`.
+
+    Parameters
+    ----------
+    spec : None, dict, str or Conditions
+        ``None``, a dict of the parts (``randomize``, ``wind``, ``push``, ``sensor``,
+        ``drive``, ``observe``), or the name of a documented set (:data:`NAMED`).
+    plant : object, optional
+        The crane whose nominal parameters a named set is built for.
+
+    Returns
+    -------
+    Conditions or None
+        The validated spec; ``None`` where ``spec`` is ``None`` or changes nothing.
+
+    Raises
+    ------
+    ValueError
+        For an unknown part, key or name, or a value the part does not allow.
+    """
     if isinstance(spec, str):
         return _parse(spec, named_conditions(plant))
     return _parse(spec)

@@ -64,7 +64,7 @@ class Wind:
     :math:`F = \tfrac12 \rho\, C_d A\, |v_w - v_p| (v_w - v_p)` with :math:`v_p` the
     payload's velocity.
 
-    Attributes
+    Parameters
     ----------
     speed : float
         Steady wind speed [m/s], along ``direction``.
@@ -102,7 +102,7 @@ class Wind:
 class Push:
     """Random pushes on the payload: impulses at Poisson times.
 
-    Attributes
+    Parameters
     ----------
     rate : float
         Mean pushes per second [1/s]; a control period holds one with probability
@@ -135,7 +135,7 @@ class Sensor:
     shows the measurement ``delay`` control periods old, saturated at the observation
     space's bounds. The state, the reward and the settling test use the truth.
 
-    Attributes
+    Parameters
     ----------
     angle_noise : float
         Standard deviation of the swing angles' noise [deg].
@@ -180,7 +180,7 @@ class Sensor:
 class DriveLag:
     """The drive's lag on the (normalized) action.
 
-    Attributes
+    Parameters
     ----------
     delay : int
         Control periods before an action reaches the drive (zero actions before the first).
@@ -207,12 +207,13 @@ class DriveLag:
 class Conditions:
     """A validated ``conditions`` spec (:func:`parse_conditions`); every part is optional.
 
-    Attributes
+    Parameters
     ----------
     randomize : dict of str to (float, float)
         Physical parameters (:data:`RANDOMIZABLE`) drawn uniformly from ``[low, high]`` per
         episode.
     wind, push, sensor, drive : Wind, Push, Sensor, DriveLag or None
+        The wind, the pushes, the sensor and the drive's lag (``None``: none).
     observe : tuple of str or None
         The observed quantities by name, in order (``None``: the env's full observation).
     name : str or None

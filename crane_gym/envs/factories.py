@@ -162,6 +162,22 @@ def make_core(env_id: str, num: int = 1, **kwargs: Any) -> TransferCore:
     arguments as ``gym.make(env_id, **kwargs)`` (the registered defaults included) less the
     rendering ones.
 
+    Parameters
+    ----------
+    env_id : str
+        A registered id (:data:`crane_gym.ENV_IDS`).
+    num : int
+        How many cranes the core steps at once.
+    **kwargs
+        The env's arguments (its page's *Arguments*), e.g. ``conditions``, ``task``,
+        ``dt``, plus ``observe_time`` and ``fast``.
+
+    Returns
+    -------
+    TransferCore
+        The core: ``reset_rows``, ``step`` and ``observation`` over arrays of ``num`` rows,
+        what the env and the vector env step.
+
     Raises
     ------
     ValueError

@@ -64,7 +64,7 @@ def _check_non_negative(name: str, value: float) -> None:
 class CraneParams:
     """Parameters of a trolley on a rail carrying a point payload on a rigid rope.
 
-    Attributes
+    Parameters
     ----------
     rope_length : float
         Rope length ``l`` from the trolley pivot to the payload [m].
@@ -156,7 +156,23 @@ class CraneParams:
         return self.pivot_damping / (self.payload_mass * self.rope_length**2)
 
     def replace(self, **changes: Any) -> CraneParams:
-        """Return a copy with ``changes`` applied (validated like a new instance)."""
+        """Return a copy with ``changes`` applied (validated like a new instance).
+
+        Parameters
+        ----------
+        **changes : float
+            New values of fields, by name.
+
+        Returns
+        -------
+        CraneParams
+            The copy.
+
+        Raises
+        ------
+        ValueError
+            For an unknown field or a value the field does not allow.
+        """
         return replace_fields(self, changes)
 
 
