@@ -498,12 +498,22 @@ def seed_statistics(results: list[PolicyResult], reps: int | None = None) -> dic
     seeds, each seed's mean return, and over seeds x tasks the IQM of the return with its
     95 % stratified bootstrap interval (:func:`crane_lab.statistics.iqm`), the success rate
     and the runs' count (``reps`` bootstrap replications, default
-    :data:`crane_lab.statistics.REPS`). Empty where no agent has several seeds."""
-    from crane_lab.statistics import REPS, iqm
+    :data:`crane_lab.statistics.REPS`); for an agent, its probability of improvement
+    (:func:`crane_lab.statistics.probability_of_improvement`) over ``mpc`` and over the best
+    of the other controllers, with their 95 % intervals. Empty where no agent has several
+    seeds."""
+    from crane_lab.statistics import POI_REPS, REPS, iqm, probability_of_improvement
 
+    def returns_of(runs: list[PolicyResult]) -> np.ndarray:
+        return np.array([[float(ep["return"]) for ep in r.episodes] for r in runs])
+
+    classical = [r for r in results if r.kind == "baseline"]
+    others = [r for r in classical if r.name != "mpc"]
+    rivals = [r for r in classical if r.name == "mpc"]
+    rivals += [max(others, key=lambda r: r.summary()["return"])] if others else []
     stats = {}
     for group, runs in _seed_groups(results).items():
-        returns = np.array([[float(ep["return"]) for ep in r.episodes] for r in runs])
+        returns = returns_of(runs)
         point, low, high = iqm(returns, reps=REPS if reps is None else reps)
         stats[group] = {
             "kind": "baseline" if runs[0].kind == "baseline" else "agent",
@@ -513,6 +523,15 @@ def seed_statistics(results: list[PolicyResult], reps: int | None = None) -> dic
             "success": float(np.mean([float(ep["success"]) for r in runs for ep in r.episodes])),
             "runs": len(runs),
         }
+        if runs[0].kind != "baseline":
+            stats[group]["improvement"] = {
+                rival.name: list(
+                    probability_of_improvement(
+                        returns, returns_of([rival]), reps=POI_REPS if reps is None else reps
+                    )
+                )
+                for rival in rivals
+            }
     return stats
 
 
@@ -522,10 +541,13 @@ def seeds_table(
     """Markdown table of each seed of the agents with several, and beside them the best
     classical controller: mean return, success and worst time / bound of every run, and
     over each group's runs x tasks the IQM of the return [95 % CI]. A classical controller
-    is one deterministic run, so its interval is its point."""
+    is one deterministic run, so its interval is its point. Then each agent's probability
+    of improvement over ``mpc`` and over the best other controller [95 % CI]."""
     known = bool(bounds) and all(b is not None for b in bounds)
+    rivals = list(dict.fromkeys(name for s in stats.values() for name in s.get("improvement", {})))
     head = ["policy", "seed", "mean return", "IQM return [95 % CI]", "success"]
     head += ["worst time / bound"] if known else []
+    head += [f"P(better than {name}) [95 % CI]" for name in rivals]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
 
     def worst(runs: list[PolicyResult]) -> list[str]:
@@ -540,13 +562,17 @@ def seeds_table(
                 s = r.summary()
                 label = f"{r.seed} (served)" if r.name == group else str(r.seed)
                 cells = [group, label, f"{s['return']:.3f}", "", _cell("success", s["success"]), *worst([r])]
-                lines.append("| " + " | ".join(cells) + " |")
+                lines.append("| " + " | ".join(cells + [""] * len(rivals)) + " |")
             label = f"all {stat['runs']}"
         else:
             label = "(classical, one run)"
         mean = float(np.mean(stat["mean_return"]))
         cells = [f"**{group}**", label, f"{mean:.3f}", f"{point:.3f} [{low:.3f}, {high:.3f}]"]
         cells += [_cell("success", stat["success"]), *worst(runs)]
+        improvement = stat.get("improvement", {})
+        for name in rivals:
+            p = improvement.get(name)
+            cells.append("" if p is None else f"{p[0]:.2f} [{p[1]:.2f}, {p[2]:.2f}]")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

@@ -160,9 +160,20 @@ def test_seed_statistics_report_every_seed_and_the_iqm_beside_the_best_controlle
     assert point == pytest.approx(stats.trim_mean([-4, -5, -6, -20, -3, -4.5, -7, -8], 0.25))
     assert low <= point <= high and low < high
     assert stats_["zv"]["iqm_return"][1] == stats_["zv"]["iqm_return"][2]  # one deterministic run
+    # Over the best controller (zv: no mpc here) the two seeds are behind on every task; over
+    # mpc's -5: both ahead on task 1, one ahead and one tied on task 2, none on tasks 3 and 4.
+    assert list(ppo["improvement"]) == ["zv"]
+    assert ppo["improvement"]["zv"][0] == 0.0
+    mpc = run("mpc", "baseline", [-5.0] * 4)
+    with_mpc = seed_statistics([served, other, zv, mpc], reps=200)["ppo (agent)"]["improvement"]
+    assert list(with_mpc) == ["mpc", "zv"]
+    assert with_mpc["mpc"][0] == pytest.approx((1 + 0.75 + 0 + 0) / 4)
+    assert with_mpc["mpc"][1] <= with_mpc["mpc"][0] <= with_mpc["mpc"][2]
     table = seeds_table([served, other, zv, lqr], [8.0] * 4, stats_)
+    assert "P(better than zv) [95 % CI]" in table
     assert "| ppo (agent) | 0 (served) | -8.750 |" in table
     assert "| ppo (agent) | 1 | -5.625 |" in table
     assert "| **ppo (agent)** | all 2 | -7.188 |" in table
+    assert "| 0.00 [0.00, 0.00] |" in table
     assert "| **zv** | (classical, one run) | -2.875 |" in table
     assert table.count("1.250") == 4  # worst time / bound of each row

@@ -62,3 +62,41 @@ def test_bad_scores_are_named(scores, message):
 def test_bad_reps_are_named():
     with pytest.raises(ValueError, match="reps must be at least 1, got 0"):
         iqm(SCORES, reps=0)
+
+
+def test_probability_of_improvement_is_rliables_statistic_with_an_independent_bootstrap():
+    from rliable import metrics
+
+    from crane_lab.statistics import improvement, probability_of_improvement
+
+    rng = np.random.default_rng(5)
+    agent = rng.normal(-4.0, 1.0, size=(3, 12))
+    controller = rng.normal(-4.5, 1.0, size=(1, 12))
+    ties = rng.integers(0, 3, size=(3, 6)).astype(float), rng.integers(0, 3, size=(2, 6)).astype(float)
+    for x, y in ((agent, controller), ties):
+        assert improvement(x, y) == pytest.approx(metrics.probability_of_improvement(x, y), abs=1e-12)
+    point, low, high = probability_of_improvement(agent, controller, reps=1000)
+    assert point == pytest.approx(improvement(agent, controller))
+    assert low < point < high
+    # Resampling each policy's runs within each task, independently of the other's.
+    draws = np.random.default_rng(2).integers(0, 3, size=(4000, 3, 12))
+    values = np.mean(agent[draws, np.arange(12)][:, :, None, :] > controller[None, None], axis=(1, 2, 3))
+    ref_low, ref_high = np.percentile(values, [2.5, 97.5])
+    assert low == pytest.approx(ref_low, abs=0.05 * (ref_high - ref_low))
+    assert high == pytest.approx(ref_high, abs=0.05 * (ref_high - ref_low))
+    assert probability_of_improvement(agent + 100.0, controller, reps=50) == (1.0, 1.0, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("x", "y", "message"),
+    [
+        (np.ones((2, 3)), np.ones((1, 4)), "same tasks"),
+        (np.full((2, 3), np.nan), np.ones((1, 3)), "x must be finite"),
+        (np.ones((2, 3)), np.ones(3), r"y must be a non-empty \(runs, tasks\) matrix"),
+    ],
+)
+def test_probability_of_improvement_refuses_bad_scores(x, y, message):
+    from crane_lab.statistics import probability_of_improvement
+
+    with pytest.raises(ValueError, match=message):
+        probability_of_improvement(x, y, reps=10)
