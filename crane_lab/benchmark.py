@@ -686,7 +686,9 @@ def benchmark(
                 "",
                 "Every shipped seed of the agents' configs (the served agent is the best seed), and the "
                 "best classical controller: the interquartile mean of the return over seeds x tasks with "
-                "its 95 % stratified bootstrap confidence interval (rliable).",
+                "its 95 % stratified bootstrap confidence interval (rliable); for each agent, over its "
+                "seeds, the probability of improvement over `mpc` and over the best other controller "
+                "(the chance that it does better on a task drawn at random; 0.5: even).",
                 "",
                 seeds_table(everything, bounds, stats),
             ]

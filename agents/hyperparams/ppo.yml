@@ -113,7 +113,7 @@ CraneGym/Crane1DRobust-v0:
 
 CraneGym/HoistCraneRobust-v0:
   # The probes behind this entry: docs/experiments.md, "ppo.yml: CraneGym/HoistCraneRobust-v0".
-  n_timesteps: 12000000
+  n_timesteps: 36000000
   policy: MlpPolicy
   n_envs: 512
   normalize: {norm_obs: true, norm_reward: true}
