@@ -507,10 +507,9 @@ def seed_statistics(results: list[PolicyResult], reps: int | None = None) -> dic
     def returns_of(runs: list[PolicyResult]) -> np.ndarray:
         return np.array([[float(ep["return"]) for ep in r.episodes] for r in runs])
 
-    classical = [r for r in results if r.kind == "baseline"]
-    others = [r for r in classical if r.name != "mpc"]
-    rivals = [r for r in classical if r.name == "mpc"]
-    rivals += [max(others, key=lambda r: r.summary()["return"])] if others else []
+    rivals = [r for r in results if r.kind == "baseline" and r.name == "mpc"]
+    best_other = best([r for r in results if r.name != "mpc"], "baseline")
+    rivals += [best_other] if best_other is not None else []
     stats = {}
     for group, runs in _seed_groups(results).items():
         returns = returns_of(runs)
