@@ -14,7 +14,8 @@ key                               what it is
 ``param_pool``                    ``{field: [values]}``: the training cranes split evenly over every
                                   combination (:class:`agents.core_vec_env.CoreVecEnv`)
 ``eval_freq``, ``eval_options``   the crane-metric evaluation's period [env steps] and its reset
-                                  options, one episode each (:class:`agents.train.CraneEvalCallback`)
+                                  options, one episode each (:class:`agents.train.CraneEvalCallback`),
+                                  none a benchmark task (:func:`crane_lab.benchmark.selection_overlap`)
 ``normalize``                     ``false``, ``true`` or ``VecNormalize``'s arguments
 ``residual``                      ``{base, scale}`` of a residual agent (:mod:`agents.residual`)
 ``obs_zoom``                      ``[[index, scale], ...]``: magnified features (:mod:`agents.obs_zoom`)
@@ -59,6 +60,11 @@ ON_POLICY = ("ppo", "ppo_lstm")
 RETIRED_KEYS = ("vec_env", "frame_stack", "obs_estimator", "period_focus")
 
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
+#: Seed of a run's first evaluation episode past its training seed: the episodes that choose
+#: the checkpoint never share a seed with the benchmark's seeded tasks (0, 1, ...).
+EVAL_SEED = 10_000
+#: Evaluation episodes of a config without ``eval_options`` (each on the env's own task).
+EVAL_EPISODES = 5
 
 #: The keys the trainer reads itself, :data:`agents.knobs.KNOBS` (``TRAINER_KEYS``); the rest go
 #: to the algorithm's constructor.
@@ -97,6 +103,15 @@ def base_algo(algo: str) -> str:
 def is_residual(algo: str) -> bool:
     """Whether the agent name is a residual agent's."""
     return check_algo(algo).endswith(RESIDUAL)
+
+
+def evaluation_episodes(config: dict[str, Any]) -> list[tuple[dict[str, Any], int]]:
+    """The reset options and seed of each evaluation episode of a run of ``config`` (its
+    ``eval_options``, episode ``k`` seeded ``EVAL_SEED + seed + k``), the episodes that
+    choose its checkpoint (:class:`agents.train.CraneEvalCallback`)."""
+    options = config.get("eval_options") or [{}] * EVAL_EPISODES
+    base = EVAL_SEED + int(config.get("seed", 0))
+    return [(dict(option), base + k) for k, option in enumerate(options)]
 
 
 def load_hyperparams(algo: str) -> dict[str, dict[str, Any]]:

@@ -36,6 +36,7 @@ from agents.config import (
     TRAINER_KEYS,
     base_algo,
     check_algo,
+    evaluation_episodes,
     policy_kwargs_objects,
     resolve_config,
     schedules,
@@ -342,13 +343,13 @@ def train(
         verbose=0,
         **kwargs,
     )
-    options = config.get("eval_options") or [{}] * 5
+    episodes = evaluation_episodes({**config, "seed": seed})
     callback = CraneEvalCallback(
         eval_env,
-        options,
+        [option for option, _ in episodes],
         int(config.get("eval_freq", 10_000)),
         run_dir,
-        seed=10_000 + seed,
+        seed=episodes[0][1],
         evaluate_at_start=config.get("demonstrations") is not None or "residual" in config,
         config=config,
     )

@@ -10,6 +10,7 @@ an agent reads the rope length in its observation -- and scored on every task.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
@@ -142,6 +143,112 @@ def task_set(env_id: str) -> list[Task]:
     if env_id not in TASK_SETS:
         raise ValueError(f"no benchmark task set for {env_id!r}; allowed: {', '.join(TASK_SETS)}")
     return TASK_SETS[env_id]()
+
+
+def _canonical(value: Any) -> Any:
+    """``value`` with tuples as lists and numbers as rounded floats, for comparing tasks."""
+    if isinstance(value, dict):
+        return {str(k): _canonical(v) for k, v in sorted(value.items())}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, (int, float, np.number)) and not isinstance(value, bool):
+        return round(float(value), 9)
+    return value
+
+
+@functools.lru_cache(maxsize=16)
+def _default_params(env_id: str) -> dict[str, Any]:
+    env = gym.make(env_id)
+    try:
+        return _canonical(dataclasses.asdict(env.unwrapped.params))
+    finally:
+        env.close()
+
+
+def _same_crane(env_id: str, a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """Whether two sets of parameter overrides give ``env_id`` the same crane (an override
+    equal to the preset's value is no override)."""
+    a, b, preset = _canonical(a), _canonical(b), _default_params(env_id)
+    return all(a.get(k, preset.get(k)) == b.get(k, preset.get(k)) for k in set(a) | set(b))
+
+
+def selection_overlap(env_id: str, config: dict[str, Any], tasks: list[Task] | None = None) -> list[str]:
+    """The benchmark tasks of ``env_id`` that a training run's checkpoint selection also
+    played: an evaluation episode of ``config`` (its ``eval_options`` on its env) on the
+    same crane with the same options, and on a seeded task with the same seed
+    (:func:`agents.config.evaluation_episodes`). Empty: the agent's benchmark figures are
+    held out.
+
+    Parameters
+    ----------
+    env_id : str
+        A crane id with a task set.
+    config : dict
+        A resolved training config (``env_id``, ``seed``, ``env_kwargs``, ``eval_options``),
+        as an agent's json records it.
+    tasks : list of Task, optional
+        The tasks to compare with (default: the task set of ``env_id``; e.g. a sweep's cells).
+
+    Returns
+    -------
+    list of str
+        The names of the shared tasks, in the task set's order.
+    """
+    from agents.config import evaluation_episodes
+
+    tasks = task_set(env_id) if tasks is None else tasks
+    env_kwargs = dict(config.get("env_kwargs") or {})
+    params = env_kwargs.pop("params", None) or {}
+    if config.get("env_id") != env_id or env_kwargs:
+        return []  # another crane, or the same id on other arguments
+    episodes = [(_canonical(option), seed) for option, seed in evaluation_episodes(config)]
+    return [
+        task.name
+        for task in tasks
+        if _same_crane(env_id, task.params, params)
+        and any(
+            _canonical(task.options) == option and (task.seed is None or task.seed == seed)
+            for option, seed in episodes
+        )
+    ]
+
+
+def selections(env_id: str, folder: Path | None = None) -> dict[str, dict[int, list[str]]]:
+    """Each shipped agent of ``env_id`` (by its name in the tables), and for each of its
+    seeds the benchmark tasks its checkpoint selection played (:func:`selection_overlap`;
+    empty: held out). Empty where ``env_id`` has no task set or no agent of its own."""
+    if env_id not in TASK_SETS:
+        return {}
+    from agents.pretrained import agent_name, available, metadata, seeds
+
+    found: dict[str, dict[int, list[str]]] = {}
+    for pair_env, algo in available(folder):
+        if pair_env != env_id:
+            continue
+        name = agent_name(algo, metadata(pair_env, algo, folder)["config"])
+        for seed in sorted(seeds(pair_env, algo, folder)):
+            config = metadata(pair_env, algo, folder, seed=seed)["config"]
+            found.setdefault(name, {})[int(config["seed"])] = selection_overlap(env_id, config)
+    return found
+
+
+def selection_note(env_id: str, folder: Path | None = None) -> str | None:
+    """A line on how each shipped agent of ``env_id`` chose its checkpoints: on tasks
+    disjoint from the benchmark's (held out), or on which of them (:func:`selections`).
+    None where there is none to say."""
+    n_tasks, parts = len(TASK_SETS[env_id]()) if env_id in TASK_SETS else 0, []
+    for name, by_seed in selections(env_id, folder).items():
+        groups: dict[tuple[str, ...], list[str]] = {}
+        for seed, overlap in by_seed.items():
+            groups.setdefault(tuple(overlap), []).append(str(seed))
+        for overlap, chosen in groups.items():
+            who = f"{name}, seed{'s' if len(chosen) > 1 else ''} {', '.join(chosen)}"
+            if overlap:
+                shared = ", ".join(f"`{task}`" for task in overlap)
+                parts.append(f"{who}: on {len(overlap)} of these {n_tasks} tasks ({shared}), not held out")
+            else:
+                parts.append(f"{who}: held out (on evaluation tasks that are none of these)")
+    return "Checkpoint selection: " + "; ".join(parts) + "." if parts else None
 
 
 def _make_env(env_id: str, env_kwargs: dict[str, Any], task: Task) -> gym.Env:
@@ -680,6 +787,9 @@ def benchmark(
             text += [BOUND_NOTES[env_id], ""]
         text += [summary_table(results, bounds), "", task_table(tasks, results, bounds)]
         text += ["", "Per task: transport time [s] / residual swing [deg]; * did not settle."]
+        note = None if baselines_only else selection_note(env_id)
+        if note is not None:
+            text += ["", note]
         if stats:
             text += [
                 "",
@@ -719,6 +829,9 @@ def benchmark(
         }
         if stats:
             records[env_id]["seed_statistics"] = stats
+        chosen = {} if baselines_only else selections(env_id)
+        if chosen:
+            records[env_id]["checkpoint_selection"] = chosen
     if any(r in records for r in ROBUST_IDS.values()):
         sections.append(
             "## Nominal and robust\n\nEach controller's mean over the nominal task set and over the robust "
@@ -734,8 +847,9 @@ def benchmark(
         if picture is not None:
             sections.append(
                 "## Learning curves\n\nEach shipped agent's periodic evaluation during training (its "
-                "config's evaluation tasks, not the benchmark's), where its json keeps the history; "
-                f"the star marks the model that ships.\n\n![learning curves]({picture.name})"
+                "config's evaluation tasks: the line 'Checkpoint selection' under each crane's table says "
+                "whether any of them is a benchmark task), where its json keeps the history; the star "
+                f"marks the model that ships.\n\n![learning curves]({picture.name})"
             )
     if sensitivity:
         from crane_lab import sensitivity as sens

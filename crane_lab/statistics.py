@@ -51,11 +51,9 @@ def iqm(scores: np.ndarray, reps: int = REPS, seed: int = 0) -> tuple[float, flo
         For scores that are not a non-empty finite (runs, tasks) matrix, or ``reps < 1``.
     """
     scores = _check_scores("scores", scores)
-    if int(reps) < 1:
-        raise ValueError(f"reps must be at least 1, got {reps!r}")
     from rliable import metrics
 
-    return _estimate(scores, lambda x: np.array([metrics.aggregate_iqm(x)]), int(reps), seed)
+    return _estimate(scores, lambda x: np.array([metrics.aggregate_iqm(x)]), reps, seed)
 
 
 def _check_scores(name: str, scores: Any) -> np.ndarray:
@@ -69,7 +67,11 @@ def _check_scores(name: str, scores: Any) -> np.ndarray:
 
 def _estimate(scores: Any, func: Any, reps: int, seed: int) -> tuple[float, float, float]:
     """``func``'s point estimate on ``scores`` (a matrix, or a list of matrices resampled
-    independently) and its 95 % stratified bootstrap interval, by rliable."""
+    independently) and its 95 % stratified bootstrap interval over ``reps`` replications
+    (ValueError below 1), by rliable."""
+    if int(reps) < 1:
+        raise ValueError(f"reps must be at least 1, got {reps!r}")
+    reps = int(reps)
     from rliable import library
 
     # rliable's stratified resampling draws from numpy's global generator (its
@@ -129,9 +131,7 @@ def probability_of_improvement(
     x, y = _check_scores("x", x), _check_scores("y", y)
     if x.shape[1] != y.shape[1]:
         raise ValueError(f"x and y must score the same tasks, got {x.shape[1]} and {y.shape[1]}")
-    if int(reps) < 1:
-        raise ValueError(f"reps must be at least 1, got {reps!r}")
-    return _estimate([x, y], lambda a, b: np.array([improvement(a, b)]), int(reps), seed)
+    return _estimate([x, y], lambda a, b: np.array([improvement(a, b)]), reps, seed)
 
 
 def improvement(x: np.ndarray, y: np.ndarray) -> float:

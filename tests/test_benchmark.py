@@ -33,6 +33,9 @@ def test_benchmark_cli_writes_table_and_plots(tmp_path, capsys):
         if name in records["policies"]:
             assert f"| {name} |" in text
     assert any(p["kind"] == "agent" for p in records["policies"].values())
+    # How each agent chose its checkpoint, in the table's text and in the records.
+    assert "Checkpoint selection: ppo (agent), seeds 0, 1, 2" in text
+    assert set(records["checkpoint_selection"]["ppo (agent)"]) == {"0", "1", "2"}
     for png in ("Crane1D-v0_tradeoff.png", "Crane1D-v0_trajectories.png"):
         data = (tmp_path / png).read_bytes()
         assert data[:4] == PNG and len(data) > 10_000, png

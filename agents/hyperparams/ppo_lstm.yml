@@ -20,13 +20,13 @@ CraneGym/Crane1D-v0:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64], lstm_hidden_size: 64, activation_fn: tanh, log_std_init: -1.0}
   eval_freq: 2000000
-  eval_options:
-    - {distance: 0.5}
-    - {distance: 1.0}
-    - {distance: 1.8}
-    - {distance: 2.2}
-    - {distance: -1.5}
-    - {distance: 2.5}
+  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
+    - {distance: 0.6}
+    - {distance: 1.2}
+    - {distance: 1.6}
+    - {distance: 2.0}
+    - {distance: -1.3}
+    - {distance: 2.4}
 
 CraneGym/Crane2D-v0:
   # The Crane2D recipe (ppo.yml) with the recurrent policy.
@@ -46,12 +46,12 @@ CraneGym/Crane2D-v0:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64], lstm_hidden_size: 64, activation_fn: tanh, log_std_init: -1.0}
   eval_freq: 2000000
-  eval_options:
-    - {target: [1.8, 0.0]}
-    - {target: [0.0, 1.5]}
-    - {target: [1.2, 1.2]}
-    - {target: [-1.0, 0.6]}
-    - {target: [0.5, -2.0]}
+  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
+    - {target: [1.6, 0.0]}
+    - {target: [0.0, 1.8]}
+    - {target: [1.4, 1.0]}
+    - {target: [-1.2, 0.8]}
+    - {target: [0.6, -1.7]}
 
 CraneGym/Crane1DRobust-v0:
   # The probes behind this entry: docs/experiments.md, "ppo_lstm.yml: CraneGym/Crane1DRobust-v0".

@@ -1,0 +1,81 @@
+"""The checkpoints the benchmark scores are chosen on tasks it does not score (held out)."""
+
+from __future__ import annotations
+
+import pytest
+
+import agents.config
+import crane_lab.benchmark
+from agents.config import AGENTS, evaluation_episodes, load_hyperparams, resolve_config
+from crane_lab.benchmark import TASK_SETS, selection_note, selection_overlap
+
+
+def test_an_evaluation_on_a_benchmark_task_is_found_and_named():
+    config = {
+        "env_id": "CraneGym/Crane2D-v0",
+        "seed": 1,
+        "env_kwargs": {},
+        "eval_options": [{"target": [1.8, 0.0]}, {"target": [0.3, 0.3]}, {"target": (1.2, 1.2)}],
+    }
+    shared = ["target=(+1.8, +0.0) m", "target=(+1.2, +1.2) m"]
+    assert selection_overlap("CraneGym/Crane2D-v0", config) == shared
+    # The same transfer on another crane is another task: the benchmark's crane with a 1.3 m rope.
+    on_rope = {**config, "env_kwargs": {"params": {"rope_length": 1.3}}}
+    assert selection_overlap("CraneGym/Crane2D-v0", on_rope) == ["target=(+1.2, +1.2) m, l=1.3 m"]
+    # An override equal to the preset's value is the preset's crane.
+    preset = {**config, "env_kwargs": {"params": {"rope_length": 1.628}}}
+    assert selection_overlap("CraneGym/Crane2D-v0", preset) == shared
+    # Another drive, or another crane id, shares no task with this benchmark.
+    assert selection_overlap("CraneGym/Crane2D-v0", {**config, "env_kwargs": {"actuator": "force"}}) == []
+    assert selection_overlap("CraneGym/Crane2DRobust-v0", config) == []
+
+
+def test_a_robust_evaluation_overlaps_only_on_a_shared_seed(monkeypatch):
+    config = {"env_id": "CraneGym/HoistCraneRobust-v0", "seed": 2, "eval_options": [{}] * 8}
+    assert [seed for _, seed in evaluation_episodes(config)] == list(range(10_002, 10_010))
+    assert selection_overlap("CraneGym/HoistCraneRobust-v0", config) == []
+    monkeypatch.setattr(agents.config, "EVAL_SEED", 0)  # evaluations seeded 2 ... 9
+    assert selection_overlap("CraneGym/HoistCraneRobust-v0", config) == [f"seed {k}" for k in range(2, 10)]
+
+
+@pytest.mark.parametrize("algo", AGENTS)
+def test_every_config_chooses_its_checkpoint_off_the_benchmark(algo):
+    for env_id in load_hyperparams(algo):
+        if env_id not in TASK_SETS:
+            continue
+        for seed in (0, 1, 2):
+            config = {**resolve_config(algo, env_id), "env_id": env_id, "seed": seed}
+            assert selection_overlap(env_id, config) == [], (algo, env_id, seed)
+
+
+def test_the_benchmark_says_how_each_agent_chose_its_checkpoint(monkeypatch):
+    note = selection_note("CraneGym/Crane1DRobust-v0")
+    assert note.startswith("Checkpoint selection: ") and "ppo (agent), seeds 0, 1, 2: held out" in note
+    assert selection_note("CraneGym/PathPendulum-v0") is None
+    found = {"ppo (agent)": {0: [], 1: [], 2: ["d=+0.5 m"]}, "sac (agent)": {0: ["d=+0.5 m", "d=+1.0 m"]}}
+    monkeypatch.setattr(crane_lab.benchmark, "selections", lambda env_id, folder=None: found)
+    assert selection_note("CraneGym/Crane1D-v0") == (
+        "Checkpoint selection: ppo (agent), seeds 0, 1: held out (on evaluation tasks that are none of "
+        "these); ppo (agent), seed 2: on 1 of these 10 tasks (`d=+0.5 m`), not held out; sac (agent), "
+        "seed 0: on 2 of these 10 tasks (`d=+0.5 m`, `d=+1.0 m`), not held out."
+    )
+
+
+def test_the_sweeps_cells_are_held_out_from_every_shipped_crane1d_agent():
+    # Every sweep grid of docs/ (sweep, sweep_fine, sweep_dense) against every seed's selection.
+    import json
+    from pathlib import Path
+
+    from agents.pretrained import available, metadata, seeds
+    from crane_lab.range_sweep import sweep_tasks
+
+    root = Path(__file__).resolve().parents[1] / "docs"
+    for folder in ("sweep", "sweep_fine", "sweep_dense"):
+        grid = json.loads((root / folder / "sweep.json").read_text())
+        cells = sweep_tasks(tuple(grid["distances"]), tuple(grid["rope_lengths"]))
+        for env_id, algo in available():
+            if env_id != "CraneGym/Crane1D-v0":
+                continue
+            for seed in seeds(env_id, algo):
+                config = metadata(env_id, algo, seed=seed)["config"]
+                assert selection_overlap(env_id, config, cells) == [], (folder, algo, seed)
