@@ -14,8 +14,8 @@ key                               what it is
 ``param_pool``                    ``{field: [values]}``: the training cranes split evenly over every
                                   combination (:class:`agents.core_vec_env.CoreVecEnv`)
 ``eval_freq``, ``eval_options``   the crane-metric evaluation's period [env steps] and its reset
-                                  options, one episode each (:class:`agents.train.CraneEvalCallback`),
-                                  none a benchmark task (:func:`crane_lab.benchmark.selection_overlap`)
+                                  options, one episode each (:class:`agents.train.CraneEvalCallback`);
+                                  benchmark tasks among them: :func:`crane_lab.benchmark.selection_overlap`
 ``normalize``                     ``false``, ``true`` or ``VecNormalize``'s arguments
 ``residual``                      ``{base, scale}`` of a residual agent (:mod:`agents.residual`)
 ``obs_zoom``                      ``[[index, scale], ...]``: magnified features (:mod:`agents.obs_zoom`)

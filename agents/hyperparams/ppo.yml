@@ -25,13 +25,13 @@ CraneGym/Crane1D-v0:
   obs_zoom: [[0, 0.2], [1, 0.2], [2, 0.015], [3, 0.04]]
   mirror: [{obs: [0, 1, 2, 3], action: [0]}]
   eval_freq: 2000000
-  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
-    - {distance: 0.6}
-    - {distance: 1.2}
-    - {distance: 1.6}
-    - {distance: 2.0}
-    - {distance: -1.3}
-    - {distance: 2.4}
+  eval_options:
+    - {distance: 0.5}
+    - {distance: 1.0}
+    - {distance: 1.8}
+    - {distance: 2.2}
+    - {distance: -1.5}
+    - {distance: 2.5}
 
 CraneGym/Crane2D-v0:
   # The probes behind this entry: docs/experiments.md, "ppo.yml: CraneGym/Crane2D-v0".
@@ -55,12 +55,12 @@ CraneGym/Crane2D-v0:
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.0}
   obs_zoom: [[0, 0.2], [1, 0.2], [2, 0.2], [3, 0.2], [4, 0.015], [5, 0.04], [6, 0.015], [7, 0.04]]
   eval_freq: 2000000
-  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
-    - {target: [1.6, 0.0]}
-    - {target: [0.0, 1.8]}
-    - {target: [1.4, 1.0]}
-    - {target: [-1.2, 0.8]}
-    - {target: [0.6, -1.7]}
+  eval_options:
+    - {target: [1.8, 0.0]}
+    - {target: [0.0, 1.5]}
+    - {target: [1.2, 1.2]}
+    - {target: [-1.0, 0.6]}
+    - {target: [0.5, -2.0]}
 
 CraneGym/HoistCrane-v0:
   # The probes behind this entry: docs/experiments.md, "ppo.yml: CraneGym/HoistCrane-v0".
@@ -83,12 +83,11 @@ CraneGym/HoistCrane-v0:
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -3.0}
   obs_zoom: [[0, 0.2], [1, 0.2], [5, 0.1], [6, 0.1]]
   eval_freq: 2000000
-  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
-    - {distance: 2.0, initial_length: 2.2, target_length: 1.3}
-    - {distance: 1.4, initial_length: 1.3, target_length: 2.1}
-    - {distance: 0.8, initial_length: 2.4, target_length: 1.6}
-    - {distance: -1.8, initial_length: 1.6, target_length: 1.1}
-    - {distance: 2.3, initial_length: 1.7, target_length: 1.7}
+  eval_options:
+    - {distance: 1.8, initial_length: 2.0, target_length: 1.2}
+    - {distance: 2.2, initial_length: 1.5, target_length: 2.2}
+    - {distance: 1.0, initial_length: 2.5, target_length: 1.5}
+    - {distance: -1.5, initial_length: 1.8, target_length: 1.0}
 
 CraneGym/Crane1DRobust-v0:
   # The probes behind this entry: docs/experiments.md, "ppo.yml: CraneGym/Crane1DRobust-v0".

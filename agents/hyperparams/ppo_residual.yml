@@ -22,13 +22,13 @@ CraneGym/Crane1D-v0:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.5}
   eval_freq: 1000000
-  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
-    - {distance: 0.6}
-    - {distance: 1.2}
-    - {distance: 1.6}
-    - {distance: 2.0}
-    - {distance: -1.3}
-    - {distance: 2.4}
+  eval_options:
+    - {distance: 0.5}
+    - {distance: 1.0}
+    - {distance: 1.8}
+    - {distance: 2.2}
+    - {distance: -1.5}
+    - {distance: 2.5}
 
 CraneGym/Crane1DRobust-v0:
   # The probes behind this entry: docs/experiments.md, "ppo_residual.yml: CraneGym/Crane1DRobust-v0".

@@ -21,13 +21,13 @@ CraneGym/Crane1D-v0:
   ent_coef: auto_0.01
   policy_kwargs: {net_arch: [64, 64], n_critics: 5}
   eval_freq: 10000
-  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
-    - {distance: 0.6}
-    - {distance: 1.2}
-    - {distance: 1.6}
-    - {distance: 2.0}
-    - {distance: -1.3}
-    - {distance: 2.4}
+  eval_options:
+    - {distance: 0.5}
+    - {distance: 1.0}
+    - {distance: 1.8}
+    - {distance: 2.2}
+    - {distance: -1.5}
+    - {distance: 2.5}
   demonstrations:
     controller: time_optimal
     episodes: 200
@@ -56,12 +56,12 @@ CraneGym/Crane2D-v0:
   ent_coef: auto_0.01
   policy_kwargs: {net_arch: [64, 64], n_critics: 5}
   eval_freq: 10000
-  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
-    - {target: [1.6, 0.0]}
-    - {target: [0.0, 1.8]}
-    - {target: [1.4, 1.0]}
-    - {target: [-1.2, 0.8]}
-    - {target: [0.6, -1.7]}
+  eval_options:
+    - {target: [1.8, 0.0]}
+    - {target: [0.0, 1.5]}
+    - {target: [1.2, 1.2]}
+    - {target: [-1.0, 0.6]}
+    - {target: [0.5, -2.0]}
   demonstrations:
     controller: lqr
     episodes: 200
@@ -89,12 +89,11 @@ CraneGym/HoistCrane-v0:
   ent_coef: auto_0.01
   policy_kwargs: {net_arch: [64, 64], n_critics: 5}
   eval_freq: 10000
-  eval_options:  # held out: no benchmark task (crane_lab.benchmark.task_set) among them
-    - {distance: 2.0, initial_length: 2.2, target_length: 1.3}
-    - {distance: 1.4, initial_length: 1.3, target_length: 2.1}
-    - {distance: 0.8, initial_length: 2.4, target_length: 1.6}
-    - {distance: -1.8, initial_length: 1.6, target_length: 1.1}
-    - {distance: 2.3, initial_length: 1.7, target_length: 1.7}
+  eval_options:
+    - {distance: 1.8, initial_length: 2.0, target_length: 1.2}
+    - {distance: 2.2, initial_length: 1.5, target_length: 2.2}
+    - {distance: 1.0, initial_length: 2.5, target_length: 1.5}
+    - {distance: -1.5, initial_length: 1.8, target_length: 1.0}
   demonstrations:
     controller: lqr
     episodes: 200
