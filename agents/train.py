@@ -141,14 +141,13 @@ class CraneEvalCallback(BaseCallback):
     ----------
     eval_env : gymnasium.Env
         The evaluation env (raw observations).
-    options : list of dict
-        Reset options, one per evaluation episode.
+    episodes : list of (dict, int)
+        The reset options and seed of each evaluation episode
+        (:func:`agents.config.evaluation_episodes`).
     eval_freq : int
         Period [env steps, summed over the training envs].
     run_dir : Path
         Where ``best_model.zip`` (and ``best_vecnormalize.pkl``) go.
-    seed : int
-        Seed of the evaluation episodes.
     evaluate_at_start : bool
         Also evaluate when training starts (after the other callbacks' starts, e.g. a policy
         seeded from demonstrations), so that the starting policy can be the best one.
@@ -161,19 +160,18 @@ class CraneEvalCallback(BaseCallback):
     def __init__(
         self,
         eval_env: gym.Env,
-        options: list[dict],
+        episodes: list[tuple[dict[str, Any], int]],
         eval_freq: int,
         run_dir: Path,
-        seed: int = 0,
         evaluate_at_start: bool = False,
         config: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(verbose=0)
         self.eval_env = eval_env
-        self.options = check_options(options)
+        self.options = check_options([option for option, _ in episodes])
+        self.seeds = [int(seed) for _, seed in episodes]
         self.eval_freq = in_range("eval_freq", eval_freq, 1, integer=True)
         self.run_dir = run_dir
-        self.seed = seed
         self.evaluate_at_start = evaluate_at_start
         self.config = dict(config or {})
         self.best_return = -np.inf
@@ -192,8 +190,11 @@ class CraneEvalCallback(BaseCallback):
             trained_agent(self.model, norm, self.config, self.eval_env),
             self.eval_env,
             self.options,
-            self.seed,
+            self.seeds[0],
         )
+        played = [int(episode["seed"]) for episode in result.episodes]
+        if played != self.seeds:  # crane_gym.evaluate seeds episode k with seed + k
+            raise RuntimeError(f"the evaluation played seeds {played}, its episodes are seeded {self.seeds}")
         summary = {k: float(result.summary[k]) for k in LOGGED_METRICS}
         summary["timesteps"] = int(self.num_timesteps)
         for key in LOGGED_METRICS:
@@ -346,10 +347,9 @@ def train(
     episodes = evaluation_episodes({**config, "seed": seed})
     callback = CraneEvalCallback(
         eval_env,
-        [option for option, _ in episodes],
+        episodes,
         int(config.get("eval_freq", 10_000)),
         run_dir,
-        seed=episodes[0][1],
         evaluate_at_start=config.get("demonstrations") is not None or "residual" in config,
         config=config,
     )

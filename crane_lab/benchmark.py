@@ -213,10 +213,15 @@ def selection_overlap(env_id: str, config: dict[str, Any], tasks: list[Task] | N
     ]
 
 
-def selections(env_id: str, folder: Path | None = None) -> dict[str, dict[int, list[str]]]:
+def selections(
+    env_id: str, folder: Path | None = None, tasks: list[Task] | None = None
+) -> dict[str, dict[int, list[str]]]:
     """Each shipped agent of ``env_id`` (by its name in the tables), and for each of its
     seeds the benchmark tasks its checkpoint selection played (:func:`selection_overlap`;
-    empty: held out). Empty where ``env_id`` has no task set or no agent of its own."""
+    empty: held out). Empty where ``env_id`` has no task set or no agent of its own.
+
+    ``tasks`` are the tasks to compare with (default: the task set of ``env_id``; a run
+    that scores fewer, as ``quick`` does, passes its own)."""
     if env_id not in TASK_SETS:
         return {}
     from agents.pretrained import agent_name, available, metadata, seeds
@@ -228,16 +233,16 @@ def selections(env_id: str, folder: Path | None = None) -> dict[str, dict[int, l
         name = agent_name(algo, metadata(pair_env, algo, folder)["config"])
         for seed in sorted(seeds(pair_env, algo, folder)):
             config = metadata(pair_env, algo, folder, seed=seed)["config"]
-            found.setdefault(name, {})[int(config["seed"])] = selection_overlap(env_id, config)
+            found.setdefault(name, {})[int(config["seed"])] = selection_overlap(env_id, config, tasks)
     return found
 
 
-def selection_note(env_id: str, folder: Path | None = None) -> str | None:
-    """A line on how each shipped agent of ``env_id`` chose its checkpoints: on tasks
-    disjoint from the benchmark's (held out), or on which of them (:func:`selections`).
-    None where there is none to say."""
-    n_tasks, parts = len(TASK_SETS[env_id]()) if env_id in TASK_SETS else 0, []
-    for name, by_seed in selections(env_id, folder).items():
+def selection_note(found: dict[str, dict[int, list[str]]], n_tasks: int) -> str | None:
+    """A line on how each shipped agent chose its checkpoints, from :func:`selections`
+    over the ``n_tasks`` tasks a table shows: on tasks disjoint from those (held out), or
+    on which of them. None where there is none to say."""
+    parts = []
+    for name, by_seed in found.items():
         groups: dict[tuple[str, ...], list[str]] = {}
         for seed, overlap in by_seed.items():
             groups.setdefault(tuple(overlap), []).append(str(seed))
@@ -787,7 +792,8 @@ def benchmark(
             text += [BOUND_NOTES[env_id], ""]
         text += [summary_table(results, bounds), "", task_table(tasks, results, bounds)]
         text += ["", "Per task: transport time [s] / residual swing [deg]; * did not settle."]
-        note = None if baselines_only else selection_note(env_id)
+        chosen = {} if baselines_only else selections(env_id, tasks=tasks)
+        note = selection_note(chosen, len(tasks))
         if note is not None:
             text += ["", note]
         if stats:
@@ -829,7 +835,6 @@ def benchmark(
         }
         if stats:
             records[env_id]["seed_statistics"] = stats
-        chosen = {} if baselines_only else selections(env_id)
         if chosen:
             records[env_id]["checkpoint_selection"] = chosen
     if any(r in records for r in ROBUST_IDS.values()):

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.config import ALGOS, load_hyperparams, resolve_config, schedules
+import agents.train
+from agents.config import ALGOS, evaluation_episodes, load_hyperparams, resolve_config, schedules
 from agents.core_vec_env import CoreVecEnv
-from agents.train import algo_class
+from agents.train import algo_class, evaluate_options
 from crane_lab.cli import main
 
 #: Just enough for every algorithm to take gradient steps within a few hundred env steps.
@@ -34,8 +35,16 @@ def small(algo: str) -> dict:
 
 
 @pytest.mark.parametrize("algo", ALGOS)
-def test_train_cli_writes_model_config_and_logs(algo, tmp_path, capsys):
+def test_train_cli_writes_model_config_and_logs(algo, tmp_path, capsys, monkeypatch):
     hp = {**small(algo), "eval_options": [{"distance": 0.5}, {"distance": -1.0}]}
+    played = []
+
+    def spy(policy, env, options, seed):
+        result = evaluate_options(policy, env, options, seed)
+        played.append([(option, episode["seed"]) for option, episode in zip(options, result.episodes)])
+        return result
+
+    monkeypatch.setattr(agents.train, "evaluate_options", spy)
     rc = main(
         [
             "train",
@@ -73,6 +82,8 @@ def test_train_cli_writes_model_config_and_logs(algo, tmp_path, capsys):
     assert info["timesteps"] >= 300 and info["train_seconds"] > 0
     # An evaluation ran during training and the crane metrics were logged.
     assert len(info["evaluations"]) >= 2
+    # Every evaluation played the episodes that choose the checkpoint, as the held-out check reads them.
+    assert played and all(episodes == evaluation_episodes(config) for episodes in played)
     assert set(info["final"]) >= {"transport_time", "residual_swing", "success", "return"}
     # A config seeded with demonstrations ran the seeding and evaluated the clone first.
     if "demonstrations" in config:

@@ -36,6 +36,11 @@ def test_benchmark_cli_writes_table_and_plots(tmp_path, capsys):
     # How each agent chose its checkpoint, in the table's text and in the records.
     assert "Checkpoint selection: ppo (agent), seeds 0, 1, 2" in text
     assert set(records["checkpoint_selection"]["ppo (agent)"]) == {"0", "1", "2"}
+    # ... counted over the two tasks this quick run scored, not the whole task set.
+    scored = {task["name"] for task in records["tasks"]}
+    assert "of these 10 tasks" not in text
+    for by_seed in records["checkpoint_selection"].values():
+        assert all(set(overlap) <= scored for overlap in by_seed.values())
     for png in ("Crane1D-v0_tradeoff.png", "Crane1D-v0_trajectories.png"):
         data = (tmp_path / png).read_bytes()
         assert data[:4] == PNG and len(data) > 10_000, png

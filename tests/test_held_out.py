@@ -5,9 +5,8 @@ from __future__ import annotations
 import pytest
 
 import agents.config
-import crane_lab.benchmark
 from agents.config import AGENTS, evaluation_episodes, load_hyperparams, resolve_config
-from crane_lab.benchmark import TASK_SETS, selection_note, selection_overlap
+from crane_lab.benchmark import TASK_SETS, selection_note, selection_overlap, selections
 
 
 def test_an_evaluation_on_a_benchmark_task_is_found_and_named():
@@ -57,17 +56,28 @@ def test_no_config_chooses_on_benchmark_tasks_but_the_record_of_a_shipped_agent(
                 assert recorded["eval_options"] == config["eval_options"], (algo, env_id)
 
 
-def test_the_benchmark_says_how_each_agent_chose_its_checkpoint(monkeypatch):
-    note = selection_note("CraneGym/Crane1DRobust-v0")
+def test_the_benchmark_says_how_each_agent_chose_its_checkpoint():
+    note = selection_note(selections("CraneGym/Crane1DRobust-v0"), 8)
     assert note.startswith("Checkpoint selection: ") and "ppo (agent), seeds 0, 1, 2: held out" in note
-    assert selection_note("CraneGym/PathPendulum-v0") is None
+    assert selections("CraneGym/PathPendulum-v0") == {} and selection_note({}, 3) is None
     found = {"ppo (agent)": {0: [], 1: [], 2: ["d=+0.5 m"]}, "sac (agent)": {0: ["d=+0.5 m", "d=+1.0 m"]}}
-    monkeypatch.setattr(crane_lab.benchmark, "selections", lambda env_id, folder=None: found)
-    assert selection_note("CraneGym/Crane1D-v0") == (
+    assert selection_note(found, 10) == (
         "Checkpoint selection: ppo (agent), seeds 0, 1: held out (on evaluation tasks that are none of "
         "these); ppo (agent), seed 2: on 1 of these 10 tasks (`d=+0.5 m`), not held out; sac (agent), "
         "seed 0: on 2 of these 10 tasks (`d=+0.5 m`, `d=+1.0 m`), not held out."
     )
+
+
+def test_the_selection_counts_only_the_tasks_a_run_scored():
+    # A quick run scores the first two tasks; the note names no task outside them.
+    env_id = "CraneGym/Crane1D-v0"
+    every, first_two = selections(env_id), selections(env_id, tasks=TASK_SETS[env_id]()[:2])
+    assert every.keys() == first_two.keys()
+    names = {task.name for task in TASK_SETS[env_id]()[:2]}
+    for name, by_seed in first_two.items():
+        for seed, overlap in by_seed.items():
+            assert set(overlap) <= names
+            assert overlap == [task for task in every[name][seed] if task in names]
 
 
 def test_the_sweeps_cells_are_held_out_from_every_shipped_crane1d_agent():
