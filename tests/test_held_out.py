@@ -71,9 +71,10 @@ def test_the_benchmark_says_how_each_agent_chose_its_checkpoint():
 def test_the_selection_counts_only_the_tasks_a_run_scored():
     # A quick run scores the first two tasks; the note names no task outside them.
     env_id = "CraneGym/Crane1D-v0"
-    every, first_two = selections(env_id), selections(env_id, tasks=TASK_SETS[env_id]()[:2])
+    scored = TASK_SETS[env_id]()[:2]
+    every, first_two = selections(env_id), selections(env_id, tasks=scored)
     assert every.keys() == first_two.keys()
-    names = {task.name for task in TASK_SETS[env_id]()[:2]}
+    names = {task.name for task in scored}
     for name, by_seed in first_two.items():
         for seed, overlap in by_seed.items():
             assert set(overlap) <= names
